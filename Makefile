@@ -1,0 +1,140 @@
+# Makefile - saccade: batch study engine for the oculomotor plant.
+#
+#   make                 build build/saccade (installs missing packages first)
+#   make test            unit, reference and command-line tests
+#   make bench           speed benchmarks (not part of the tests)
+#   make study-NAME      run studies/NAME.yaml into out/NAME/
+#   make studies         every study;  make study-thesis: every thesis figure
+#   make report          out/report.html
+#   make fuzz            libFuzzer run of the study parser (FUZZ_SECONDS)
+#   make SANITIZE=1 test the same with ASan and UBSan, in build/asan/
+
+# ---- user settings ---------------------------------------------------------
+CC        ?= cc
+OPT       ?= -O2
+SANITIZE  ?=
+JOBS      ?=
+FUZZ_SECONDS ?= 60
+# ----------------------------------------------------------------------------
+
+ifeq ($(SANITIZE),)
+BUILD := build
+SANFLAGS :=
+else
+BUILD := build/asan
+SANFLAGS := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
+endif
+
+WARN := -Wall -Wextra -Wshadow -Wmissing-prototypes -Wstrict-prototypes \
+        -Wpointer-arith -Wwrite-strings -Wformat=2 -Wundef -Wvla \
+        -Wold-style-definition -Wnull-dereference -Wdouble-promotion -Werror=implicit-function-declaration
+PKGS := libpng freetype2 libfyaml gsl osmesa
+SUNDIALS_LIBS := -lsundials_cvode -lsundials_ida -lsundials_nvecserial \
+                 -lsundials_sunmatrixdense -lsundials_sunlinsoldense
+
+# Package flags are computed once, after the deps step, into config.mk.
+-include $(BUILD)/config.mk
+
+VERSION := 0.1.0
+GIT_COMMIT := $(shell git rev-parse --short=12 HEAD 2>/dev/null || echo unknown)
+CPPFLAGS := -D_GNU_SOURCE -DSAC_VERSION='"$(VERSION)"' -Isrc -Irender
+CFLAGS_ALL := -std=c11 $(OPT) -g $(WARN) $(SANFLAGS) $(PKG_CFLAGS) -MMD -MP
+LDLIBS_ALL := $(PKG_LIBS) $(SUNDIALS_LIBS) -lm
+
+LIB_SRC := $(filter-out src/main.c,$(wildcard src/*.c)) $(wildcard render/*.c)
+LIB_OBJ := $(LIB_SRC:%.c=$(BUILD)/obj/%.o)
+TEST_SRC := $(wildcard tests/unit_*.c)
+TEST_BIN := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
+BENCH_SRC := $(wildcard tests/bench_*.c)
+BENCH_BIN := $(BENCH_SRC:tests/%.c=$(BUILD)/tests/%)
+SACCADE := $(BUILD)/saccade
+
+.PHONY: all deps test bench studies study-thesis report fuzz clean golden
+all: $(SACCADE)
+
+# ---- dependencies: check, install when possible ----------------------------
+deps: $(BUILD)/.deps-ok
+$(BUILD)/.deps-ok: .ci/deps
+	@mkdir -p $(BUILD)
+	@sh .ci/deps
+	@touch $@
+
+$(BUILD)/config.mk: $(BUILD)/.deps-ok
+	@printf 'PKG_CFLAGS := %s\nPKG_LIBS := %s\n' \
+	  "$$(pkg-config --cflags $(PKGS))" "$$(pkg-config --libs $(PKGS))" > $@
+
+# Objects rebuild when the flags change: the flags live in a file that is
+# rewritten only when its content differs.
+FLAGS_LINE := $(CC) $(CPPFLAGS) $(CFLAGS_ALL)
+$(BUILD)/.flags: FORCE $(BUILD)/config.mk
+	@mkdir -p $(BUILD)
+	@echo '$(FLAGS_LINE)' | cmp -s - $@ || echo '$(FLAGS_LINE)' > $@
+FORCE:
+
+$(BUILD)/obj/%.o: %.c $(BUILD)/.flags
+	@mkdir -p $(dir $@)
+	@echo "CC $<"
+	@$(CC) $(CPPFLAGS) $(CFLAGS_ALL) -c $< -o $@
+
+# The commit is baked into one object only, so a new commit relinks cheaply.
+$(BUILD)/obj/src/version.o: $(BUILD)/.commit
+$(BUILD)/.commit: FORCE
+	@mkdir -p $(BUILD)
+	@echo '$(GIT_COMMIT)' | cmp -s - $@ || echo '$(GIT_COMMIT)' > $@
+
+$(BUILD)/libsaccade.a: $(LIB_OBJ)
+	@rm -f $@
+	@ar rcs $@ $^
+
+$(SACCADE): $(BUILD)/obj/src/main.o $(BUILD)/libsaccade.a
+	@echo "LD $@"
+	@$(CC) $(SANFLAGS) -o $@ $^ $(LDLIBS_ALL)
+
+$(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(BUILD)/libsaccade.a
+	@mkdir -p $(dir $@)
+	@echo "LD $@"
+	@$(CC) $(SANFLAGS) -o $@ $^ $(LDLIBS_ALL)
+
+# ---- tests and benchmarks --------------------------------------------------
+test: $(SACCADE) $(TEST_BIN)
+	@BUILD=$(BUILD) SACCADE=$(SACCADE) sh tests/run $(TEST_BIN)
+
+bench: $(SACCADE) $(BENCH_BIN)
+	@for b in $(BENCH_BIN); do $$b || exit 1; done
+	@BUILD=$(BUILD) SACCADE=$(SACCADE) sh tests/bench_runner.sh
+
+# ---- studies and report ----------------------------------------------------
+study-%: $(SACCADE) studies/%.yaml
+	$(SACCADE) run studies/$*.yaml $(if $(JOBS),-j $(JOBS))
+
+THESIS_STUDIES := muscle-curves activation saccades glissade
+study-thesis: $(SACCADE)
+	@for s in $(THESIS_STUDIES); do $(SACCADE) run studies/$$s.yaml $(if $(JOBS),-j $(JOBS)) || exit 1; done
+
+studies: $(SACCADE)
+	@for f in studies/*.yaml; do $(SACCADE) run $$f $(if $(JOBS),-j $(JOBS)) || exit 1; done
+
+report: studies
+	$(SACCADE) report --out out
+
+# ---- fuzzing (tests/fuzz/fuzz_study.c, issue 6) -----------------------------
+# libFuzzer + ASan + UBSan build of the study parser and what it links; the
+# seeds in tests/fuzz/corpus stay untouched, new inputs go to build/fuzz/corpus,
+# crashes to build/fuzz/crash-*.
+FUZZ_CC ?= clang
+FUZZ_SRC := tests/fuzz/fuzz_study.c src/study.c src/sim_config.c src/params.c src/curves.c src/input.c
+build/fuzz/fuzz_study: $(FUZZ_SRC) $(wildcard src/*.h)
+	@mkdir -p $(dir $@)
+	$(FUZZ_CC) -std=c11 -g -O1 -D_GNU_SOURCE -Isrc -fsanitize=fuzzer,address,undefined \
+	  -fno-sanitize-recover=undefined $$(pkg-config --cflags libfyaml) $(FUZZ_SRC) -o $@ \
+	  $$(pkg-config --libs libfyaml) -lm
+
+fuzz: build/fuzz/fuzz_study
+	@mkdir -p build/fuzz/corpus
+	build/fuzz/fuzz_study -max_total_time=$(FUZZ_SECONDS) -max_len=8192 -timeout=20 \
+	  -dict=tests/fuzz/study.dict -artifact_prefix=build/fuzz/ build/fuzz/corpus tests/fuzz/corpus
+
+clean:
+	rm -rf build
+
+-include $(wildcard $(BUILD)/obj/*/*.d)

@@ -1,0 +1,13 @@
+/* cli.h - the subcommands of build/saccade, one function each.
+ * Each returns the process exit status: 0 ok, 1 a run with failures,
+ * 2 bad arguments or input. */
+#ifndef CLI_CLI_H
+#define CLI_CLI_H
+
+int cli_params(int argc, char **argv);
+int cli_simulate(int argc, char **argv);
+
+/* Print "saccade: MESSAGE" to stderr (one line). */
+void cli_error(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
+
+#endif

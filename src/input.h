@@ -1,0 +1,57 @@
+/* input.h - the neural input: a pulse-step on both muscles (spec section 4).
+ *
+ * inp_config is what a user states (amplitude, pulse width or "matched", the
+ * levels; NAN step levels mean "solve them by reciprocal innervation", spec
+ * section 7).  inp_pulse is the resolved signal the models read: every level
+ * and both edge times known.  n(t) is discontinuous at t1 and t2; the
+ * integrator stops at both edges and restarts there (inp_edges()). */
+#ifndef INP_INPUT_H
+#define INP_INPUT_H
+
+enum { INP_INITIAL_THESIS = 0, INP_INITIAL_EQUILIBRIUM = 1 };
+
+typedef struct inp_config {
+    double amplitude;   /* target, deg */
+    double pulse_width; /* s; ignored when matched */
+    int matched;        /* pulse_width = matched (spec section 7) */
+    double pulse_onset; /* t1, s */
+    double pulse_ag;    /* agonist pulse height (1.0) */
+    double pulse_ant;   /* antagonist pulse height (0.0) */
+    double step_ag;     /* NAN: solved so the target is held */
+    double step_ant;    /* NAN: solved so the target is held */
+    int initial;        /* INP_INITIAL_THESIS or INP_INITIAL_EQUILIBRIUM */
+} inp_config;
+
+typedef struct inp_pulse {
+    double t1, t2;             /* pulse onset and end, s */
+    double a0;                 /* level before t1, both muscles */
+    double pulse_ag, pulse_ant;
+    double step_ag, step_ant;
+    double tau_act, tau_deact; /* s; tau_act before t2, tau_deact from t2 */
+} inp_pulse;
+
+/* Defaults of the simulate command: 10 deg, 22 ms, heights 1 and 0, step
+ * levels solved, thesis initial state, onset 0. */
+void inp_config_defaults(inp_config *c);
+
+/* Neural input of muscle m (0 agonist, 1 antagonist) at time t. */
+static inline double inp_n(const inp_pulse *u, int m, double t)
+{
+    if (t < u->t1)
+        return u->a0;
+    if (t < u->t2)
+        return m == 0 ? u->pulse_ag : u->pulse_ant;
+    return m == 0 ? u->step_ag : u->step_ant;
+}
+
+/* Activation time constant at t (the thesis's time rule). */
+static inline double inp_tau(const inp_pulse *u, double t)
+{
+    return t < u->t2 ? u->tau_act : u->tau_deact;
+}
+
+/* The discontinuity times of n(t) inside (t0, tend), sorted, into e[0..1];
+ * returns how many. */
+int inp_edges(const inp_pulse *u, double t0, double tend, double e[2]);
+
+#endif

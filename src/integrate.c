@@ -1,0 +1,324 @@
+/* integrate.c - CVODE and IDA drivers with grid output from the interpolant. */
+#include "integrate.h"
+
+#include <cvode/cvode.h>
+#include <ida/ida.h>
+#include <math.h>
+#include <nvector/nvector_serial.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+struct itg_work {
+    SUNContext sun;
+    /* one solver of each kind, created on first use, sized MDL_MAXN */
+    void *cvode;
+    N_Vector cv_y, cv_tmp;
+    SUNMatrix cv_A;
+    SUNLinearSolver cv_LS;
+    int cv_n;
+    void *ida;
+    N_Vector ida_y, ida_yp, ida_tmp, ida_id, ida_atol;
+    SUNMatrix ida_A;
+    SUNLinearSolver ida_LS;
+    int ida_n;
+};
+
+/* Checks a SUNDIALS call; on failure names it and jumps to the cleanup. */
+#define TRY(call)                                                                  \
+    do {                                                                           \
+        int flag_ = (call);                                                        \
+        if (flag_ < 0) {                                                           \
+            snprintf(err, errlen, "%s failed (flag %d)", #call, flag_);           \
+            rc = ITG_ESETUP;                                                       \
+            goto fail;                                                             \
+        }                                                                          \
+    } while (0)
+
+itg_work *itg_work_new(void)
+{
+    itg_work *w = calloc(1, sizeof *w);
+    if (!w)
+        return NULL;
+    if (SUNContext_Create(NULL, &w->sun) != 0) {
+        free(w);
+        return NULL;
+    }
+    return w;
+}
+
+static void free_cvode(itg_work *w)
+{
+    if (w->cvode)
+        CVodeFree(&w->cvode);
+    if (w->cv_LS)
+        SUNLinSolFree(w->cv_LS);
+    if (w->cv_A)
+        SUNMatDestroy(w->cv_A);
+    if (w->cv_y)
+        N_VDestroy(w->cv_y);
+    if (w->cv_tmp)
+        N_VDestroy(w->cv_tmp);
+    w->cvode = NULL, w->cv_LS = NULL, w->cv_A = NULL, w->cv_y = w->cv_tmp = NULL;
+}
+
+static void free_ida(itg_work *w)
+{
+    if (w->ida)
+        IDAFree(&w->ida);
+    if (w->ida_LS)
+        SUNLinSolFree(w->ida_LS);
+    if (w->ida_A)
+        SUNMatDestroy(w->ida_A);
+    N_Vector *v[] = {&w->ida_y, &w->ida_yp, &w->ida_tmp, &w->ida_id, &w->ida_atol};
+    for (size_t i = 0; i < sizeof v / sizeof v[0]; i++)
+        if (*v[i]) {
+            N_VDestroy(*v[i]);
+            *v[i] = NULL;
+        }
+    w->ida = NULL, w->ida_LS = NULL, w->ida_A = NULL;
+}
+
+void itg_work_free(itg_work *w)
+{
+    if (!w)
+        return;
+    free_cvode(w);
+    free_ida(w);
+    SUNContext_Free(&w->sun);
+    free(w);
+}
+
+/* Grid bookkeeping shared by both drivers. */
+typedef struct grid {
+    double dt;
+    long k, kmax;
+    itg_sink sink;
+    void *data;
+} grid;
+
+static double grid_t(const grid *g, long k) { return (double)k * g->dt; }
+
+/* A tiny slack so that a grid point that equals a piece end up to rounding
+ * is taken in the piece that ends there. */
+static int grid_due(const grid *g, double tcur)
+{
+    return g->k <= g->kmax && grid_t(g, g->k) <= tcur + 1e-12 * fmax(1.0, tcur);
+}
+
+static int run_cvode(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *y0,
+                     const itg_opts *o, grid *g, itg_stats *st, char *err, size_t errlen)
+{
+    int rc = ITG_OK;
+    int n = m->n;
+    if (!w->cvode || w->cv_n != n) {
+        free_cvode(w);
+        w->cv_y = N_VNew_Serial(n, w->sun);
+        w->cv_tmp = N_VNew_Serial(n, w->sun);
+        if (!w->cv_y || !w->cv_tmp)
+            return ITG_ENOMEM;
+        w->cvode = CVodeCreate(CV_BDF, w->sun);
+        w->cv_A = SUNDenseMatrix(n, n, w->sun);
+        w->cv_LS = SUNLinSol_Dense(w->cv_y, w->cv_A, w->sun);
+        if (!w->cvode || !w->cv_A || !w->cv_LS)
+            return ITG_ENOMEM;
+        memcpy(N_VGetArrayPointer(w->cv_y), y0, (size_t)n * sizeof(double));
+        TRY(CVodeInit(w->cvode, m->rhs, 0.0, w->cv_y));
+        TRY(CVodeSetLinearSolver(w->cvode, w->cv_LS, w->cv_A));
+        w->cv_n = n;
+    }
+    void *cv = w->cvode;
+    double *y = N_VGetArrayPointer(w->cv_y), *tmp = N_VGetArrayPointer(w->cv_tmp);
+    memcpy(y, y0, (size_t)n * sizeof(double));
+
+    double edges[2], ends[3];
+    int ne = inp_edges(ctx->u, 0.0, o->t_end, edges), np = 0;
+    for (int i = 0; i < ne; i++)
+        ends[np++] = edges[i];
+    ends[np++] = o->t_end;
+
+    double t0 = 0.0;
+    for (int piece = 0; piece < np; piece++) {
+        double tb = ends[piece];
+        TRY(CVodeReInit(cv, t0, w->cv_y));
+        TRY(CVodeSStolerances(cv, o->rtol, o->atol));
+        TRY(CVodeSetUserData(cv, ctx));
+        TRY(CVodeSetJacFn(cv, m->jac));
+        TRY(CVodeSetMaxNumSteps(cv, o->max_steps > 0 ? o->max_steps : 50000));
+        TRY(CVodeSetStopTime(cv, tb));
+        for (;;) {
+            double tcur;
+            int flag = CVode(cv, tb, w->cv_y, &tcur, CV_ONE_STEP);
+            if (flag < 0) {
+                snprintf(err, errlen, "CVode failed at t = %.6g s: %s", tcur,
+                         CVodeGetReturnFlagName(flag));
+                rc = ITG_FAIL;
+                goto fail;
+            }
+            while (grid_due(g, tcur)) {
+                double tk = fmin(grid_t(g, g->k), tcur);
+                TRY(CVodeGetDky(cv, tk, 0, w->cv_tmp));
+                if (g->sink(g->data, grid_t(g, g->k), tmp) != 0) {
+                    snprintf(err, errlen, "output sink failed");
+                    rc = ITG_ENOMEM;
+                    goto fail;
+                }
+                g->k++;
+            }
+            if (flag == CV_TSTOP_RETURN || tcur >= tb)
+                break;
+        }
+        long nst = 0, nfe = 0, nje = 0, nfeLS = 0;
+        CVodeGetNumSteps(cv, &nst);
+        CVodeGetNumRhsEvals(cv, &nfe);
+        CVodeGetNumJacEvals(cv, &nje);
+        CVodeGetNumLinRhsEvals(cv, &nfeLS);
+        st->steps += nst;
+        st->rhs_calls += nfe + nfeLS;
+        st->jac_evals += nje;
+        st->pieces++;
+        t0 = tb;
+    }
+fail:
+    (void)y;
+    return rc;
+}
+
+static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *y0,
+                   const itg_opts *o, grid *g, itg_stats *st, char *err, size_t errlen)
+{
+    int rc = ITG_OK;
+    int n = m->n;
+    if (!w->ida || w->ida_n != n) {
+        free_ida(w);
+        N_Vector *v[] = {&w->ida_y, &w->ida_yp, &w->ida_tmp, &w->ida_id, &w->ida_atol};
+        for (size_t i = 0; i < sizeof v / sizeof v[0]; i++)
+            if (!(*v[i] = N_VNew_Serial(n, w->sun)))
+                return ITG_ENOMEM;
+        w->ida = IDACreate(w->sun);
+        w->ida_A = SUNDenseMatrix(n, n, w->sun);
+        w->ida_LS = SUNLinSol_Dense(w->ida_y, w->ida_A, w->sun);
+        if (!w->ida || !w->ida_A || !w->ida_LS)
+            return ITG_ENOMEM;
+        N_VConst(0.0, w->ida_y);
+        N_VConst(0.0, w->ida_yp);
+        TRY(IDAInit(w->ida, m->res, 0.0, w->ida_y, w->ida_yp));
+        TRY(IDASetLinearSolver(w->ida, w->ida_LS, w->ida_A));
+        TRY(IDARootInit(w->ida, m->nroots, m->roots));
+        double *id = N_VGetArrayPointer(w->ida_id);
+        for (int i = 0; i < n; i++)
+            id[i] = i < m->ndiff ? 1.0 : 0.0;
+        TRY(IDASetId(w->ida, w->ida_id));
+        TRY(IDASetSuppressAlg(w->ida, SUNTRUE));
+        w->ida_n = n;
+    }
+    void *ida = w->ida;
+    double *y = N_VGetArrayPointer(w->ida_y), *yp = N_VGetArrayPointer(w->ida_yp);
+    double *tmp = N_VGetArrayPointer(w->ida_tmp), *atol = N_VGetArrayPointer(w->ida_atol);
+    memcpy(y, y0, (size_t)n * sizeof(double));
+    for (int i = 0; i < n; i++)
+        /* Algebraic unknowns are out of the error test, but Newton's
+         * convergence test weighs them too: a cube root of a force
+         * residual is only resolved to about the cube root of its
+         * tolerance. */
+        atol[i] = i < m->ndiff ? o->atol : fmax(o->atol, 1e-6);
+
+    double edges[2], ends[3];
+    int ne = inp_edges(ctx->u, 0.0, o->t_end, edges), np = 0;
+    for (int i = 0; i < ne; i++)
+        ends[np++] = edges[i];
+    ends[np++] = o->t_end;
+    if (m->init_branches)
+        m->init_branches(ctx, 0.0, y);
+
+    double t0 = 0.0;
+    int piece = 0;
+    while (piece < np) {
+        double tb = ends[piece];
+        if (m->consistent(ctx, t0, y, yp) != 0) {
+            snprintf(err, errlen, "no consistent state at t = %.6g s", t0);
+            rc = ITG_FAIL;
+            goto fail;
+        }
+        TRY(IDAReInit(ida, t0, w->ida_y, w->ida_yp));
+        TRY(IDASVtolerances(ida, o->rtol, w->ida_atol));
+        TRY(IDASetUserData(ida, ctx));
+        TRY(IDASetMaxNumSteps(ida, o->max_steps > 0 ? o->max_steps : 50000));
+        TRY(IDASetStopTime(ida, tb));
+        double tcur = t0;
+        int flag;
+        for (;;) {
+            flag = IDASolve(ida, tb, &tcur, w->ida_y, w->ida_yp, IDA_ONE_STEP);
+            if (flag < 0) {
+                snprintf(err, errlen, "IDASolve failed at t = %.6g s: %s", tcur,
+                         IDAGetReturnFlagName(flag));
+                rc = ITG_FAIL;
+                goto fail;
+            }
+            while (grid_due(g, tcur)) {
+                double tk = fmin(grid_t(g, g->k), tcur);
+                TRY(IDAGetDky(ida, tk, 0, w->ida_tmp));
+                if (g->sink(g->data, grid_t(g, g->k), tmp) != 0) {
+                    snprintf(err, errlen, "output sink failed");
+                    rc = ITG_ENOMEM;
+                    goto fail;
+                }
+                g->k++;
+            }
+            if (flag == IDA_ROOT_RETURN || flag == IDA_TSTOP_RETURN || tcur >= tb)
+                break;
+        }
+        long nst = 0, nre = 0, nje = 0, nreLS = 0;
+        IDAGetNumSteps(ida, &nst);
+        IDAGetNumResEvals(ida, &nre);
+        IDAGetNumJacEvals(ida, &nje);
+        IDAGetNumLinResEvals(ida, &nreLS);
+        st->steps += nst;
+        st->rhs_calls += nre + nreLS;
+        st->jac_evals += nje;
+        st->pieces++;
+        if (flag == IDA_ROOT_RETURN) {
+            int found[MDL_MAXROOTS] = {0};
+            TRY(IDAGetRootInfo(ida, found));
+            m->switch_branch(ctx, found);
+            t0 = tcur; /* restart the same piece from the root */
+            continue;
+        }
+        t0 = tb;
+        piece++;
+    }
+fail:
+    return rc;
+}
+
+int itg_run(itg_work *w, const mdl_model *model, mdl_ctx *ctx, const double *y0,
+            const itg_opts *o, itg_sink sink, void *sink_data, itg_stats *st, char *err,
+            size_t errlen)
+{
+    grid g = {o->dt, 0, (long)floor(o->t_end / o->dt * (1.0 + 1e-12)), sink, sink_data};
+    memset(st, 0, sizeof *st);
+    err[0] = '\0';
+    if (model->n > MDL_MAXN)
+        return ITG_ESETUP;
+    int rc = model->is_dae ? run_ida(w, model, ctx, y0, o, &g, st, err, errlen)
+                           : run_cvode(w, model, ctx, y0, o, &g, st, err, errlen);
+    if (rc == ITG_OK && g.k <= g.kmax) {
+        snprintf(err, errlen, "integration ended before the last output time");
+        rc = ITG_FAIL;
+    }
+    return rc;
+}
+
+const char *itg_strerror(int code)
+{
+    switch (code) {
+    case ITG_OK: return "ok";
+    case ITG_FAIL: return "solver failed";
+    case ITG_ENOMEM: return "out of memory";
+    case ITG_ESETUP: return "solver setup failed";
+    default: return "unknown error";
+    }
+}

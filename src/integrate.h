@@ -1,0 +1,58 @@
+/* integrate.h - integrate a model over [0, t_end] with SUNDIALS.
+ *
+ * The complete model (an ODE) goes to CVODE: BDF with Newton iteration, a
+ * dense linear solver and the model's analytic Jacobian.  The reduced model
+ * (a DAE) goes to IDA with the same linear algebra and a difference-quotient
+ * Jacobian.  The neural input is discontinuous at t1 and t2: each piece
+ * between edges is a separate initial-value problem (the solver stops at the
+ * edge and is re-initialized there).  For the DAE, the branch roots a = c
+ * end a piece too.
+ *
+ * Output is sampled on the fixed grid t_k = k dt, k = 0 .. floor(t_end/dt),
+ * from the solver's interpolating polynomial (CVodeGetDky / IDAGetDky) while
+ * the solver takes its own steps; the step size is never capped by dt.
+ *
+ * An itg_work holds the SUNDIALS objects and is reused across runs of the
+ * same process (creating them costs about as much as a run).  It is not
+ * shared between threads.  Owner: the caller of itg_work_new(); itg_work_free()
+ * accepts NULL.
+ *
+ * Return codes: 0 ok, > 0 the solver failed (the message says which call and
+ * why; the run becomes a failed row), < 0 out of memory or bad setup. */
+#ifndef ITG_INTEGRATE_H
+#define ITG_INTEGRATE_H
+
+#include <stddef.h>
+
+#include "model.h"
+#include "traj.h"
+
+enum { ITG_OK = 0, ITG_FAIL = 1, ITG_ENOMEM = -1, ITG_ESETUP = -2 };
+
+typedef struct itg_opts {
+    double t_end, dt;
+    double rtol, atol;
+    long max_steps; /* per piece; 0: default 50000 */
+} itg_opts;
+
+typedef struct itg_stats {
+    long steps, rhs_calls, jac_evals, pieces;
+} itg_stats;
+
+typedef struct itg_work itg_work;
+
+itg_work *itg_work_new(void);
+void itg_work_free(itg_work *w);
+
+/* Integrate model from y0 (model->n values; for a DAE only the differential
+ * part is read, the rest is made consistent).  Every grid row is passed to
+ * the sink: row is the model state there (model->n values). */
+typedef int (*itg_sink)(void *sink_data, double t, const double *y);
+
+int itg_run(itg_work *w, const mdl_model *model, mdl_ctx *ctx, const double *y0,
+            const itg_opts *o, itg_sink sink, void *sink_data, itg_stats *st, char *err,
+            size_t errlen);
+
+const char *itg_strerror(int code);
+
+#endif

@@ -1,0 +1,68 @@
+/* model.h - the two plant models behind one interface (spec sections 5, 6).
+ *
+ * The complete model is an ODE, integrated by CVODE: rhs() has CVODE's
+ * callback shape and jac() gives its analytic Jacobian.  The reduced model
+ * is written as a DAE (see model_reduced.c for why) and integrated by IDA:
+ * res() is the residual, roots() the branch switches at a = c.
+ *
+ * Both models read their parameters and input from a mdl_ctx passed as
+ * user_data; the context also holds the reduced model's branch state, so a
+ * context belongs to one integration at a time.
+ *
+ * Callbacks return 0 on success, > 0 for a state they cannot evaluate (the
+ * solver then retries with a smaller step), never < 0 except for the
+ * test-only fault switch. */
+#ifndef MDL_MODEL_H
+#define MDL_MODEL_H
+
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_matrix.h>
+
+#include "input.h"
+#include "params.h"
+
+#define MDL_MAXN 10
+#define MDL_MAXROOTS 8
+
+typedef struct mdl_ctx {
+    const prm_values *p;
+    const inp_pulse *u;
+    /* Reduced model branch state, per muscle (see model_reduced.c):
+     * active: a > c, the cube-root branch; tlin: linear tendon (Ft >= Ftc);
+     * preg: passive-muscle region (0 slack, 1 exponential, 2 linear). */
+    int active[2], tlin[2], preg[2];
+} mdl_ctx;
+
+typedef struct mdl_model {
+    const char *name;
+    int n;       /* unknowns: states (ODE) or states and algebraic variables (DAE) */
+    int ndiff;   /* of which differential; the first ndiff entries */
+    int is_dae;
+    const char *const *names;
+    int ift[2]; /* indices of Ft1 and Ft2 in the state (theta, dtheta are 0, 1) */
+    /* Initial state of spec 4.15 / 5.27, or the resting state from
+     * equilibrium (lm, Ft at activation a0) when rest != NULL:
+     * rest = {lm, Ft} of either muscle at rest (theta 0 by symmetry). */
+    void (*initial)(const mdl_ctx *ctx, const double rest[2], double *y);
+    /* ODE form */
+    int (*rhs)(double t, N_Vector y, N_Vector ydot, void *user_data);
+    int (*jac)(double t, N_Vector y, N_Vector fy, SUNMatrix J, void *user_data, N_Vector t1,
+               N_Vector t2, N_Vector t3);
+    /* DAE form: residual, consistent y' (and algebraic part of y) for a
+     * given differential state, and the branch roots. */
+    int (*res)(double t, N_Vector y, N_Vector yp, N_Vector r, void *user_data);
+    int (*consistent)(const mdl_ctx *ctx, double t, double *y, double *yp);
+    int nroots;
+    int (*roots)(double t, N_Vector y, N_Vector yp, double *g, void *user_data);
+    /* Set the branch state from y, and update it at a root from the root
+     * directions (IDAGetRootInfo's rootsfound). */
+    void (*init_branches)(mdl_ctx *ctx, double t, const double *y);
+    void (*switch_branch)(mdl_ctx *ctx, const int *rootsfound);
+    /* Trajectory row (traj.h columns) of the state y at time t. */
+    void (*outputs)(const mdl_ctx *ctx, double t, const double *y, double *row);
+} mdl_model;
+
+extern const mdl_model mdl_complete;
+extern const mdl_model mdl_reduced;
+
+#endif
