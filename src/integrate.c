@@ -102,6 +102,12 @@ typedef struct grid {
 
 static double grid_t(const grid *g, long k) { return (double)k * g->dt; }
 
+/* In one-step mode the solvers' own step limit (per call) never trips, so
+ * the drivers count steps themselves, across pieces. */
+typedef struct budget {
+    long used, max;
+} budget_t;
+
 /* A tiny slack so that a grid point that equals a piece end up to rounding
  * is taken in the piece that ends there. */
 static int grid_due(const grid *g, double tcur)
@@ -110,7 +116,8 @@ static int grid_due(const grid *g, double tcur)
 }
 
 static int run_cvode(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *y0,
-                     const itg_opts *o, grid *g, itg_stats *st, char *err, size_t errlen)
+                     const itg_opts *o, grid *g, budget_t *budget, itg_stats *st, char *err,
+                     size_t errlen)
 {
     int rc = ITG_OK;
     int n = m->n;
@@ -147,11 +154,16 @@ static int run_cvode(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double
         TRY(CVodeSStolerances(cv, o->rtol, o->atol));
         TRY(CVodeSetUserData(cv, ctx));
         TRY(CVodeSetJacFn(cv, m->jac));
-        TRY(CVodeSetMaxNumSteps(cv, o->max_steps > 0 ? o->max_steps : 50000));
         TRY(CVodeSetStopTime(cv, tb));
         for (;;) {
             double tcur;
             int flag = CVode(cv, tb, w->cv_y, &tcur, CV_ONE_STEP);
+            if (++budget->used > budget->max) {
+                snprintf(err, errlen, "more than %ld steps (stalled at t = %.6g s)", budget->max,
+                         tcur);
+                rc = ITG_FAIL;
+                goto fail;
+            }
             if (flag < 0) {
                 snprintf(err, errlen, "CVode failed at t = %.6g s: %s", tcur,
                          CVodeGetReturnFlagName(flag));
@@ -188,7 +200,8 @@ fail:
 }
 
 static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *y0,
-                   const itg_opts *o, grid *g, itg_stats *st, char *err, size_t errlen)
+                   const itg_opts *o, grid *g, budget_t *budget, itg_stats *st, char *err,
+                     size_t errlen)
 {
     int rc = ITG_OK;
     int n = m->n;
@@ -213,6 +226,13 @@ static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *
             id[i] = i < m->ndiff ? 1.0 : 0.0;
         TRY(IDASetId(w->ida, w->ida_id));
         TRY(IDASetSuppressAlg(w->ida, SUNTRUE));
+        /* Where u crosses zero, Newton on the cube converges only linearly
+         * (rate 2/3 from a far predictor); with IDA's default 4 iterations
+         * every try fails, the step shrinks, and a smaller step makes the
+         * cube's root smaller still: a stall.  Measured over rtol 1e-8..1e-4
+         * and atol 1e-9..1e-6: 4 iterations stall at about half the settings,
+         * 10 at none, 30 at none (and fewer steps); see tests/unit_model.c. */
+        TRY(IDASetMaxNonlinIters(w->ida, 30));
         w->ida_n = n;
     }
     void *ida = w->ida;
@@ -246,12 +266,17 @@ static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *
         TRY(IDAReInit(ida, t0, w->ida_y, w->ida_yp));
         TRY(IDASVtolerances(ida, o->rtol, w->ida_atol));
         TRY(IDASetUserData(ida, ctx));
-        TRY(IDASetMaxNumSteps(ida, o->max_steps > 0 ? o->max_steps : 50000));
         TRY(IDASetStopTime(ida, tb));
         double tcur = t0;
         int flag;
         for (;;) {
             flag = IDASolve(ida, tb, &tcur, w->ida_y, w->ida_yp, IDA_ONE_STEP);
+            if (++budget->used > budget->max) {
+                snprintf(err, errlen, "more than %ld steps (stalled at t = %.6g s)", budget->max,
+                         tcur);
+                rc = ITG_FAIL;
+                goto fail;
+            }
             if (flag < 0) {
                 snprintf(err, errlen, "IDASolve failed at t = %.6g s: %s", tcur,
                          IDAGetReturnFlagName(flag));
@@ -303,8 +328,9 @@ int itg_run(itg_work *w, const mdl_model *model, mdl_ctx *ctx, const double *y0,
     err[0] = '\0';
     if (model->n > MDL_MAXN)
         return ITG_ESETUP;
-    int rc = model->is_dae ? run_ida(w, model, ctx, y0, o, &g, st, err, errlen)
-                           : run_cvode(w, model, ctx, y0, o, &g, st, err, errlen);
+    budget_t budget = {0, o->max_steps > 0 ? o->max_steps : 50000};
+    int rc = model->is_dae ? run_ida(w, model, ctx, y0, o, &g, &budget, st, err, errlen)
+                           : run_cvode(w, model, ctx, y0, o, &g, &budget, st, err, errlen);
     if (rc == ITG_OK && g.k <= g.kmax) {
         snprintf(err, errlen, "integration ended before the last output time");
         rc = ITG_FAIL;

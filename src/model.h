@@ -22,7 +22,7 @@
 #include "params.h"
 
 #define MDL_MAXN 10
-#define MDL_MAXROOTS 8
+#define MDL_MAXROOTS 10
 
 typedef struct mdl_ctx {
     const prm_values *p;

@@ -143,7 +143,11 @@ static int res(double t, N_Vector yv, N_Vector ypv, N_Vector rv, void *user_data
 }
 
 /* Roots: a - c, Ft - Ftc, lm - lms, lm - lmc for each muscle, in that order
- * (index 4 m + k). */
+ * (index 4 m + k), then u1 and u2.  A zero of u switches no branch, but the
+ * solution's second derivative is infinite there (u ~ cbrt(t - t0)); BDF
+ * steps over it badly (Newton with a stale Jacobian overshoots the cube and
+ * the step size collapses: measured, a stall at t = 0.15 ms with rtol 2e-6),
+ * so the integrator stops at it and restarts at low order instead. */
 static int roots(double t, N_Vector yv, N_Vector ypv, double *g, void *user_data)
 {
     (void)t, (void)ypv;
@@ -162,7 +166,8 @@ static int roots(double t, N_Vector yv, N_Vector ypv, double *g, void *user_data
 
 static void switch_branch(mdl_ctx *ctx, const int *found)
 {
-    /* found[i] is +1 when root function i rose through zero, -1 when it fell. */
+    /* found[i] is +1 when root function i rose through zero, -1 when it fell;
+     * found[8], found[9] (u = 0) need nothing but the restart. */
     for (int m = 0; m < 2; m++) {
         const int *f = found + 4 * m;
         if (f[0])

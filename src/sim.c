@@ -93,7 +93,7 @@ static double landing_error(double width, void *data)
 
 static int match_width(run_state *r, double *width)
 {
-    const double lo = 0.002;
+    const double lo = 1e-4;
     double hi_max = fmin(r->c->t_end - r->c->input.pulse_onset, 0.25);
     double flo = landing_error(lo, r);
     if (!(flo < 0))
@@ -194,7 +194,7 @@ int sim_run(const sim_config *c, int model, sim_result *res, trj_traj *traj)
             snprintf(res->message, sizeof res->message, "%s", r.err);
         else
             snprintf(res->message, sizeof res->message,
-                     "no pulse width in [2 ms, %g s] lands on %g deg",
+                     "no pulse width in [0.1 ms, %g s] lands on %g deg",
                      fmin(c->t_end - in->pulse_onset, 0.25), in->amplitude);
         goto done;
     }

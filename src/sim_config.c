@@ -19,8 +19,8 @@ void sim_config_defaults(sim_config *c)
     c->dt = 1e-4;
     /* Tight enough that halving both changes peak velocity by < 0.01 %
      * (tests/unit_model.c checks it). */
-    c->rtol = 1e-8;
-    c->atol = 1e-9;
+    c->rtol = 1e-6;
+    c->atol = 1e-8;
     c->models = SIM_MASK(SIM_COMPLETE) | SIM_MASK(SIM_REDUCED);
 }
 
