@@ -125,7 +125,8 @@ FUZZ_CC ?= clang
 FUZZ_SRC := tests/fuzz/fuzz_study.c src/study.c src/sim_config.c src/params.c src/curves.c src/input.c
 build/fuzz/fuzz_study: $(FUZZ_SRC) $(wildcard src/*.h)
 	@mkdir -p $(dir $@)
-	$(FUZZ_CC) -std=c11 -g -O1 -D_GNU_SOURCE -Isrc -fsanitize=fuzzer,address,undefined \
+	$(FUZZ_CC) -std=c11 -g -O1 -D_GNU_SOURCE -DSTUDY_JOBS_HARD_LIMIT=20000L -Isrc \
+	  -fsanitize=fuzzer,address,undefined \
 	  -fno-sanitize-recover=undefined $$(pkg-config --cflags libfyaml) $(FUZZ_SRC) -o $@ \
 	  $$(pkg-config --libs libfyaml) -lm
 
@@ -133,6 +134,12 @@ fuzz: build/fuzz/fuzz_study
 	@mkdir -p build/fuzz/corpus
 	build/fuzz/fuzz_study -max_total_time=$(FUZZ_SECONDS) -max_len=8192 -timeout=20 \
 	  -dict=tests/fuzz/study.dict -artifact_prefix=build/fuzz/ build/fuzz/corpus tests/fuzz/corpus
+
+# Regenerate the renderer's golden images on purpose (after a deliberate
+# change of the look); unit_render compares against them with a tolerance.
+golden: $(BUILD)/tests/unit_render
+	@mkdir -p tests/golden
+	GOLDEN_UPDATE=1 $(BUILD)/tests/unit_render
 
 clean:
 	rm -rf build

@@ -1,0 +1,4 @@
+name: empty-grid
+title: "an empty grid"
+sweep:
+  grid: {}

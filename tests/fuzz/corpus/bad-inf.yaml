@@ -1,0 +1,4 @@
+name: inf
+title: "infinite amplitude"
+input:
+  amplitude: .inf

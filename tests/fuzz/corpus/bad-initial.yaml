@@ -1,0 +1,3 @@
+name: initial
+title: "misspelt initial state"
+input: {initial: equilibrum}

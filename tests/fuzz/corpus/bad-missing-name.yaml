@@ -1,0 +1,2 @@
+title: "no name"
+models: [complete]

@@ -1,0 +1,4 @@
+name: nan
+title: "NaN mass"
+params:
+  M: .nan

@@ -1,0 +1,3 @@
+name: sweep-empty
+title: "a sweep with neither grid nor zip"
+sweep: {}

@@ -1,0 +1,3 @@
+name: tag
+title: "tags are refused"
+input: {amplitude: !!float 10}

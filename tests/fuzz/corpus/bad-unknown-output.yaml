@@ -1,0 +1,4 @@
+name: unknown-output
+title: "misspelt output"
+outputs:
+  trajectory: true

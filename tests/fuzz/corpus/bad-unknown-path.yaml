@@ -1,0 +1,5 @@
+name: typo-path
+title: "unknown sweep path"
+sweep:
+  grid:
+    input.amplitud: [10, 20]

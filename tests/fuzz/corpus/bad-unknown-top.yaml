@@ -1,0 +1,3 @@
+name: typo
+title: "a misspelt top-level key"
+descripton: "one letter missing"

@@ -1,0 +1,5 @@
+name: empty-list
+title: "a sweep over nothing"
+sweep:
+  grid:
+    input.amplitude: []

@@ -1,0 +1,3 @@
+name: empty-models
+title: "no model"
+models: []

@@ -1,0 +1,2 @@
+name: Amplitude Sweep
+title: "a name that is not a directory name"

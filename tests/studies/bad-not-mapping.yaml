@@ -1,0 +1,2 @@
+- name: list
+- title: "a list, not a mapping"

@@ -1,0 +1,3 @@
+name: pulse-word
+title: "misspelt matched"
+input: {pulse_width: mached}

@@ -1,0 +1,4 @@
+name: two-docs
+title: "two documents"
+---
+name: second

@@ -1,0 +1,3 @@
+name: map-list
+title: "a mapping where a list is needed"
+models: {complete: true}

@@ -1,0 +1,3 @@
+name: typo-model
+title: "unknown model"
+models: [complete, reduce]

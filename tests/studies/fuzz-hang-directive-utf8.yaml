@@ -1,0 +1,2 @@
+# Txampl.
+%“hyþÿ issue 3, ie: an .fzm

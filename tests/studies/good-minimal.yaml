@@ -1,0 +1,2 @@
+name: minimal
+title: "defaults only: one job"
