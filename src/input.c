@@ -14,6 +14,8 @@ void inp_config_defaults(inp_config *c)
     c->step_ag = NAN;
     c->step_ant = NAN;
     c->initial = INP_INITIAL_THESIS;
+    c->width_error = 0.0;
+    c->height_error = 0.0;
 }
 
 int inp_edges(const inp_pulse *u, double t0, double tend, double e[2])

@@ -20,6 +20,12 @@ typedef struct inp_config {
     double step_ag;     /* NAN: solved so the target is held */
     double step_ant;    /* NAN: solved so the target is held */
     int initial;        /* INP_INITIAL_THESIS or INP_INITIAL_EQUILIBRIUM */
+    /* Deliberate errors of the pulse (figure 6.4), applied after the width is
+     * matched and the step levels solved: the width becomes width +
+     * width_error, the agonist pulse height pulse_ag (1 + height_error).
+     * The height may exceed 1 here: that is the error being modelled. */
+    double width_error;  /* s */
+    double height_error; /* relative */
 } inp_config;
 
 typedef struct inp_pulse {

@@ -198,6 +198,16 @@ int sim_run(const sim_config *c, int model, sim_result *res, trj_traj *traj)
                      fmin(c->t_end - in->pulse_onset, 0.25), in->amplitude);
         goto done;
     }
+    /* deliberate pulse errors (figure 6.4), after matching */
+    width += in->width_error;
+    r.u.pulse_ag = in->pulse_ag * (1.0 + in->height_error);
+    if (!(width > 0.0) || in->pulse_onset + width > c->t_end) {
+        res->status = SIM_FAILMATCH;
+        snprintf(res->message, sizeof res->message,
+                 "pulse width %g s with width_error %g s is outside the run", width - in->width_error,
+                 in->width_error);
+        goto done;
+    }
     trj_traj *out = traj ? traj : cache_buf;
     if (integrate(&r, width, out, traj != NULL) != 0) {
         res->status = SIM_FAILSOLVER;

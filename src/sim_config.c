@@ -33,7 +33,8 @@ typedef struct setting {
 static const setting settings[] = {
     {"input.amplitude", K_ANY},    {"input.pulse_width", K_POS}, {"input.pulse_onset", K_NONNEG},
     {"input.pulse_ag", K_UNIT},    {"input.pulse_ant", K_UNIT},  {"input.step_ag", K_UNIT},
-    {"input.step_ant", K_UNIT},    {"input.initial", K_ANY},     {"time.end", K_POS},
+    {"input.step_ant", K_UNIT},    {"input.initial", K_ANY},     {"input.width_error", K_ANY},
+    {"input.height_error", K_ANY},     {"time.end", K_POS},
     {"time.dt", K_POS},            {"solver.rtol", K_POS},       {"solver.atol", K_POS},
 };
 #define NSETTINGS (sizeof settings / sizeof settings[0])
@@ -47,6 +48,8 @@ static double *setting_slot(sim_config *c, const char *path)
     if (!strcmp(path, "input.pulse_ant")) return &c->input.pulse_ant;
     if (!strcmp(path, "input.step_ag")) return &c->input.step_ag;
     if (!strcmp(path, "input.step_ant")) return &c->input.step_ant;
+    if (!strcmp(path, "input.width_error")) return &c->input.width_error;
+    if (!strcmp(path, "input.height_error")) return &c->input.height_error;
     if (!strcmp(path, "time.end")) return &c->t_end;
     if (!strcmp(path, "time.dt")) return &c->dt;
     if (!strcmp(path, "solver.rtol")) return &c->rtol;
@@ -216,6 +219,22 @@ int sim_config_finalize(sim_config *c, char *err, size_t errlen)
     if (!c->input.matched && c->input.pulse_onset + c->input.pulse_width > c->t_end) {
         snprintf(err, errlen, "'input.pulse_width' (%g s) runs past 'time.end' (%g s)",
                  c->input.pulse_width, c->t_end);
+        return SIM_EVALUE;
+    }
+    if (!(c->input.height_error > -1.0)) {
+        snprintf(err, errlen, "'input.height_error' %g must be > -1 (a pulse height >= 0)",
+                 c->input.height_error);
+        return SIM_EVALUE;
+    }
+    if (!c->input.matched && !(c->input.pulse_width + c->input.width_error > 0.0)) {
+        snprintf(err, errlen, "'input.width_error' %g s leaves no pulse (width %g s)",
+                 c->input.width_error, c->input.pulse_width);
+        return SIM_EVALUE;
+    }
+    if (!c->input.matched &&
+        c->input.pulse_onset + c->input.pulse_width + c->input.width_error > c->t_end) {
+        snprintf(err, errlen, "'input.width_error' %g s makes the pulse run past 'time.end' (%g s)",
+                 c->input.width_error, c->t_end);
         return SIM_EVALUE;
     }
     if (c->rtol >= 1e-2 || c->rtol < 1e-14) {
