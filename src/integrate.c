@@ -150,6 +150,7 @@ static int run_cvode(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double
     double t0 = 0.0;
     for (int piece = 0; piece < np; piece++) {
         double tb = ends[piece];
+        ctx->tin = 0.5 * (t0 + tb);
         TRY(CVodeReInit(cv, t0, w->cv_y));
         TRY(CVodeSStolerances(cv, o->rtol, o->atol));
         TRY(CVodeSetUserData(cv, ctx));
@@ -258,6 +259,7 @@ static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *
     int piece = 0;
     while (piece < np) {
         double tb = ends[piece];
+        ctx->tin = 0.5 * (t0 + tb);
         if (m->consistent(ctx, t0, y, yp) != 0) {
             snprintf(err, errlen, "no consistent state at t = %.6g s", t0);
             rc = ITG_FAIL;

@@ -27,6 +27,12 @@
 typedef struct mdl_ctx {
     const prm_values *p;
     const inp_pulse *u;
+    /* A time strictly inside the piece being integrated.  The input is
+     * piecewise constant, and the solvers evaluate the model at the piece's
+     * own end (the stop time); read at t, the input would already take the
+     * next piece's value there, a first-order error in the last step.  So
+     * the models read the input at tin, and the integrator sets it. */
+    double tin;
     /* Reduced model branch state, per muscle (see model_reduced.c):
      * active: a > c, the cube-root branch; tlin: linear tendon (Ft >= Ftc);
      * preg: passive-muscle region (0 slack, 1 exponential, 2 linear). */

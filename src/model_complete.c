@@ -26,11 +26,12 @@ static void initial(const mdl_ctx *ctx, const double rest[2], double *y)
 
 static int rhs(double t, N_Vector yv, N_Vector ydotv, void *user_data)
 {
+    (void)t; /* the input is read at ctx->tin */
     const mdl_ctx *ctx = user_data;
     const prm_values *p = ctx->p;
     const double *y = N_VGetArrayPointer(yv);
     double *yd = N_VGetArrayPointer(ydotv);
-    const double G = p->G, k = 980.0 / p->M, tau = inp_tau(ctx->u, t);
+    const double G = p->G, k = 980.0 / p->M, tau = inp_tau(ctx->u, ctx->tin);
 
     double v1 = G * y[V1] / p->Vmax, v2 = G * y[V2] / p->Vmax;
     double fact1 = y[A1] * p->Fmax * crv_fl(p, y[L1]) * (1.0 + v1 * v1 * v1);
@@ -44,19 +45,19 @@ static int rhs(double t, N_Vector yv, N_Vector ydotv, void *user_data)
     yd[V2] = k * (y[F2] - fact2 - crv_fpe(p, y[L2]) - p->Bpm * G * y[V2]);
     yd[F1] = crv_kt(p, y[F1]) * (-y[W] - G * y[V1]);
     yd[F2] = crv_kt(p, y[F2]) * (y[W] - G * y[V2]);
-    yd[A1] = (inp_n(ctx->u, 0, t) - y[A1]) / tau;
-    yd[A2] = (inp_n(ctx->u, 1, t) - y[A2]) / tau;
+    yd[A1] = (inp_n(ctx->u, 0, ctx->tin) - y[A1]) / tau;
+    yd[A2] = (inp_n(ctx->u, 1, ctx->tin) - y[A2]) / tau;
     return 0;
 }
 
 static int jac(double t, N_Vector yv, N_Vector fy, SUNMatrix J, void *user_data, N_Vector t1,
                N_Vector t2, N_Vector t3)
 {
-    (void)fy, (void)t1, (void)t2, (void)t3;
+    (void)t, (void)fy, (void)t1, (void)t2, (void)t3;
     const mdl_ctx *ctx = user_data;
     const prm_values *p = ctx->p;
     const double *y = N_VGetArrayPointer(yv);
-    const double G = p->G, k = 980.0 / p->M, tau = inp_tau(ctx->u, t);
+    const double G = p->G, k = 980.0 / p->M, tau = inp_tau(ctx->u, ctx->tin);
     SUNMatZero(J);
 #define S(i, j, v) SM_ELEMENT_D(J, i, j) = (v)
     S(TH, W, 1.0);

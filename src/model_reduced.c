@@ -84,13 +84,14 @@ static double solve_u(const mdl_ctx *ctx, int m, const double *y)
 static void derivatives(const mdl_ctx *ctx, double t, const double *y, double *yp)
 {
     const prm_values *p = ctx->p;
-    double tau = inp_tau(ctx->u, t);
+    (void)t; /* the input is read at ctx->tin */
+    double tau = inp_tau(ctx->u, ctx->tin);
     yp[TH] = y[W];
     yp[W] = (y[F1] - y[F2] - p->Bg_red_eff * y[W] - p->Kg * y[TH]) / p->Jg;
     yp[F1] = crv_kt_branch(p, y[F1], ctx->tlin[0]) * (-y[W] - p->Vmax * y[U1]);
     yp[F2] = crv_kt_branch(p, y[F2], ctx->tlin[1]) * (y[W] - p->Vmax * y[U2]);
-    yp[A1] = (inp_n(ctx->u, 0, t) - y[A1]) / tau;
-    yp[A2] = (inp_n(ctx->u, 1, t) - y[A2]) / tau;
+    yp[A1] = (inp_n(ctx->u, 0, ctx->tin) - y[A1]) / tau;
+    yp[A2] = (inp_n(ctx->u, 1, ctx->tin) - y[A2]) / tau;
     yp[U1] = 0.0; /* unknown; IDA's first corrector fixes the predictor */
     yp[U2] = 0.0;
 }

@@ -60,7 +60,7 @@ typedef struct run_state {
 /* Integrate with pulse width width into out and compute the metrics. */
 static int integrate(run_state *r, double width, trj_traj *out, int full)
 {
-    mdl_ctx ctx = {&r->p, &r->u, {1, 1}, {0, 0}, {1, 1}};
+    mdl_ctx ctx = {&r->p, &r->u, 0.0, {1, 1}, {0, 0}, {1, 1}};
     itg_opts o = {r->c->t_end, r->c->dt, r->c->rtol, r->c->atol, 0};
     if (r->c->fault == 1)
         o.max_steps = 5; /* test-only: a genuine solver failure */
@@ -174,7 +174,7 @@ int sim_run(const sim_config *c, int model, sim_result *res, trj_traj *traj)
     res->step_ag = r.u.step_ag;
     res->step_ant = r.u.step_ant;
 
-    mdl_ctx ctx = {p, &r.u, {1, 1}, {0, 0}, {1, 1}};
+    mdl_ctx ctx = {p, &r.u, 0.0, {1, 1}, {0, 0}, {1, 1}};
     if (in->initial == INP_INITIAL_EQUILIBRIUM) {
         double rest[2];
         if (eq_muscle(p, p->a0, p->ltmp, &rest[0], &rest[1]) != EQ_OK) {

@@ -1,0 +1,353 @@
+/* unit_model.c - the plant engine against independent evidence:
+ * curves against values worked by hand, continuity and inverses, the static
+ * equilibrium, rest without input, convergence in tolerance, CVODE against
+ * a fixed-step Runge-Kutta written here, the M -> 0 limit, plausibility of a
+ * 10 deg saccade, and robustness of both models over amplitudes 0.5-40 deg. */
+#include "check.h"
+#include "curves.h"
+#include "equil.h"
+#include "integrate.h"
+#include "model.h"
+#include "sim.h"
+
+#include <math.h>
+#include <nvector/nvector_serial.h>
+#include <sunmatrix/sunmatrix_dense.h>
+#include <stdlib.h>
+#include <string.h>
+
+static sim_config defaults(void)
+{
+    sim_config c;
+    char err[256];
+    sim_config_defaults(&c);
+    if (sim_config_finalize(&c, err, sizeof err) != SIM_OK)
+        fprintf(stderr, "finalize: %s\n", err);
+    return c;
+}
+
+/* Table 4.1 with ltc and lmc taken from the spec's derived relations, so
+ * that the curves are exactly continuous at the knees. */
+static prm_values consistent_params(void)
+{
+    prm_values p;
+    char err[128];
+    prm_defaults(&p);
+    p.kte = (p.ks - p.ktl) / p.Ftc;
+    p.kme = (p.kpm - p.kml) / p.Fmc;
+    prm_finalize(&p, err, sizeof err);
+    p.ltc = p.lts + log(p.ks / p.ktl) / (p.kte * p.G);
+    p.lmc = p.lms + log(p.kpm / p.kml) / (p.kme * p.G);
+    prm_finalize(&p, err, sizeof err);
+    return p;
+}
+
+static void test_curves(void)
+{
+    prm_values p;
+    char err[128];
+    prm_defaults(&p);
+    prm_finalize(&p, err, sizeof err);
+    /* worked by hand (Table 4.1, G = 180/(pi 1.24) = 46.2062738) */
+    CHECK_NEAR(p.G, 46.2062738009, 1e-9, "G");
+    CHECK_NEAR(crv_fl(&p, 4.65), 1.0, 1e-15, "Fl(lopt)");
+    CHECK_NEAR(crv_fl(&p, 4.0), 0.921840675223, 1e-11, "Fl(4.0)");
+    CHECK_NEAR(crv_fl(&p, 2.0), 0.0, 0.0, "Fl clamped below 0");
+    CHECK_NEAR(crv_fv(-1.0), 0.0, 1e-15, "Fv(-1)");
+    CHECK_NEAR(crv_fv(1.0), 2.0, 1e-15, "Fv(+1)");
+    CHECK_NEAR(crv_fv(0.5), 1.125, 1e-15, "Fv(0.5)");
+    CHECK_NEAR(crv_fpe(&p, 4.0), 2.31141338819, 1e-10, "Fpe(4.0) = 2.31 gt (spec: not 3)");
+    CHECK_NEAR(crv_fpe(&p, 5.0), 28.3171292842, 1e-9, "Fpe(5.0), linear branch");
+    CHECK_NEAR(crv_fpe(&p, 3.6), 0.0, 0.0, "Fpe below slack");
+    CHECK_NEAR(crv_ft(&p, 0.4), 16.2314773024, 1e-9, "Ft(0.4)");
+    CHECK_NEAR(crv_ft(&p, 0.6), 37.8550665461, 1e-9, "Ft(0.6), linear branch");
+    CHECK_NEAR(crv_lt(&p, 20.0), 0.438788888419, 1e-11, "lt(Ft0) = 0.4388 cm");
+    CHECK_NEAR(p.ltmp, 4.438788888419, 1e-11, "ltmp = lmp + lt(Ft0)");
+    CHECK_NEAR(crv_kt(&p, 10.0), 0.0333 * 10 + 1.5, 1e-15, "Kt(10)");
+    CHECK_NEAR(crv_kt(&p, 40.0), 2.5, 0.0, "Kt(40)");
+    CHECK_NEAR(0.17 * 100 * crv_fl(&p, 4.0), 15.6712914788, 1e-9, "initial Fact = 15.67 gt (spec)");
+
+    /* Printed Table 4.1: the knees have the small jumps the residuals of
+     * spec section 2 predict (Ft: 0.03 gt at ltc; Fpe: 0.02 gt at lmc). */
+    double e = 1e-12;
+    double jt = crv_ft(&p, p.ltc) - crv_ft(&p, p.ltc - e);
+    double jp = crv_fpe(&p, p.lmc) - crv_fpe(&p, p.lmc - e);
+    CHECK(fabs(jt) < 0.05 && fabs(jt) > 1e-3, "printed Ft jump at ltc %g", jt);
+    CHECK(fabs(jp) < 0.05 && fabs(jp) > 1e-3, "printed Fpe jump at lmc %g", jp);
+
+    /* With the relations exact, value and slope are continuous at both. */
+    prm_values q = consistent_params();
+    CHECK_NEAR(crv_ft(&q, q.ltc + e), crv_ft(&q, q.ltc - e), 1e-9, "Ft continuous at ltc");
+    double st_lo = q.G * (q.kte * crv_ft(&q, q.ltc - e) + q.ktl), st_hi = q.G * q.ks;
+    CHECK_REL(st_lo, st_hi, 1e-9, "Ft slope continuous at ltc");
+    CHECK_NEAR(crv_fpe(&q, q.lmc + e), crv_fpe(&q, q.lmc - e), 1e-9, "Fpe continuous at lmc");
+    CHECK_REL(crv_dfpe(&q, q.lmc - e), crv_dfpe(&q, q.lmc + e), 1e-9, "Fpe slope at lmc");
+    CHECK_NEAR(crv_kt(&q, q.Ftc - e), crv_kt(&q, q.Ftc + e), 1e-9, "Kt continuous at Ftc");
+
+    /* inverses */
+    double worst = 0;
+    for (double lt = q.lts + 1e-4; lt < 0.7; lt += 1e-3)
+        worst = fmax(worst, fabs(crv_lt(&q, crv_ft(&q, lt)) - lt));
+    CHECK(worst < 1e-12, "lt(Ft(lt)) = lt: worst %g cm", worst);
+    worst = 0;
+    for (double v = -1.5; v <= 1.5; v += 0.01)
+        worst = fmax(worst, fabs(crv_fv_inv(crv_fv(v)) - v));
+    CHECK(worst < 1e-12, "Fv inverse round-trips: worst %g", worst);
+    CHECK_NEAR(crv_vnorm(&p, crv_vmuscle(&p, 0.3)), 0.3, 1e-15, "velocity normalization");
+    /* dFl and dFpe against centred differences */
+    for (double lm = 3.0; lm < 5.5; lm += 0.37) {
+        double h = 1e-6;
+        CHECK_NEAR(crv_dfl(&p, lm), (crv_fl(&p, lm + h) - crv_fl(&p, lm - h)) / (2 * h), 1e-6,
+                   "dFl");
+        if (fabs(lm - p.lms) > 1e-3 && fabs(lm - p.lmc) > 1e-3)
+            CHECK_REL(crv_dfpe(&p, lm), (crv_fpe(&p, lm + h) - crv_fpe(&p, lm - h)) / (2 * h),
+                      1e-6, "dFpe");
+    }
+}
+
+static void test_equilibrium(void)
+{
+    sim_config c = defaults();
+    const prm_values *p = &c.prm[0];
+    double lm, ft;
+    CHECK(eq_muscle(p, p->a0, p->ltmp, &lm, &ft) == EQ_OK, "resting muscle solves");
+    double r1 = ft - (p->a0 * p->Fmax * crv_fl(p, lm) + crv_fpe(p, lm));
+    double r2 = lm + crv_lt(p, ft) - p->ltmp;
+    CHECK(fabs(r1) < 1e-10, "force balance residual %g gt", r1);
+    CHECK(fabs(r2) < 1e-10, "path residual %g cm", r2);
+    for (double th = 1; th <= 30; th += 7) {
+        double ag, ant, torque;
+        CHECK(eq_step_levels(p, th, &ag, &ant) == EQ_OK, "step levels for %g deg", th);
+        CHECK(eq_torque(p, th, ag, ant, &torque) == EQ_OK && fabs(torque) < 1e-10,
+              "torque residual at %g deg: %g gt", th, torque);
+        CHECK(ag > p->a0 && ant < p->a0 && fabs((ag - p->a0) - (p->a0 - ant)) < 1e-12 + (ant == 0) * 1,
+              "reciprocal innervation %g %g", ag, ant);
+        double back;
+        CHECK(eq_rest(p, ag, ant, &back) == EQ_OK && fabs(back - th) < 1e-9,
+              "rest position of the step levels %g vs %g", back, th);
+    }
+    double ag, ant;
+    CHECK(eq_step_levels(p, 45.0, &ag, &ant) == EQ_NOROOT, "45 deg cannot be held with a <= 1");
+
+    /* At rest with no pulse the state stays at rest (both models). */
+    c.input.initial = INP_INITIAL_EQUILIBRIUM;
+    c.input.amplitude = 0.0;
+    c.input.pulse_ag = c.input.pulse_ant = c.input.step_ag = c.input.step_ant = p->a0;
+    for (int m = 0; m < SIM_NMODELS; m++) {
+        trj_traj *t = trj_new(4096);
+        sim_result r;
+        CHECK(sim_run(&c, m, &r, t) == SIM_OK, "%s at rest runs: %s", sim_model_names[m],
+              r.message);
+        double wth = 0, ww = 0, wf = 0;
+        for (size_t i = 0; i < t->n; i++) {
+            const double *row = trj_row(t, i);
+            wth = fmax(wth, fabs(row[TRJ_THETA]));
+            ww = fmax(ww, fabs(row[TRJ_DTHETA]));
+            wf = fmax(wf, fabs(row[TRJ_FT1] - trj_row(t, 0)[TRJ_FT1]));
+        }
+        CHECK(wth < 1e-9 && ww < 1e-7 && wf < 1e-7, "%s stays at rest: |theta| %g, |w| %g, dFt %g",
+              sim_model_names[m], wth, ww, wf);
+        trj_free(t);
+    }
+}
+
+static double peak(sim_config *c, int m, double rtol, double atol)
+{
+    sim_result r;
+    c->rtol = rtol, c->atol = atol;
+    sim_run(c, m, &r, NULL);
+    return r.status == SIM_OK ? r.m.peak_velocity : (double)NAN;
+}
+
+static void test_convergence(void)
+{
+    sim_config c = defaults();
+    for (int m = 0; m < SIM_NMODELS; m++) {
+        double d = peak(&c, m, 1e-6, 1e-8), h = peak(&c, m, 0.5e-6, 0.5e-8);
+        double tight = peak(&c, m, 1e-9, 1e-11);
+        /* issue 2: halving the default tolerances changes peak velocity by < 0.01 % */
+        CHECK(fabs(d - h) / h < 1e-4, "%s: halving tolerances moves peak velocity by %.2g %%",
+              sim_model_names[m], 100 * fabs(d - h) / h);
+        CHECK(fabs(d - tight) / tight < 1e-5, "%s: default vs rtol 1e-9: %.2g relative",
+              sim_model_names[m], fabs(d - tight) / tight);
+    }
+}
+
+/* Classical Runge-Kutta, fixed step h, on the complete model's right-hand
+ * side: independent of CVODE's error control and interpolation. */
+static void rk4(mdl_ctx *ctx, double *y, double t0, double t1, double h, N_Vector yv,
+                N_Vector kv)
+{
+    int n = 10;
+    double *yy = N_VGetArrayPointer(yv), *k = N_VGetArrayPointer(kv);
+    long steps = lround((t1 - t0) / h);
+    ctx->tin = 0.5 * (t0 + t1); /* [t0, t1] lies inside one piece of the input */
+    for (long s = 0; s < steps; s++) {
+        double t = t0 + (double)s * h, k1[10], k2[10], k3[10], k4[10];
+        for (int i = 0; i < n; i++) yy[i] = y[i];
+        mdl_complete.rhs(t, yv, kv, (void *)ctx);
+        for (int i = 0; i < n; i++) k1[i] = k[i], yy[i] = y[i] + 0.5 * h * k1[i];
+        mdl_complete.rhs(t + 0.5 * h, yv, kv, (void *)ctx);
+        for (int i = 0; i < n; i++) k2[i] = k[i], yy[i] = y[i] + 0.5 * h * k2[i];
+        mdl_complete.rhs(t + 0.5 * h, yv, kv, (void *)ctx);
+        for (int i = 0; i < n; i++) k3[i] = k[i], yy[i] = y[i] + h * k3[i];
+        mdl_complete.rhs(t + h, yv, kv, (void *)ctx);
+        for (int i = 0; i < n; i++) k4[i] = k[i];
+        for (int i = 0; i < n; i++) y[i] += h / 6.0 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]);
+    }
+}
+
+static void test_against_rk4(void)
+{
+    sim_config c = defaults();
+    c.rtol = 1e-10, c.atol = 1e-12;
+    trj_traj *t = trj_new(4096);
+    sim_result r;
+    CHECK(sim_run(&c, SIM_COMPLETE, &r, t) == SIM_OK, "complete runs");
+    const prm_values *p = &c.prm[0];
+    inp_pulse u = {0, 0.022, p->a0, 1.0, 0.0, r.step_ag, r.step_ant, p->tau_act, p->tau_deact};
+    mdl_ctx ctx = {p, &u, 0.0, {1, 1}, {0, 0}, {1, 1}};
+    SUNContext sun;
+    SUNContext_Create(NULL, &sun);
+    N_Vector yv = N_VNew_Serial(10, sun), kv = N_VNew_Serial(10, sun);
+    double y[10];
+    mdl_complete.initial(&ctx, NULL, y);
+    double h = 1e-6, worst_th = 0, worst_w = 0;
+    /* grid points every 1e-4 s; 0.022 s is a grid point, so RK4 steps land on the edge */
+    for (size_t i = 1; i < t->n && i <= 1000; i++) {
+        rk4(&ctx, y, (double)(i - 1) * 1e-4, (double)i * 1e-4, h, yv, kv);
+        worst_th = fmax(worst_th, fabs(y[0] - trj_row(t, i)[TRJ_THETA]));
+        worst_w = fmax(worst_w, fabs(y[1] - trj_row(t, i)[TRJ_DTHETA]));
+    }
+    CHECK(worst_th < 1e-6, "CVODE (rtol 1e-10) vs RK4 (h 1 us): theta within %g deg", worst_th);
+    CHECK(worst_w < 1e-4, "CVODE vs RK4: velocity within %g deg/s", worst_w);
+    /* and the analytic Jacobian against differences of the right-hand side */
+    SUNMatrix J = SUNDenseMatrix(10, 10, sun);
+    double *yy = N_VGetArrayPointer(yv);
+    double ys[10] = {3, 200, 4.1, -5, 4.3, 3, 35, 15, 0.6, 0.05};
+    for (int i = 0; i < 10; i++) yy[i] = ys[i];
+    mdl_complete.jac(0.01, yv, NULL, J, &ctx, NULL, NULL, NULL);
+    double worst = 0;
+    for (int j = 0; j < 10; j++) {
+        double f1[10], f0[10], hj = 1e-6 * fmax(1.0, fabs(ys[j]));
+        for (int i = 0; i < 10; i++) yy[i] = ys[i];
+        yy[j] = ys[j] + hj;
+        mdl_complete.rhs(0.01, yv, kv, &ctx);
+        memcpy(f1, N_VGetArrayPointer(kv), sizeof f1);
+        yy[j] = ys[j] - hj;
+        mdl_complete.rhs(0.01, yv, kv, &ctx);
+        memcpy(f0, N_VGetArrayPointer(kv), sizeof f0);
+        for (int i = 0; i < 10; i++) {
+            double fd = (f1[i] - f0[i]) / (2 * hj), an = SM_ELEMENT_D(J, i, j);
+            worst = fmax(worst, fabs(fd - an) / fmax(1.0, fabs(an)));
+        }
+    }
+    CHECK(worst < 1e-5, "analytic Jacobian vs differences: worst relative %g", worst);
+    SUNMatDestroy(J);
+    N_VDestroy(yv);
+    N_VDestroy(kv);
+    SUNContext_Free(&sun);
+    trj_free(t);
+}
+
+/* The complete model with M -> 0 and Bpm = 0 approaches the reduced model
+ * with the same globe viscosity.  The approach is slow (about sqrt(M)): the
+ * massless limit leaves a fast muscle oscillation at sqrt(980 Kt G / M)
+ * whose only damping is the force-velocity curve, and that damping is
+ * proportional to v^2, zero at isometric.  Measured: peak velocity differs
+ * by 1.2 % at M/10, 0.27 % at M/100, 0.055 % at M/1000. */
+static void test_mass_limit(void)
+{
+    char err[256];
+    sim_config c;
+    sim_config_defaults(&c);
+    sim_set_number(&c, "params.Bpm", 0.0, err, sizeof err); /* Bg_reduced = Bg + 0 = Bg */
+    sim_config_finalize(&c, err, sizeof err);
+    CHECK_NEAR(c.prm[SIM_REDUCED].Bg_red_eff, c.prm[SIM_COMPLETE].Bg, 0.0, "same globe viscosity");
+    sim_result red;
+    trj_traj *tr = trj_new(4096), *tc = trj_new(4096);
+    CHECK(sim_run(&c, SIM_REDUCED, &red, tr) == SIM_OK, "reduced, Bpm 0: %s", red.message);
+    double prev = INFINITY;
+    for (double f = 0.01; f >= 0.0009; f /= 10) {
+        sim_config cm = c;
+        cm.prm[SIM_COMPLETE].M = 0.748 * f;
+        sim_result com;
+        CHECK(sim_run(&cm, SIM_COMPLETE, &com, tc) == SIM_OK, "complete, M %g: %s", 0.748 * f,
+              com.message);
+        double rel = fabs(com.m.peak_velocity - red.m.peak_velocity) / red.m.peak_velocity;
+        double dth = 0;
+        for (size_t i = 0; i < tc->n && i < tr->n; i++)
+            dth = fmax(dth, fabs(trj_row(tc, i)[TRJ_THETA] - trj_row(tr, i)[TRJ_THETA]));
+        CHECK(rel < prev, "difference shrinks with M: %g at M = %g", rel, 0.748 * f);
+        prev = rel;
+        if (f < 0.005) {
+            CHECK(rel < 1e-3, "M/1000: peak velocity within 0.1 %% of reduced (%.3g %%)", 100 * rel);
+            CHECK(dth < 0.05, "M/1000: position within 0.05 deg of reduced (%g)", dth);
+        }
+    }
+    trj_free(tr);
+    trj_free(tc);
+}
+
+static void test_plausibility(void)
+{
+    sim_config c = defaults();
+    c.input.matched = 1;
+    for (int m = 0; m < SIM_NMODELS; m++) {
+        sim_result r;
+        CHECK(sim_run(&c, m, &r, NULL) == SIM_OK, "%s matched 10 deg: %s", sim_model_names[m],
+              r.message);
+        /* spec section 11 at A = 10: Inchingolo 333 deg/s, exponential fits 432-532 */
+        double lo = 1000 * 10 / (18 + 1.2 * 10), hi = 700 * (1 - exp(-10.0 / 7));
+        if (m == SIM_COMPLETE)
+            CHECK(r.m.peak_velocity >= lo && r.m.peak_velocity <= hi,
+                  "complete 10 deg peak velocity %g in the main-sequence band [%g, %g]",
+                  r.m.peak_velocity, lo, hi);
+        CHECK(fabs(r.m.amplitude - 10) < 0.5, "%s lands within 0.5 deg: %g", sim_model_names[m],
+              r.m.amplitude);
+        CHECK(r.m.pulse_width > 0.020 && r.m.pulse_width < 0.025 + 0.002 * m,
+              "%s matched width %g s near Clark's 20-25 ms", sim_model_names[m], r.m.pulse_width);
+    }
+}
+
+/* Both models on every amplitude 0.5-40 deg; above the hold limit (about
+ * 36.5 deg with step_ag <= 1) with full reciprocal step levels (1, 0). */
+static void test_robustness(void)
+{
+    double amps[] = {0.5, 1, 2, 5, 10, 15, 20, 25, 30, 35, 38, 40};
+    for (size_t i = 0; i < sizeof amps / sizeof amps[0]; i++) {
+        sim_config c = defaults();
+        c.input.amplitude = amps[i];
+        /* Up to 30 deg matched widths.  Above, the over-damped reduced model
+         * creeps for more than 0.2 s (its antagonist on the passive branch
+         * leaves out a Fmax Fl, so it settles short of the static target:
+         * 34.7 deg for 35) and no width lands it; use a long fixed pulse. */
+        if (amps[i] <= 30) {
+            c.input.matched = 1;
+        } else {
+            c.t_end = 0.4;
+            c.input.pulse_width = 0.15;
+        }
+        if (amps[i] >= 36.5)
+            c.input.step_ag = 1.0, c.input.step_ant = 0.0;
+        for (int m = 0; m < SIM_NMODELS; m++) {
+            sim_result r;
+            int st = sim_run(&c, m, &r, NULL);
+            CHECK(st == SIM_OK, "%s %g deg: %s", sim_model_names[m], amps[i], r.message);
+            CHECK(r.m.steps < 5000, "%s %g deg: %ld steps", sim_model_names[m], amps[i],
+                  r.m.steps);
+        }
+    }
+}
+
+int main(void)
+{
+    test_curves();
+    test_equilibrium();
+    test_convergence();
+    test_against_rk4();
+    test_mass_limit();
+    test_plausibility();
+    test_robustness();
+    return check_done("model");
+}
