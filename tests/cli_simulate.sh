@@ -1,0 +1,68 @@
+#!/bin/sh
+# cli_simulate.sh - the params and simulate commands as a user runs them:
+# the CSV contract, the trajectory file, and bad arguments (exit 2, a one-line
+# message that names the key).
+S=${SACCADE:-build/saccade}
+pass=0; fail=0
+ok() { pass=$((pass + 1)); }
+bad() { fail=$((fail + 1)); echo "FAIL: $*" >&2; }
+check() { if eval "$2"; then ok; else bad "$1"; fi; }
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+
+hdr='model,amplitude_target,pulse_width,peak_velocity,t_peak,duration,amplitude,final_position,overshoot,glissade,skewness,peak_force_ag,peak_force_ant,min_force_ant,steps,rhs_calls,jac_evals,cpu_seconds'
+"$S" simulate >"$tmp/out.csv" 2>"$tmp/err"; rc=$?
+check "simulate exits 0" '[ $rc = 0 ]'
+check "simulate header" '[ "$(head -1 "$tmp/out.csv")" = "$hdr" ]'
+check "one row per model" '[ "$(cut -d, -f1 "$tmp/out.csv" | tail -n +2 | tr "\n" " ")" = "complete reduced " ]'
+check "defaults 10 deg 22 ms" '[ "$(sed -n 2p "$tmp/out.csv" | cut -d, -f2,3)" = "10,0.022" ]'
+check "18 columns" '[ "$(sed -n 3p "$tmp/out.csv" | awk -F, "{print NF}")" = 18 ]'
+
+"$S" simulate --model complete --amplitude 5 --pulse-width matched --t-end 0.15 --dt 0.0005 \
+    --trajectory "$tmp/t.csv" >"$tmp/o2.csv"; rc=$?
+check "matched run exits 0" '[ $rc = 0 ]'
+check "one model row" '[ $(wc -l <"$tmp/o2.csv") = 2 ]'
+check "matched width reported" 'sed -n 2p "$tmp/o2.csv" | cut -d, -f3 | grep -q "^0\.01"'
+check "trajectory header" '[ "$(head -1 "$tmp/t.csv")" = "model,t,theta,dtheta,lm1,dlm1,lm2,dlm2,Ft1,Ft2,a1,a2,n1,n2,Fact1,Fact2,Fpe1,Fpe2" ]'
+check "trajectory rows on the grid (0..0.15 by 0.0005: 301)" '[ $(wc -l <"$tmp/t.csv") = 302 ]'
+check "trajectory last time" '[ "$(tail -1 "$tmp/t.csv" | cut -d, -f2)" = "0.150000" ]'
+check "no temporary left" '[ -z "$(ls "$tmp" | grep tmp)" ]'
+
+"$S" simulate --set Bpm=0.08 --model reduced >/dev/null; check "--set Bpm=0.08 accepted" '[ $? = 0 ]'
+
+expect2() { # name, key to be named, args...
+    name=$1; key=$2; shift 2
+    "$S" "$@" >/dev/null 2>"$tmp/e"; rc=$?
+    check "$name: exit 2 (got $rc)" '[ $rc = 2 ]'
+    check "$name: one line" '[ $(wc -l <"$tmp/e") = 1 ]'
+    check "$name: names '$key'" 'grep -q -e "$key" "$tmp/e"'
+}
+expect2 "unknown key" "'Bpmm'" simulate --set Bpmm=0.1
+check "unknown key suggests Bpm" "grep -q \"'Bpm'\" \"$tmp/e\""
+expect2 "non-number" "'Bpm'" simulate --set Bpm=abc
+expect2 "negative mass" "'M'" simulate --set M=-1
+expect2 "NaN" "'Kg'" simulate --set Kg=nan
+expect2 "infinite" "'Fmax'" simulate --set Fmax=inf
+expect2 "a0 outside [0, 1]" "'a0'" simulate --set a0=1.5
+expect2 "zero time constant" "'tau_act'" simulate --set tau_act=0
+expect2 "dt above t-end" "time.dt" simulate --dt 0.5 --t-end 0.2
+expect2 "pulse past the run" "pulse_width" simulate --pulse-width 0.3
+expect2 "negative pulse width" "pulse_width" simulate --pulse-width -0.01
+expect2 "bad model" "--model" simulate --model both2
+expect2 "unknown option" "--frobnicate" simulate --frobnicate
+expect2 "missing value" "--amplitude" simulate --amplitude
+expect2 "params unknown key" "'lmx'" params --set lmx=1
+
+"$S" simulate --help >"$tmp/h"; rc=$?
+check "help exits 0" '[ $rc = 0 ]'
+for o in --model --amplitude --pulse-width --set --t-end --dt --trajectory --initial --rtol --atol; do
+    check "help documents $o" 'grep -q -- "$o" "$tmp/h"'
+done
+"$S" params >"$tmp/p"; rc=$?
+check "params exits 0" '[ $rc = 0 ]'
+check "params lists Vmax with unit" 'grep -q "^Vmax .*5689 .*deg/s" "$tmp/p"'
+check "params prints residuals" 'grep -q "ltc = lts + ln(ks/ktl)/(kte G)" "$tmp/p"'
+check "params shows derived Bg_reduced" 'grep -q "^Bg_reduced .*0.1358" "$tmp/p"'
+"$S" params --set Bpm=0.1 | grep -q "^Bg_reduced .*0.2158"; check "Bg_reduced follows Bpm" '[ $? = 0 ]'
+
+echo "cli_simulate: $pass passed, $fail failed"
+[ $fail = 0 ]
