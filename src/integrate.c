@@ -127,6 +127,12 @@ static int run_cvode(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double
         w->cv_tmp = N_VNew_Serial(n, w->sun);
         if (!w->cv_y || !w->cv_tmp)
             return ITG_ENOMEM;
+        /* Fused vector operations: without them CVodeGetDky's linear
+         * combination of the Nordsieck columns runs as a chain of
+         * N_VLinearSum calls, and sampling the 2001 grid points cost a third
+         * of the run (callgrind). CVODE clones its work vectors from y. */
+        N_VEnableFusedOps_Serial(w->cv_y, SUNTRUE);
+        N_VEnableFusedOps_Serial(w->cv_tmp, SUNTRUE);
         w->cvode = CVodeCreate(CV_BDF, w->sun);
         w->cv_A = SUNDenseMatrix(n, n, w->sun);
         w->cv_LS = SUNLinSol_Dense(w->cv_y, w->cv_A, w->sun);
@@ -212,6 +218,8 @@ static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *
         for (size_t i = 0; i < sizeof v / sizeof v[0]; i++)
             if (!(*v[i] = N_VNew_Serial(n, w->sun)))
                 return ITG_ENOMEM;
+            else
+                N_VEnableFusedOps_Serial(*v[i], SUNTRUE); /* as for CVODE above */
         w->ida = IDACreate(w->sun);
         w->ida_A = SUNDenseMatrix(n, n, w->sun);
         w->ida_LS = SUNLinSol_Dense(w->ida_y, w->ida_A, w->sun);
