@@ -1,0 +1,161 @@
+/* unit_figures.c - every figure kind renders a PNG of the right size from
+ * small real runs; fig_validate rejects bad kinds and options at FILE:LINE:COL. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "check.h"
+#include "figures.h"
+
+const char *__lsan_default_suppressions(void);
+const char *__lsan_default_suppressions(void) { return "leak:libOSMesa.so\n"; }
+
+static const char good[] =
+    "name: figs\n"
+    "title: every kind\n"
+    "time: {end: 0.08, dt: 0.0005}\n"
+    "sweep:\n"
+    "  grid:\n"
+    "    input.amplitude: [5, 10]\n"
+    "  zip:\n"
+    "    input.width_error: [0, 0.002, 0]\n"
+    "    input.height_error: [0, 0, 0.1]\n"
+    "outputs:\n"
+    "  figures:\n"
+    "    - {kind: trajectory, name: traj}\n"
+    "    - {kind: velocity, name: vel, select: {input.amplitude: 10}}\n"
+    "    - {kind: phase, name: phase, model: complete}\n"
+    "    - {kind: force, name: force, select: {input.amplitude: 5, input.width_error: 0}}\n"
+    "    - {kind: activation, name: act, select: {input.amplitude: 5, input.width_error: 0,"
+    " input.height_error: 0}, model: complete}\n"
+    "    - {kind: overlay, name: ov, y: Ft1, width: 640, height: 480}\n"
+    "    - {kind: four-panel, name: four, select: {input.amplitude: 10, input.width_error: 0,"
+    " input.height_error: 0}, model: reduced, t_max: 0.06}\n"
+    "    - {kind: metric, name: met, x: input.amplitude, reference: main-sequence,"
+    " select: {input.width_error: 0, input.height_error: 0}, y: [peak_velocity, duration]}\n"
+    "    - {kind: sensitivity, name: sens, x: input.amplitude,"
+    " select: {input.width_error: 0, input.height_error: 0}}\n"
+    "    - {kind: curves, name: c1, which: force-length}\n"
+    "    - {kind: curves, name: c2, which: force-velocity}\n"
+    "    - {kind: curves, name: c4, which: tendon}\n"
+    "    - {kind: curves, name: c5, which: passive}\n"
+    "    - {kind: glissade, name: gl, select: {input.amplitude: 10}, model: complete}\n";
+
+static const struct { const char *name; int w, h; } expect[] = {
+    {"traj", 1200, 900}, {"vel", 1200, 900}, {"phase", 1200, 900}, {"force", 1800, 750},
+    {"act", 1200, 900}, {"ov", 640, 480}, {"four", 1600, 1200}, {"met", 1100, 1200},
+    {"sens", 1800, 650}, {"c1", 1200, 900}, {"c2", 1200, 900}, {"c4", 1200, 900},
+    {"c5", 1200, 900}, {"gl", 1800, 800}};
+
+static int text_study;
+static void on_text(void *user, const char *key, const char *value)
+{
+    (void)user;
+    if (!strcmp(key, "Study") && !strcmp(value, "figs"))
+        text_study = 1;
+}
+
+static void test_render(void)
+{
+    char err[1024], dir[] = "/tmp/unit_figures.XXXXXX";
+    study *s = NULL;
+    int rc = study_load_string("good.yaml", good, sizeof good - 1, 0, &s, err, sizeof err);
+    CHECK(rc == 0, "load: %s", err);
+    if (rc)
+        return;
+    CHECK(fig_validate(s, err, sizeof err) == 0, "validate: %s", err);
+    CHECK(fig_needs_trajectories(s) == 1, "needs trajectories");
+    size_t n = 0;
+    fig_run *runs = calloc(s->njobs * 2, sizeof *runs);
+    sim_result *res = calloc(s->njobs * 2, sizeof *res);
+    trj_traj **tr = calloc(s->njobs * 2, sizeof *tr);
+    for (size_t j = 0; j < s->njobs; j++)
+        for (int m = 0; m < SIM_NMODELS; m++) {
+            /* every other run without a trajectory: the module simulates it again */
+            tr[n] = n % 2 ? NULL : trj_new(256);
+            sim_run(&s->jobs[j].cfg, m, &res[n], tr[n]);
+            runs[n] = (fig_run){&s->jobs[j], m, &res[n], tr[n]};
+            n++;
+        }
+    CHECK(mkdtemp(dir) != NULL, "mkdtemp");
+    rc = fig_render_study(s, runs, n, dir, err, sizeof err);
+    CHECK(rc == 0, "render: %d %s", rc, err);
+    for (size_t i = 0; i < sizeof expect / sizeof expect[0]; i++) {
+        char path[256];
+        rnd_canvas c = {0};
+        snprintf(path, sizeof path, "%s/%s.png", dir, expect[i].name);
+        text_study = 0;
+        rc = rnd_png_read_file(path, &c, on_text, NULL);
+        CHECK(rc == 0, "%s: read back: %d", path, rc);
+        CHECK(c.w == expect[i].w && c.h == expect[i].h, "%s: %dx%d, expected %dx%d", path, c.w,
+              c.h, expect[i].w, expect[i].h);
+        CHECK(text_study, "%s: Study metadata", path);
+        rnd_canvas_release(&c);
+        unlink(path);
+    }
+    const char *csvs[] = {"sens.csv", "gl.csv"};
+    for (int i = 0; i < 2; i++) {
+        char path[256], line[256];
+        snprintf(path, sizeof path, "%s/%s", dir, csvs[i]);
+        FILE *f = fopen(path, "r");
+        int lines = 0;
+        CHECK(f != NULL, "%s exists", path);
+        while (f && fgets(line, sizeof line, f))
+            lines++;
+        CHECK(lines >= 3, "%s: %d lines", path, lines);
+        if (f)
+            fclose(f);
+        unlink(path);
+    }
+    rmdir(dir);
+    for (size_t i = 0; i < n; i++)
+        trj_free(tr[i]);
+    free(tr);
+    free(res);
+    free(runs);
+    study_free(s);
+}
+
+/* A bad figure: the message names the file, line and column. */
+static void bad(const char *figure, const char *want_pos, const char *want_text)
+{
+    char text[1024], err[1024] = "";
+    study *s = NULL;
+    snprintf(text, sizeof text,
+             "name: bad\ntitle: bad\nsweep:\n  grid:\n    input.amplitude: [5, 10]\n"
+             "outputs:\n  figures:\n    - %s\n", figure);
+    int rc = study_load_string("bad.yaml", text, strlen(text), 0, &s, err, sizeof err);
+    CHECK(rc == 0, "load %s: %s", figure, err);
+    if (rc)
+        return;
+    rc = fig_validate(s, err, sizeof err);
+    CHECK(rc == FIG_EOPTION, "%s: rc %d", figure, rc);
+    CHECK(!strncmp(err, want_pos, strlen(want_pos)), "%s: '%s' does not start with '%s'", figure,
+          err, want_pos);
+    CHECK(strstr(err, want_text) != NULL, "%s: '%s' lacks '%s'", figure, err, want_text);
+    study_free(s);
+}
+
+static void test_validate(void)
+{
+    bad("{kind: four-panle, name: a}", "bad.yaml:8:7:", "did you mean 'four-panel'");
+    bad("{kind: trajectory, name: a, colour: red}", "bad.yaml:8:43:", "unknown option 'colour'");
+    bad("{kind: metric, name: a, y: speed, x: input.amplitude}", "bad.yaml:8:34:",
+        "'speed' is not a metric");
+    bad("{kind: metric, name: a, y: duration}", "bad.yaml:8:7:", "needs 'x: PATH'");
+    bad("{kind: metric, name: a, y: duration, x: params.M}", "bad.yaml:8:47:", "not swept");
+    bad("{kind: four-panel, name: a}", "bad.yaml:8:", "one run");
+    bad("{kind: velocity, name: a, select: {input.amplitude: 7}}", "bad.yaml:8:41:",
+        "selects no job");
+    bad("{kind: curves, name: a, which: stiffness}", "bad.yaml:8:38:", "not one of");
+    bad("{kind: overlay, name: a, y: speed}", "bad.yaml:8:35:", "not a trajectory column");
+    bad("{kind: trajectory, name: a, width: 5}", "bad.yaml:8:42:", "out of range");
+}
+
+int main(void)
+{
+    test_validate();
+    test_render();
+    return check_done("unit_figures");
+}
