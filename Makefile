@@ -76,8 +76,10 @@ $(BUILD)/obj/%.o: %.c $(BUILD)/.flags
 	@echo "CC $<"
 	@$(CC) $(CPPFLAGS) $(CFLAGS_ALL) -c $< -o $@
 
-# The commit is baked into one object only, so a new commit relinks cheaply.
-$(BUILD)/obj/src/version.o: $(BUILD)/.commit
+# The commit is baked into one object only (the runner writes it into
+# study.json), so a new commit recompiles one file.
+$(BUILD)/obj/src/runner.o: $(BUILD)/.commit
+$(BUILD)/obj/src/runner.o: CPPFLAGS += -DSAC_GIT_COMMIT='"$(GIT_COMMIT)"'
 $(BUILD)/.commit: FORCE
 	@mkdir -p $(BUILD)
 	@echo '$(GIT_COMMIT)' | cmp -s - $@ || echo '$(GIT_COMMIT)' > $@

@@ -13,6 +13,9 @@ static const char usage[] =
     "commands:\n"
     "  params     print the parameter table and the derived-relation residuals\n"
     "  simulate   simulate one saccade with each model, metrics as CSV\n"
+    "  run        run a study file's jobs in parallel into out/<name>/\n"
+    "  validate   check a study file and print its job count\n"
+    "  list       list the study files of a directory with their titles\n"
     "\n"
     "'saccade COMMAND --help' documents each command.\n";
 
@@ -24,6 +27,9 @@ typedef struct command {
 static const command commands[] = {
     {"params", cli_params},
     {"simulate", cli_simulate},
+    {"run", cli_run},
+    {"validate", cli_validate},
+    {"list", cli_list},
 };
 
 int main(int argc, char **argv)

@@ -1,0 +1,151 @@
+/* runner.h - run every job of a study in a pool of forked workers.
+ *
+ * run_study() forks a fixed pool of worker processes (once per worker, not
+ * per job) and hands jobs out dynamically: the parent writes a job index to
+ * a worker's job pipe (up to two in flight per worker while many jobs are
+ * left, so that no worker waits for the parent); the worker runs every model of the study for
+ * that job and writes back one record (the sim_result of each model and,
+ * when asked, the trajectory rows).  The parent waits in poll() on the result
+ * pipes.  No threads, no shell.
+ *
+ * Fault isolation.  A job whose worker dies (a signal, an early exit) or
+ * stays past the job timeout (the parent SIGKILLs it) is recorded with a
+ * runner status (RUN_STATUS_*) for every model, a job queued behind it goes
+ * to another worker, a replacement worker is forked, and the other jobs
+ * still run.  Solver failures come back from the
+ * worker as the sim_result's own SIM_FAIL* status.
+ *
+ * Outputs, all under OUT/<name>/ (created by run_study; nothing is created
+ * before it is called, so a study that fails to load touches nothing):
+ *   summary.csv                     job,<swept paths>,model,status,message,
+ *                                   sim_csv_metrics_header(0)
+ *   trajectories/<id>-<model>.csv   when study->trajectories, ok runs only
+ *   study.json                      the resolved study, timings, host, commit
+ *   figures/                        created; o->figures draws into it
+ * Each file is written under a temporary name in its final directory (the
+ * name contains ".tmp.") and renamed into place once every job is done, so
+ * an interrupted or failed run leaves the previous outputs (if any) intact
+ * and no partial file.  summary.csv and the trajectories depend only on the
+ * study, never on -j or the order of completion; timings live in study.json.
+ *
+ * Signals.  run_study() catches SIGINT and SIGTERM for its duration (SIGPIPE
+ * is ignored) and restores the previous dispositions before it returns: on
+ * either it stops handing out jobs, kills the workers, removes its temporary
+ * files and returns RUN_EINTERRUPTED with the signal in results->signal.
+ * Workers reset the handlers to the defaults.
+ *
+ * Test-only fault switch: the environment variable
+ *     SACCADE_TEST_FAULT=JOBID:KIND[,JOBID:KIND...]
+ * (JOBID the 1-based job number, "7" or "007") makes that job's worker
+ *     KIND 1  run it with sim_config.fault = 1 (a genuine solver failure)
+ *     KIND 2  raise SIGSEGV            -> RUN_STATUS_CRASHED
+ *     KIND 3  sleep forever            -> RUN_STATUS_TIMEOUT (after the timeout)
+ *     KIND 4  _exit(3) without a reply -> RUN_STATUS_EXITED
+ * It exists to exercise the fault isolation; it is not a user feature.
+ *
+ * Return codes by sign: 0 every run ok, 1 some run failed (each is a row),
+ * < 0 the study could not be run or its outputs not written (RUN_E*). */
+#ifndef RUN_RUNNER_H
+#define RUN_RUNNER_H
+
+#include <stddef.h>
+#include <stdio.h>
+
+#include "sim.h"
+#include "study.h"
+#include "traj.h"
+
+enum {
+    RUN_OK = 0,
+    RUN_FAILED = 1,        /* some runs failed; the outputs are written */
+    RUN_ENOMEM = -1,
+    RUN_EIO = -2,          /* an output directory or file could not be written */
+    RUN_EFORK = -3,        /* no worker could be started (fork or pipe failed) */
+    RUN_EINTERRUPTED = -4, /* SIGINT or SIGTERM: nothing written, see ->signal */
+    RUN_EARG = -5          /* bad run_options */
+};
+
+/* Runner statuses, stored in sim_result.status next to SIM_OK and SIM_FAIL*
+ * for every model of a job whose worker did not report. */
+enum {
+    RUN_STATUS_CRASHED = 101, /* the worker was killed by a signal */
+    RUN_STATUS_TIMEOUT = 102, /* no result within the job timeout; killed */
+    RUN_STATUS_EXITED = 103   /* the worker exited without reporting */
+};
+
+/* The status column's word for a status: "ok", "solver-failed",
+ * "no-equilibrium", "no-matched-width", "crashed", "timeout", "exited"
+ * ("unknown" otherwise).  Static string. */
+const char *run_status_name(int status);
+
+/* Called after the jobs, once the outputs are in place, when the run was not
+ * interrupted: draw the figures into figdir (OUT/<name>/figures, existing
+ * and empty or holding the previous run's figures).  Returns 0, or < 0 with a
+ * one-line message in err; run_study() then returns RUN_EIO. */
+struct run_results;
+typedef int (*run_figure_fn)(const study *s, const struct run_results *r, const char *figdir,
+                             void *data, char *err, size_t errlen);
+
+typedef struct run_options {
+    int jobs;             /* workers, >= 1 (capped at the job count) */
+    const char *out_dir;  /* the study goes to out_dir/<name>/ */
+    double job_timeout;   /* seconds per job (all its models), > 0 */
+    int quiet;            /* no progress on stderr */
+    int progress;         /* RUN_PROGRESS_* */
+    int keep_trajectories; /* keep every ok run's trajectory in the results
+                              (for the figures); costs n rows x 17 doubles each */
+    run_figure_fn figures; /* may be NULL: no figures drawn */
+    void *figures_data;
+} run_options;
+
+enum {
+    RUN_PROGRESS_AUTO = 0, /* a bar when stderr is a terminal, else plain lines */
+    RUN_PROGRESS_BAR = 1,  /* one line redrawn with \r, at most 10 times a second */
+    RUN_PROGRESS_PLAIN = 2 /* a line at 25, 50, 75 and 100 % */
+};
+
+/* Fills the defaults: jobs = online cores, out_dir "out", timeout 60 s,
+ * progress auto, no trajectories kept, no figures. */
+void run_options_defaults(run_options *o);
+
+/* One job's outcome. */
+typedef struct run_job {
+    int done;                      /* a result (or a failure) was recorded */
+    sim_result res[SIM_NMODELS];   /* for the models in study->models; others zeroed */
+    trj_traj *traj[SIM_NMODELS];   /* with keep_trajectories, ok runs only; else NULL */
+    double wall_seconds;           /* dispatch to result, as seen by the parent */
+    int worker_pid;                /* the worker that ran it */
+} run_job;
+
+/* Everything run_study() learned, in job order (study->jobs[i] <-> jobs[i]).
+ * Owned by the caller: run_results_free() frees it and the trajectories. */
+typedef struct run_results {
+    const study *study; /* not owned */
+    size_t njobs;
+    run_job *jobs;
+    size_t ndone;       /* jobs with done set */
+    size_t nok;         /* jobs whose every model is SIM_OK */
+    size_t nfailed;     /* jobs with a failed model */
+    int workers;        /* pool size used */
+    double wall_seconds;
+    char started[32];   /* UTC, ISO 8601: 2024-05-01T12:00:00Z */
+    char outdir[4096];  /* out_dir/<name> */
+    int signal;         /* SIGINT or SIGTERM when interrupted, else 0 */
+} run_results;
+
+/* Run the study.  *out (never NULL on return unless out of memory before
+ * anything ran) receives the results, which the caller frees with
+ * run_results_free(), also after an error.  err gets a one-line message for
+ * the < 0 codes.  Prints progress on stderr unless o->quiet; the closing
+ * account is the caller's (cli_run prints it from the results).  Not
+ * reentrant: one run per process at a time (signal state). */
+int run_study(const study *s, const run_options *o, run_results **out, char *err, size_t errlen);
+
+/* Accepts NULL. */
+void run_results_free(run_results *r);
+
+/* Write s/r as CSV text, as summary.csv holds it, to f (for tests and
+ * tools).  Returns 0, or -1 on a write error (errno set). */
+int run_write_summary(FILE *f, const study *s, const run_results *r);
+
+#endif
