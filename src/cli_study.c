@@ -2,6 +2,7 @@
 #include "cli.h"
 
 #include "figures.h"
+#include "report.h"
 #include "runner.h"
 #include "study.h"
 
@@ -328,4 +329,44 @@ int cli_list(int argc, char **argv)
         return 2;
     }
     return rc > 0 ? 1 : 0;
+}
+
+static const char report_help[] =
+    "usage: saccade report [--out DIR]\n"
+    "\n"
+    "Write a static HTML report of the studies already run into DIR (default\n"
+    "out): DIR/<study>/report.html for every DIR/<study>/ that holds a\n"
+    "summary.csv, and the index DIR/report.html.  The pages are self-contained\n"
+    "(inline CSS, no scripts, relative links to the figures): the figures, the\n"
+    "summary table, the parameters with the derived-relation residuals,\n"
+    "provenance (engine version, git commit, date, host, CPU time) and notes\n"
+    "where the model departs from the thesis or the empirical main sequence.\n"
+    "\n"
+    "Exit status: 0 ok, 2 bad arguments or nothing to report, 1 a page could\n"
+    "not be written.\n";
+
+int cli_report(int argc, char **argv)
+{
+    const char *out = "out";
+    char err[512];
+    for (int i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+            fputs(report_help, stdout);
+            return 0;
+        } else if (!strcmp(argv[i], "--out") && i + 1 < argc) {
+            out = argv[++i];
+        } else if (!strncmp(argv[i], "--out=", 6)) {
+            out = argv[i] + 6;
+        } else {
+            cli_error("report: unknown argument '%s' (see saccade report --help)", argv[i]);
+            return 2;
+        }
+    }
+    int rc = rep_write(out, err, sizeof err);
+    if (rc != REP_OK) {
+        cli_error("report: %s", err);
+        return rc == REP_ENONE ? 2 : 1;
+    }
+    printf("report: %s/report.html\n", out);
+    return 0;
 }

@@ -16,6 +16,7 @@ static const char usage[] =
     "  run        run a study file's jobs in parallel into out/<name>/\n"
     "  validate   check a study file and print its job count\n"
     "  list       list the study files of a directory with their titles\n"
+    "  report     write the HTML report of the studies run into out/\n"
     "\n"
     "'saccade COMMAND --help' documents each command.\n";
 
@@ -30,6 +31,7 @@ static const command commands[] = {
     {"run", cli_run},
     {"validate", cli_validate},
     {"list", cli_list},
+    {"report", cli_report},
 };
 
 int main(int argc, char **argv)
