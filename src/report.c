@@ -464,9 +464,12 @@ static void notes(FILE *f, const char *name, const info *in)
               "Durations therefore grow faster than linearly and exceed the empirical lines above "
               "about 25 deg, and skewness falls well below 0.45 once the pulse is long.</p>\n"
               "<p class=\"note\">With Table 4.1 the plant cannot hold much more than about "
-              "36.5 deg with step_ag &le; 1: there are no step levels beyond that, so the sweep "
-              "stops at 35 deg. A run whose matched width is not found within the search range "
-              "is reported as failed (a gap in the plots).</p>\n", f);
+              "36.5 deg with step_ag &le; 1: there are no step levels beyond that. The reduced "
+              "model stops short of its static target above about 34 deg (its antagonist, on "
+              "the passive branch below a = c, leaves out a Fmax Fl, and it creeps for longer "
+              "than the run), so no pulse width lands it there: the sweep stops at 33 deg, "
+              "short of the 40 deg the study was asked to reach. A run whose matched width is "
+              "not found is reported as failed (a gap in the plots).</p>\n", f);
     else if (!strcmp(name, "glissade"))
         fputs("<p class=\"note\">Pulse-width errors change the amplitude with almost the same peak "
               "velocity; pulse-height errors change the peak velocity markedly. This is the "
