@@ -380,6 +380,8 @@ static const char css[] =
     ".note{background:#fff8e5;border-left:4px solid #e69f00;padding:.4em .8em;margin:.5em 0}"
     ".fail{color:#b00}.muted{color:#777}"
     "nav a{margin-right:1em}"
+    ".grid{display:grid;grid-template-columns:repeat(auto-fill,minmax(330px,1fr));gap:0 1.2em}"
+    ".grid figure{margin:.5em 0}"
     "@media print{body{max-width:none;font-size:11pt}nav{display:none}.scroll{overflow:visible}"
     "h2{break-after:avoid}figure img{max-width:100%;border:none}a{color:inherit;"
     "text-decoration:none}}";
@@ -755,32 +757,50 @@ int rep_write(const char *outdir, char *err, size_t errlen)
         fputs("</code></td></tr>\n", f);
     }
     fputs("</table>\n", f);
-    /* the thesis figures at a glance */
-    fputs("<h2>Thesis figures</h2>\n", f);
+    /* the thesis figures at a glance, in the thesis's order (fig-3-1 ...),
+     * whichever study drew them */
+    fputs("<h2>Thesis figures</h2>\n<div class=\"grid\">\n", f);
+    typedef struct thumb {
+        char name[256];
+        size_t study;
+    } thumb;
+    thumb th[64];
+    size_t nth = 0;
     for (size_t i = 0; i < n; i++) {
         size_t np = 0;
         char fd[4200];
         snprintf(fd, sizeof fd, "%s/%s/figures", outdir, names[i]);
         char **png = list_dir(fd, ".png", &np);
-        for (size_t k = 0; k < np; k++) {
-            if (strncmp(png[k], "fig-", 4))
-                continue;
-            fputs("<figure><a href=\"", f);
-            esc(f, names[i]);
-            fputs("/report.html\"><img src=\"", f);
-            esc(f, names[i]);
-            fputs("/figures/", f);
-            esc(f, png[k]);
-            fputs("\" alt=\"", f);
-            esc(f, png[k]);
-            fputs("\" loading=\"lazy\"></a><figcaption>", f);
-            esc(f, png[k]);
-            fputs(" (", f);
-            esc(f, names[i]);
-            fputs(")</figcaption></figure>\n", f);
-        }
+        for (size_t k = 0; k < np && nth < sizeof th / sizeof th[0]; k++)
+            if (!strncmp(png[k], "fig-", 4) && strlen(png[k]) < sizeof th[0].name) {
+                snprintf(th[nth].name, sizeof th[nth].name, "%s", png[k]);
+                th[nth++].study = i;
+            }
         free_list(png, np);
     }
+    for (size_t a = 1; a < nth; a++) /* insertion sort: a handful of names */
+        for (size_t b = a; b > 0 && strcmp(th[b - 1].name, th[b].name) > 0; b--) {
+            thumb t = th[b];
+            th[b] = th[b - 1];
+            th[b - 1] = t;
+        }
+    for (size_t k = 0; k < nth; k++) {
+        const char *study = names[th[k].study];
+        fputs("<figure><a href=\"", f);
+        esc(f, study);
+        fputs("/report.html\"><img src=\"", f);
+        esc(f, study);
+        fputs("/figures/", f);
+        esc(f, th[k].name);
+        fputs("\" alt=\"", f);
+        esc(f, th[k].name);
+        fputs("\" loading=\"lazy\"></a><figcaption>", f);
+        esc(f, th[k].name);
+        fputs(" (", f);
+        esc(f, study);
+        fputs(")</figcaption></figure>\n", f);
+    }
+    fputs("</div>\n", f);
     fputs("</body></html>\n", f);
     int bad = ferror(f);
     if (fclose(f) != 0 || bad || rename(tmp, path) != 0) {
