@@ -50,6 +50,8 @@ BENCH_BIN := $(BENCH_SRC:tests/%.c=$(BUILD)/tests/%)
 SACCADE := $(BUILD)/saccade
 
 .PHONY: all deps test bench studies study-thesis report fuzz clean golden
+# keep the test objects make would delete as intermediates
+.SECONDARY:
 all: $(SACCADE)
 
 # ---- dependencies: check, install when possible ----------------------------
