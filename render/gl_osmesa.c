@@ -230,3 +230,13 @@ const rnd_glapi *rnd_gl_api(const rnd_gl *g) { return &g->api; }
 const char *rnd_gl_errmsg(const rnd_gl *g) { return g ? g->errmsg : ""; }
 
 const char *rnd_gl_describe(const rnd_gl *g) { return g ? g->desc : ""; }
+
+#if defined(__SANITIZE_ADDRESS__)
+/* Under SANITIZE=1: OSMesa keeps a few hundred bytes of per-process state
+ * (its framebuffer list and context bookkeeping) that it never frees, even
+ * after OSMesaDestroyContext; not ours to fix.  Every program linked with
+ * the renderer gets this suppression, so it lives beside the only file that
+ * calls OSMesa. */
+const char *__lsan_default_suppressions(void);
+const char *__lsan_default_suppressions(void) { return "leak:libOSMesa.so\n"; }
+#endif

@@ -8,8 +8,7 @@
 #include "check.h"
 #include "figures.h"
 
-const char *__lsan_default_suppressions(void);
-const char *__lsan_default_suppressions(void) { return "leak:libOSMesa.so\n"; }
+/* The LeakSanitizer suppression of OSMesa's own state is in gl_osmesa.c. */
 
 static const char good[] =
     "name: figs\n"

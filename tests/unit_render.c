@@ -26,10 +26,7 @@
 
 #define GOLDEN_DIR_DEFAULT "tests/golden"
 
-/* Under SANITIZE=1: OSMesa keeps a few hundred bytes of per-process state
- * (its framebuffer list) that it never frees; not ours to fix. */
-const char *__lsan_default_suppressions(void);
-const char *__lsan_default_suppressions(void) { return "leak:libOSMesa.so\n"; }
+/* The LeakSanitizer suppression of OSMesa's own state is in gl_osmesa.c. */
 
 static rnd_ctx *ctx;
 
