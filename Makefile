@@ -49,7 +49,7 @@ BENCH_SRC := $(wildcard tests/bench_*.c)
 BENCH_BIN := $(BENCH_SRC:tests/%.c=$(BUILD)/tests/%)
 SACCADE := $(BUILD)/saccade
 
-.PHONY: all deps test bench studies study-thesis report fuzz clean golden
+.PHONY: all deps test bench studies study-thesis report fuzz clean golden memcheck
 # keep the test objects make would delete as intermediates
 .SECONDARY:
 all: $(SACCADE)
@@ -106,6 +106,10 @@ test: $(SACCADE) $(TEST_BIN)
 bench: $(SACCADE) $(BENCH_BIN)
 	@for b in $(BENCH_BIN); do $$b || exit 1; done
 	@BUILD=$(BUILD) SACCADE=$(SACCADE) sh tests/bench_runner.sh
+
+# valgrind memcheck of a small study and of simulate (about 30 s)
+memcheck: $(SACCADE)
+	@SACCADE=$(SACCADE) sh tests/memcheck.sh
 
 # ---- studies and report ----------------------------------------------------
 study-%: $(SACCADE) studies/%.yaml
