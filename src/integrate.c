@@ -273,6 +273,40 @@ static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *
             rc = ITG_FAIL;
             goto fail;
         }
+        /* Grid points at t0 itself (the first one) come from the state. */
+        while (grid_due(g, t0)) {
+            if (g->sink(g->data, grid_t(g, g->k), y) != 0) {
+                snprintf(err, errlen, "output sink failed");
+                rc = ITG_ENOMEM;
+                goto fail;
+            }
+            g->k++;
+        }
+        /* An explicit start where the DAE cannot leave rest (model_reduced.c);
+         * grid points inside it are linear between substeps 0.1 us apart. */
+        for (int sub = 0; m->needs_start && sub < 20 && m->needs_start(ctx, y) && t0 < tb; sub++) {
+            double h = fmin(1e-7, tb - t0), prev[MDL_MAXN];
+            memcpy(prev, y, (size_t)n * sizeof(double));
+            if (m->start_step(ctx, t0, y, h) != 0) {
+                snprintf(err, errlen, "explicit start failed at t = %.6g s", t0);
+                rc = ITG_FAIL;
+                goto fail;
+            }
+            while (grid_due(g, t0 + h)) {
+                double wgt = (grid_t(g, g->k) - t0) / h;
+                for (int i = 0; i < n; i++)
+                    tmp[i] = prev[i] + wgt * (y[i] - prev[i]);
+                if (g->sink(g->data, grid_t(g, g->k), tmp) != 0) {
+                    snprintf(err, errlen, "output sink failed");
+                    rc = ITG_ENOMEM;
+                    goto fail;
+                }
+                g->k++;
+            }
+            t0 += h;
+            st->rhs_calls += 4;
+        }
+        m->consistent(ctx, t0, y, yp);
         TRY(IDAReInit(ida, t0, w->ida_y, w->ida_yp));
         TRY(IDASVtolerances(ida, o->rtol, w->ida_atol));
         TRY(IDASetUserData(ida, ctx));

@@ -58,6 +58,12 @@ typedef struct mdl_model {
      * given differential state, and the branch roots. */
     int (*res)(double t, N_Vector y, N_Vector yp, N_Vector r, void *user_data);
     int (*consistent)(const mdl_ctx *ctx, double t, double *y, double *yp);
+    /* Optional: does a piece starting from y need an explicit start, and one
+     * explicit substep of length h from t (y complete and consistent on
+     * return).  See model_reduced.c: from rest the DAE's Newton iteration
+     * cannot leave u = 0. */
+    int (*needs_start)(const mdl_ctx *ctx, const double *y);
+    int (*start_step)(const mdl_ctx *ctx, double t, double *y, double h);
     int nroots;
     int (*roots)(double t, N_Vector y, N_Vector yp, double *g, void *user_data);
     /* Set the branch state from y, and update it at a root from the root

@@ -31,6 +31,16 @@
  * Ftc).  The tendon branch (Ft >= Ftc) and passive-muscle region (lms, lmc)
  * are therefore branch state too, switched at their own roots.
  *
+ * Starting from rest.  With a muscle isometric (u = 0) the constraint's
+ * slope 3 a Fmax Fl u^2 vanishes, the Newton matrix loses u from the
+ * constraint rows and the tendon row gives du ~ dFt / h: no step size
+ * converges (IDA_CONV_FAIL at t = 0 with initial = equilibrium, or at t1 for
+ * a pulse onset after rest).  Such a piece starts with a few explicit
+ * classical Runge-Kutta substeps of 0.1 us on the cube-root ODE (u solved
+ * from the states), until |u| of every active muscle exceeds 1e-2 or 2 us
+ * have passed; IDA takes over from there.  Where u merely crosses zero in
+ * mid-piece, IDA's Newton copes (integrate.c raises its iteration limit).
+ *
  * Unknowns y = [theta, dtheta, Ft1, Ft2, a1, a2, u1, u2]. */
 #include "curves.h"
 #include "model.h"
@@ -106,6 +116,35 @@ static int consistent(const mdl_ctx *ctx, double t, double *y, double *yp)
     return 0;
 }
 
+#define START_U 1e-2 /* |u| from which IDA's Newton iteration is safe */
+
+static int needs_start(const mdl_ctx *ctx, const double *y)
+{
+    for (int m = 0; m < 2; m++)
+        if (ctx->active[m] && fabs(y[U1 + m]) < START_U)
+            return 1;
+    return 0;
+}
+
+/* One classical Runge-Kutta step of the differential states, with u solved
+ * from them at every stage; y is left consistent. */
+static int start_step(const mdl_ctx *ctx, double t, double *y, double h)
+{
+    double k[4][8], z[8], yp[8];
+    static const double c[4] = {0.0, 0.5, 0.5, 1.0};
+    for (int s = 0; s < 4; s++) {
+        for (int i = 0; i < 8; i++)
+            z[i] = s == 0 ? y[i] : y[i] + c[s] * h * k[s - 1][i];
+        if (consistent(ctx, t + c[s] * h, z, yp) != 0)
+            return 1;
+        for (int i = 0; i < 8; i++)
+            k[s][i] = yp[i];
+    }
+    for (int i = 0; i < 6; i++)
+        y[i] += h / 6.0 * (k[0][i] + 2 * k[1][i] + 2 * k[2][i] + k[3][i]);
+    return consistent(ctx, t + h, y, yp);
+}
+
 static void initial(const mdl_ctx *ctx, const double rest[2], double *y)
 {
     const prm_values *p = ctx->p;
@@ -144,11 +183,7 @@ static int res(double t, N_Vector yv, N_Vector ypv, N_Vector rv, void *user_data
 }
 
 /* Roots: a - c, Ft - Ftc, lm - lms, lm - lmc for each muscle, in that order
- * (index 4 m + k), then u1 and u2.  A zero of u switches no branch, but the
- * solution's second derivative is infinite there (u ~ cbrt(t - t0)); BDF
- * steps over it badly (Newton with a stale Jacobian overshoots the cube and
- * the step size collapses: measured, a stall at t = 0.15 ms with rtol 2e-6),
- * so the integrator stops at it and restarts at low order instead. */
+ * (index 4 m + k). */
 static int roots(double t, N_Vector yv, N_Vector ypv, double *g, void *user_data)
 {
     (void)t, (void)ypv;
@@ -167,8 +202,7 @@ static int roots(double t, N_Vector yv, N_Vector ypv, double *g, void *user_data
 
 static void switch_branch(mdl_ctx *ctx, const int *found)
 {
-    /* found[i] is +1 when root function i rose through zero, -1 when it fell;
-     * found[8], found[9] (u = 0) need nothing but the restart. */
+    /* found[i] is +1 when root function i rose through zero, -1 when it fell. */
     for (int m = 0; m < 2; m++) {
         const int *f = found + 4 * m;
         if (f[0])
@@ -215,6 +249,8 @@ const mdl_model mdl_reduced = {
     .initial = initial,
     .res = res,
     .consistent = consistent,
+    .needs_start = needs_start,
+    .start_step = start_step,
     .nroots = 8,
     .init_branches = init_branches,
     .roots = roots,

@@ -340,6 +340,28 @@ static void test_robustness(void)
     }
 }
 
+/* Pieces that start from rest: the equilibrium initial state, and a pulse
+ * onset after the muscles have relaxed (review finding: the reduced model's
+ * DAE could not leave u = 0). */
+static void test_start_from_rest(void)
+{
+    for (int k = 0; k < 4; k++) {
+        sim_config c = defaults();
+        c.input.initial = k & 1 ? INP_INITIAL_EQUILIBRIUM : INP_INITIAL_THESIS;
+        c.input.pulse_onset = k & 2 ? 0.03 : 0.0;
+        c.t_end = 0.25;
+        c.input.matched = k == 3;
+        for (int m = 0; m < SIM_NMODELS; m++) {
+            sim_result r;
+            int st = sim_run(&c, m, &r, NULL);
+            CHECK(st == SIM_OK, "%s, initial %s, onset %g: %s", sim_model_names[m],
+                  k & 1 ? "equilibrium" : "thesis", c.input.pulse_onset, r.message);
+            CHECK(st != SIM_OK || fabs(r.m.final_position - 10) < 0.5,
+                  "%s from rest ends near 10 deg: %g", sim_model_names[m], r.m.final_position);
+        }
+    }
+}
+
 int main(void)
 {
     test_curves();
@@ -349,5 +371,6 @@ int main(void)
     test_mass_limit();
     test_plausibility();
     test_robustness();
+    test_start_from_rest();
     return check_done("model");
 }
