@@ -237,7 +237,11 @@ int cli_simulate(int argc, char **argv)
         sim_csv_metrics(&r, 1, row, sizeof row);
         printf("%s,%s\n", sim_model_names[m], row);
         if (tf && r.status == SIM_OK) {
-            sim_write_trajectory(tf, sim_model_names[m], traj, header);
+            if (sim_write_trajectory(tf, sim_model_names[m], traj, header) != 0) {
+                cli_error("--trajectory: write to '%s' failed: %s", traj_path, strerror(errno));
+                status = 2;
+                break;
+            }
             header = 0;
         }
     }

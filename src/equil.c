@@ -137,3 +137,29 @@ int eq_step_levels(const prm_values *p, double theta, double *step_ag, double *s
     *step_ant = fmax(p->a0 - d, 0.0);
     return EQ_OK;
 }
+
+typedef struct other_eq {
+    const prm_values *p;
+    double theta, a;
+    int which, failed;
+} other_eq;
+
+static double torque_of_other(double x, void *data)
+{
+    other_eq *e = data;
+    double t;
+    int bad = e->which == 0 ? eq_torque(e->p, e->theta, e->a, x, &t)
+                            : eq_torque(e->p, e->theta, x, e->a, &t);
+    if (bad) {
+        e->failed = 1;
+        return NAN;
+    }
+    return t;
+}
+
+int eq_step_other(const prm_values *p, double theta, int which, double a, double *other)
+{
+    other_eq e = {p, theta, a, which, 0};
+    int rc = eq_brent(torque_of_other, &e, 0.0, 1.0, 1e-15, other);
+    return rc || e.failed ? EQ_NOROOT : EQ_OK;
+}

@@ -32,4 +32,9 @@ int eq_rest(const prm_values *p, double a1, double a2, double *theta);
  * theta (deg, >= 0). */
 int eq_step_levels(const prm_values *p, double theta, double *step_ag, double *step_ant);
 
+/* With one step level given (which = 0: agonist level a known, solve the
+ * antagonist's; which = 1: the other way), the other level in [0, 1] that
+ * holds theta. */
+int eq_step_other(const prm_values *p, double theta, int which, double a, double *other);
+
 #endif

@@ -17,8 +17,8 @@ typedef struct inp_config {
     double pulse_onset; /* t1, s */
     double pulse_ag;    /* agonist pulse height (1.0) */
     double pulse_ant;   /* antagonist pulse height (0.0) */
-    double step_ag;     /* NAN: solved so the target is held */
-    double step_ant;    /* NAN: solved so the target is held */
+    double step_ag;     /* NAN: solved so the target is held; both NAN: by  */
+    double step_ant;    /* reciprocal innervation; one NAN: the other holds it */
     int initial;        /* INP_INITIAL_THESIS or INP_INITIAL_EQUILIBRIUM */
     /* Deliberate errors of the pulse (figure 6.4), applied after the width is
      * matched and the step levels solved: the width becomes width +

@@ -38,6 +38,15 @@ struct itg_work {
         }                                                                          \
     } while (0)
 
+/* SUNDIALS prints its errors to stderr by default; ours go into the run's
+ * row (itg_run's message names the call and the flag), so printing them
+ * again would only duplicate them, once per failed job. */
+static void quiet_errors(int code, const char *module, const char *function, char *msg,
+                         void *data)
+{
+    (void)code, (void)module, (void)function, (void)msg, (void)data;
+}
+
 itg_work *itg_work_new(void)
 {
     itg_work *w = calloc(1, sizeof *w);
@@ -141,6 +150,7 @@ static int run_cvode(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double
         memcpy(N_VGetArrayPointer(w->cv_y), y0, (size_t)n * sizeof(double));
         TRY(CVodeInit(w->cvode, m->rhs, 0.0, w->cv_y));
         TRY(CVodeSetLinearSolver(w->cvode, w->cv_LS, w->cv_A));
+        TRY(CVodeSetErrHandlerFn(w->cvode, quiet_errors, NULL));
         w->cv_n = n;
     }
     void *cv = w->cvode;
@@ -163,7 +173,7 @@ static int run_cvode(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double
         TRY(CVodeSetJacFn(cv, m->jac));
         TRY(CVodeSetStopTime(cv, tb));
         for (;;) {
-            double tcur;
+            double tcur = t0;
             int flag = CVode(cv, tb, w->cv_y, &tcur, CV_ONE_STEP);
             if (++budget->used > budget->max) {
                 snprintf(err, errlen, "more than %ld steps (stalled at t = %.6g s)", budget->max,
@@ -172,8 +182,9 @@ static int run_cvode(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double
                 goto fail;
             }
             if (flag < 0) {
-                snprintf(err, errlen, "CVode failed at t = %.6g s: %s", tcur,
-                         CVodeGetReturnFlagName(flag));
+                char *name = CVodeGetReturnFlagName(flag); /* malloc'd in SUNDIALS 6 */
+                snprintf(err, errlen, "CVode failed at t = %.6g s: %s", tcur, name ? name : "?");
+                free(name);
                 rc = ITG_FAIL;
                 goto fail;
             }
@@ -229,6 +240,7 @@ static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *
         N_VConst(0.0, w->ida_yp);
         TRY(IDAInit(w->ida, m->res, 0.0, w->ida_y, w->ida_yp));
         TRY(IDASetLinearSolver(w->ida, w->ida_LS, w->ida_A));
+        TRY(IDASetErrHandlerFn(w->ida, quiet_errors, NULL));
         TRY(IDARootInit(w->ida, m->nroots, m->roots));
         double *id = N_VGetArrayPointer(w->ida_id);
         for (int i = 0; i < n; i++)
@@ -322,8 +334,9 @@ static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *
                 goto fail;
             }
             if (flag < 0) {
-                snprintf(err, errlen, "IDASolve failed at t = %.6g s: %s", tcur,
-                         IDAGetReturnFlagName(flag));
+                char *name = IDAGetReturnFlagName(flag); /* malloc'd in SUNDIALS 6 */
+                snprintf(err, errlen, "IDASolve failed at t = %.6g s: %s", tcur, name ? name : "?");
+                free(name);
                 rc = ITG_FAIL;
                 goto fail;
             }
@@ -370,8 +383,10 @@ int itg_run(itg_work *w, const mdl_model *model, mdl_ctx *ctx, const double *y0,
     grid g = {o->dt, 0, (long)floor(o->t_end / o->dt * (1.0 + 1e-12)), sink, sink_data};
     memset(st, 0, sizeof *st);
     err[0] = '\0';
-    if (model->n > MDL_MAXN)
+    if (model->n > MDL_MAXN) {
+        snprintf(err, errlen, "model %s has more than %d unknowns", model->name, MDL_MAXN);
         return ITG_ESETUP;
+    }
     budget_t budget = {0, o->max_steps > 0 ? o->max_steps : 50000};
     int rc = model->is_dae ? run_ida(w, model, ctx, y0, o, &g, &budget, st, err, errlen)
                            : run_cvode(w, model, ctx, y0, o, &g, &budget, st, err, errlen);

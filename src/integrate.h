@@ -5,8 +5,9 @@
  * (a DAE) goes to IDA with the same linear algebra and a difference-quotient
  * Jacobian.  The neural input is discontinuous at t1 and t2: each piece
  * between edges is a separate initial-value problem (the solver stops at the
- * edge and is re-initialized there).  For the DAE, the branch roots a = c
- * end a piece too.
+ * edge and is re-initialized there).  For the DAE, the model's branch roots
+ * (a = c, Ft = Ftc, lm = lms, lm = lmc) end a piece too, and a piece that
+ * starts at rest begins with the model's explicit start (model.h).
  *
  * Output is sampled on the fixed grid t_k = k dt, k = 0 .. floor(t_end/dt),
  * from the solver's interpolating polynomial (CVodeGetDky / IDAGetDky) while
@@ -32,7 +33,7 @@ enum { ITG_OK = 0, ITG_FAIL = 1, ITG_ENOMEM = -1, ITG_ESETUP = -2 };
 typedef struct itg_opts {
     double t_end, dt;
     double rtol, atol;
-    long max_steps; /* per piece; 0: default 50000 */
+    long max_steps; /* for the whole run, all pieces; 0: default 50000 */
 } itg_opts;
 
 typedef struct itg_stats {

@@ -10,8 +10,7 @@
  * context belongs to one integration at a time.
  *
  * Callbacks return 0 on success, > 0 for a state they cannot evaluate (the
- * solver then retries with a smaller step), never < 0 except for the
- * test-only fault switch. */
+ * solver then retries with a smaller step), never < 0. */
 #ifndef MDL_MODEL_H
 #define MDL_MODEL_H
 

@@ -119,7 +119,10 @@ int prm_set(prm_values *p, const char *key, double value, char *err, size_t errl
     if (!info) {
         char near[160];
         prm_suggest(key, near, sizeof near);
-        snprintf(err, errlen, "unknown parameter '%s' (did you mean %s?)", key, near);
+        if (near[0])
+            snprintf(err, errlen, "unknown parameter '%s' (did you mean %s?)", key, near);
+        else
+            snprintf(err, errlen, "unknown parameter '%s' ('saccade params' lists them)", key);
         return PRM_EUNKNOWN;
     }
     if (prm_check(info, value, why, sizeof why) != PRM_OK) {
@@ -204,8 +207,12 @@ void prm_suggest_from(const char *key, const char *const *names, size_t n, char 
 {
     size_t best[3] = {99, 99, 99};
     const char *who[3] = {NULL, NULL, NULL};
+    /* a name more than about half the key away is no suggestion */
+    size_t limit = strlen(key) / 2 > 3 ? strlen(key) / 2 : 3;
     for (size_t i = 0; i < n; i++) {
         size_t d = edit_distance(key, names[i]);
+        if (d > limit)
+            continue;
         for (int k = 0; k < 3; k++) {
             if (d < best[k]) {
                 for (int m = 2; m > k; m--) {

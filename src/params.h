@@ -70,7 +70,8 @@ int prm_set_assignment(prm_values *p, const char *assign, char *err, size_t errl
  * Returns PRM_ERANGE with a message naming the keys when they conflict. */
 int prm_finalize(prm_values *p, char *err, size_t errlen);
 
-/* Up to nmax keys nearest to key by edit distance, as "a, b or c", into out. */
+/* Up to three keys nearest to key by edit distance, as "'a', 'b' or 'c'",
+ * into out (empty when none is close). */
 void prm_suggest(const char *key, char *out, size_t outlen);
 /* The same over any list of names (used by the study parser for its keys). */
 void prm_suggest_from(const char *key, const char *const *names, size_t n, char *out,

@@ -157,7 +157,7 @@ int sim_run(const sim_config *c, int model, sim_result *res, trj_traj *traj)
     const inp_config *in = &c->input;
     r.u = (inp_pulse){in->pulse_onset, in->pulse_onset + in->pulse_width, p->a0, in->pulse_ag,
                       in->pulse_ant, in->step_ag, in->step_ant, p->tau_act, p->tau_deact};
-    if (isnan(in->step_ag) || isnan(in->step_ant)) {
+    if (isnan(in->step_ag) && isnan(in->step_ant)) {
         double ag, ant;
         if (eq_step_levels(p, in->amplitude, &ag, &ant) != EQ_OK) {
             res->status = SIM_FAILEQUIL;
@@ -166,10 +166,24 @@ int sim_run(const sim_config *c, int model, sim_result *res, trj_traj *traj)
                      in->amplitude);
             goto done;
         }
-        if (isnan(in->step_ag))
-            r.u.step_ag = ag;
-        if (isnan(in->step_ant))
-            r.u.step_ant = ant;
+        r.u.step_ag = ag;
+        r.u.step_ant = ant;
+    } else if (isnan(in->step_ag) || isnan(in->step_ant)) {
+        /* one level given: the other is the one that holds the target with it */
+        int which = isnan(in->step_ant) ? 0 : 1;
+        double other;
+        if (eq_step_other(p, in->amplitude, which, which ? in->step_ant : in->step_ag, &other)) {
+            res->status = SIM_FAILEQUIL;
+            snprintf(res->message, sizeof res->message,
+                     "no %s step level in [0, 1] holds %g deg with %s = %g",
+                     which ? "agonist" : "antagonist", in->amplitude,
+                     which ? "step_ant" : "step_ag", which ? in->step_ant : in->step_ag);
+            goto done;
+        }
+        if (which)
+            r.u.step_ag = other;
+        else
+            r.u.step_ant = other;
     }
     res->step_ag = r.u.step_ag;
     res->step_ant = r.u.step_ant;
@@ -288,7 +302,7 @@ int sim_write_trajectory(FILE *f, const char *model, const trj_traj *t, int head
     for (size_t i = 0; i < t->n; i++) {
         const double *row = trj_row(t, i);
         fputs(model, f);
-        fprintf(f, ",%.6f", row[0]);
+        fprintf(f, ",%.9g", row[0]);
         for (int j = 1; j < TRJ_NCOL; j++)
             fprintf(f, ",%.9g", row[j]);
         fputc('\n', f);

@@ -115,7 +115,10 @@ static int unknown_path(const char *path, char *err, size_t errlen)
     const char *const *paths = sim_paths(&n);
     char near[200];
     prm_suggest_from(path, paths, n, near, sizeof near);
-    snprintf(err, errlen, "unknown key '%s' (did you mean %s?)", path, near);
+    if (near[0])
+        snprintf(err, errlen, "unknown key '%s' (did you mean %s?)", path, near);
+    else
+        snprintf(err, errlen, "unknown key '%s'", path);
     return SIM_EPATH;
 }
 
@@ -126,9 +129,17 @@ int sim_set_number(sim_config *c, const char *path, double v, char *err, size_t 
     if (key) {
         if (!prm_find(key))
             return unknown_path(path, err, errlen);
-        for (int m = 0; m < SIM_NMODELS; m++)
-            if ((mask & (1 << m)) && prm_set(&c->prm[m], key, v, err, errlen) != PRM_OK)
+        for (int m = 0; m < SIM_NMODELS; m++) {
+            char why[200];
+            if ((mask & (1 << m)) && prm_set(&c->prm[m], key, v, why, sizeof why) != PRM_OK) {
+                /* prm_set names the parameter; say which model when only one is meant */
+                if (mask == 3)
+                    snprintf(err, errlen, "%s", why);
+                else
+                    snprintf(err, errlen, "%s (in '%s')", why, path);
                 return SIM_EVALUE;
+            }
+        }
         return SIM_OK;
     }
     const setting *s = NULL;
@@ -195,20 +206,29 @@ int sim_set(sim_config *c, const char *path, const char *text, char *err, size_t
 
 int sim_config_finalize(sim_config *c, char *err, size_t errlen)
 {
-    for (int m = 0; m < SIM_NMODELS; m++)
-        if (prm_finalize(&c->prm[m], err, errlen) != PRM_OK)
+    for (int m = 0; m < SIM_NMODELS; m++) {
+        char why[200];
+        if (prm_finalize(&c->prm[m], why, sizeof why) != PRM_OK) {
+            snprintf(err, errlen, "%s (%s model)", why, sim_model_names[m]);
             return SIM_EVALUE;
+        }
+    }
     if (c->dt > c->t_end) {
         snprintf(err, errlen, "'time.dt' (%g s) is larger than 'time.end' (%g s)", c->dt, c->t_end);
         return SIM_EVALUE;
     }
-    if (c->t_end / c->dt > 5e7) {
-        snprintf(err, errlen, "'time.dt' (%g s) gives more than 5e7 output rows for 'time.end' %g s",
+    /* Every run keeps its grid rows in memory (TRJ_NCOL doubles each): 2e6
+     * rows are 270 MB, per worker. */
+    if (c->t_end / c->dt > 2e6) {
+        snprintf(err, errlen, "'time.dt' (%g s) gives more than 2e6 output rows for 'time.end' %g s",
                  c->dt, c->t_end);
         return SIM_EVALUE;
     }
-    if (fabs(c->input.amplitude) > 60.0) {
-        snprintf(err, errlen, "'input.amplitude' %g deg is outside [-60, 60]", c->input.amplitude);
+    /* The pulse drives muscle 1 (theta > 0 toward the agonist); a saccade the
+     * other way is the mirror image of a positive one. */
+    if (!(c->input.amplitude >= 0.0 && c->input.amplitude <= 60.0)) {
+        snprintf(err, errlen, "'input.amplitude' %g deg is outside [0, 60] (theta > 0 is toward "
+                 "the agonist; mirror a saccade the other way)", c->input.amplitude);
         return SIM_EVALUE;
     }
     if (c->input.pulse_onset >= c->t_end) {

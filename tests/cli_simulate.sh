@@ -24,7 +24,7 @@ check "one model row" '[ $(wc -l <"$tmp/o2.csv") = 2 ]'
 check "matched width reported" 'sed -n 2p "$tmp/o2.csv" | cut -d, -f3 | grep -q "^0\.01"'
 check "trajectory header" '[ "$(head -1 "$tmp/t.csv")" = "model,t,theta,dtheta,lm1,dlm1,lm2,dlm2,Ft1,Ft2,a1,a2,n1,n2,Fact1,Fact2,Fpe1,Fpe2" ]'
 check "trajectory rows on the grid (0..0.15 by 0.0005: 301)" '[ $(wc -l <"$tmp/t.csv") = 302 ]'
-check "trajectory last time" '[ "$(tail -1 "$tmp/t.csv" | cut -d, -f2)" = "0.150000" ]'
+check "trajectory last time" '[ "$(tail -1 "$tmp/t.csv" | cut -d, -f2)" = "0.15" ]'
 check "no temporary left" '[ -z "$(ls "$tmp" | grep tmp)" ]'
 
 "$S" simulate --set Bpm=0.08 --model reduced >/dev/null; check "--set Bpm=0.08 accepted" '[ $? = 0 ]'
@@ -51,6 +51,9 @@ expect2 "bad model" "--model" simulate --model both2
 expect2 "unknown option" "--frobnicate" simulate --frobnicate
 expect2 "missing value" "--amplitude" simulate --amplitude
 expect2 "params unknown key" "'lmx'" params --set lmx=1
+expect2 "negative amplitude" "input.amplitude" simulate --amplitude -5
+expect2 "far-off key, no wild guess" "'zzzzzzzzzzzzzzzzzzzz'" simulate --set zzzzzzzzzzzzzzzzzzzz=1
+check "no suggestion for a far-off key" '! grep -q "did you mean" "$tmp/e"'
 
 "$S" simulate --help >"$tmp/h"; rc=$?
 check "help exits 0" '[ $rc = 0 ]'

@@ -128,6 +128,14 @@ static void test_equilibrium(void)
     }
     double ag, ant;
     CHECK(eq_step_levels(p, 45.0, &ag, &ant) == EQ_NOROOT, "45 deg cannot be held with a <= 1");
+    /* one level given: the other holds the target with it */
+    double other, torque;
+    CHECK(eq_step_other(p, 10.0, 0, 0.3, &other) == EQ_OK, "antagonist level for step_ag 0.3");
+    CHECK(eq_torque(p, 10.0, 0.3, other, &torque) == EQ_OK && fabs(torque) < 1e-10,
+          "step_ag 0.3 with the solved antagonist %g holds 10 deg (%g)", other, torque);
+    CHECK(eq_step_other(p, 10.0, 1, 0.05, &other) == EQ_OK &&
+              eq_torque(p, 10.0, other, 0.05, &torque) == EQ_OK && fabs(torque) < 1e-10,
+          "agonist level for step_ant 0.05: %g (%g)", other, torque);
 
     /* At rest with no pulse the state stays at rest (both models). */
     c.input.initial = INP_INITIAL_EQUILIBRIUM;

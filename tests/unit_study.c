@@ -356,7 +356,7 @@ static void test_grid_zip(void)
         /* zip written first, grid second: still grid keys first, zip fastest */
         CHECK(s->njobs == 6 && s->ngrid == 1 && !strcmp(s->swept_paths[0], "input.amplitude"),
               "grid x zip: %zu", s->njobs);
-        CHECK(s->jobs[2].cfg.input.amplitude == 10 && s->jobs[3].cfg.input.amplitude == -10 &&
+        CHECK(s->jobs[2].cfg.input.amplitude == 10 && s->jobs[3].cfg.input.amplitude == 5 &&
                   s->jobs[3].cfg.prm[0].M == 0.5 && s->jobs[5].cfg.prm[0].Bpm == 0.05,
               "zip innermost");
         CHECK(s->max_jobs == 6, "max_jobs 6 allows exactly 6");

@@ -6,4 +6,4 @@ sweep:
     params.M: [0.5, 0.6, 0.7]
     params.Bpm: [0.03, 0.04, 0.05]
   grid:
-    input.amplitude: [10, -10]
+    input.amplitude: [10, 5]
