@@ -2,6 +2,7 @@
 #include "cli.h"
 
 #include "figures.h"
+#include "merge.h"
 #include "report.h"
 #include "runner.h"
 #include "study.h"
@@ -75,7 +76,7 @@ static int draw_figures(const study *s, const run_results *r, const char *figdir
 
 static const char run_help[] =
     "usage: saccade run STUDY.yaml [-j N] [--out DIR] [--quiet] [--force]\n"
-    "         [--job-timeout S]\n"
+    "         [--job-timeout S] [--resume] [--shard I/N | --no-shard]\n"
     "\n"
     "Expand the study into jobs and run every model of each job in a pool of\n"
     "N worker processes, then write into DIR/<name>/:\n"
@@ -114,8 +115,24 @@ static const char run_help[] =
     "  the message), timeout (past --job-timeout), exited (the worker exited\n"
     "  without reporting; the message gives the exit status).\n"
     "\n"
+    "  --resume           reuse the results of an earlier (interrupted) run of\n"
+    "                     the same study: each finished job is recorded in\n"
+    "                     DIR/<name>/.results with its job key (a hash of its\n"
+    "                     resolved parameters, input, time and solver settings,\n"
+    "                     models and engine version) and checksums; records and\n"
+    "                     trajectory files that verify are reused, the rest is\n"
+    "                     computed, and the outputs are those of an\n"
+    "                     uninterrupted run.  Without --resume a run starts anew.\n"
+    "  --shard I/N        run only the jobs whose 0-based index i has\n"
+    "                     i mod N == I-1, into DIR/<name>/shards/I-of-N/ (with a\n"
+    "                     manifest.txt); 'saccade merge' joins the N shards.\n"
+    "                     Inside a Slurm job array the shard is taken from\n"
+    "                     SLURM_ARRAY_TASK_ID/_MIN/_STEP/_COUNT when --shard is\n"
+    "                     not given; --no-shard runs the whole study anyway.\n"
+    "\n"
     "SIGINT (Ctrl-C) or SIGTERM stops the workers and removes the temporary\n"
-    "files: nothing of the interrupted run is written.\n"
+    "files: the outputs of the interrupted run are not written (the previous\n"
+    "ones stay), but its finished jobs are kept for --resume.\n"
     "\n"
     "Exit status: 0 every run ok, 1 some run failed, 2 bad arguments, a study\n"
     "that does not load (its FILE:LINE:COL message is printed; nothing is\n"
@@ -126,7 +143,7 @@ int cli_run(int argc, char **argv)
 {
     run_options o;
     const char *path = NULL;
-    int force = 0, status = 2;
+    int force = 0, status = 2, no_shard = 0;
     study *s = NULL;
     run_results *res = NULL;
     char err[1024];
@@ -169,6 +186,17 @@ int cli_run(int argc, char **argv)
             o.quiet = 1;
         } else if (!strcmp(argv[i], "--force")) {
             force = 1;
+        } else if (!strcmp(argv[i], "--resume")) {
+            o.resume = 1;
+        } else if (!strcmp(argv[i], "--no-shard")) {
+            no_shard = 1;
+        } else if ((k = opt_match(argc, argv, &i, "--shard", &v))) {
+            if (k < 0)
+                return 2;
+            if (shard_parse(v, &o.shard, err, sizeof err) != SHARD_OK) {
+                cli_error("%s", err);
+                return 2;
+            }
         } else if (argv[i][0] == '-' && argv[i][1]) {
             cli_error("run: unknown option '%s' (see saccade run --help)", argv[i]);
             return 2;
@@ -181,6 +209,15 @@ int cli_run(int argc, char **argv)
     }
     if (!path) {
         cli_error("run: which study? (see saccade run --help)");
+        return 2;
+    }
+    if (no_shard && o.shard.count) {
+        cli_error("run: --shard and --no-shard together");
+        return 2;
+    }
+    /* a Slurm array task runs its shard without being told */
+    if (!no_shard && !o.shard.count && shard_from_env(&o.shard, err, sizeof err) < 0) {
+        cli_error("run: %s", err);
         return 2;
     }
     /* Load and check everything before anything is created under --out. */
@@ -199,6 +236,11 @@ int cli_run(int argc, char **argv)
     o.figures = draw_figures;
 
     int rc = run_study(s, &o, &res, err, sizeof err);
+    if (res && o.resume && (!o.quiet || res->nrejected))
+        cli_error("%s: resume: %zu job%s reused, %zu recomputed, %zu record%s rejected (damaged), "
+                  "%zu not of this study", s->name, res->nreused, res->nreused == 1 ? "" : "s",
+                  res->nwant - res->nreused, res->nrejected, res->nrejected == 1 ? "" : "s",
+                  res->nstale);
     if (rc < 0 && rc != RUN_EINTERRUPTED) {
         cli_error("run: %s", err);
         status = 2;
@@ -222,7 +264,11 @@ int cli_run(int argc, char **argv)
         }
     if (shown > 10)
         cli_error("... and %zu more failed runs (see %s/summary.csv)", shown - 10, res->outdir);
-    if (!o.quiet)
+    if (!o.quiet && o.shard.count)
+        fprintf(stderr, "saccade: %s: shard %d of %d: %zu of %zu jobs, %zu ok, %zu failed, %.2f s wall (-j %d); %s/\n",
+                s->name, o.shard.index, o.shard.count, res->nwant, res->njobs, res->nok,
+                res->nfailed, res->wall_seconds, res->workers, res->outdir);
+    else if (!o.quiet)
         fprintf(stderr, "saccade: %s: %zu job%s, %zu ok, %zu failed, %.2f s wall (-j %d); %s/\n",
                 s->name, res->njobs, res->njobs == 1 ? "" : "s", res->nok, res->nfailed, res->wall_seconds, res->workers,
                 res->outdir);
@@ -230,6 +276,118 @@ int cli_run(int argc, char **argv)
 out:
     run_results_free(res);
     study_free(s);
+    return status;
+}
+
+static const char merge_help[] =
+    "usage: saccade merge [--out DIR] [--study FILE] [--quiet] SHARD_DIR...\n"
+    "\n"
+    "Join the shards of a study run with 'saccade run STUDY --shard I/N' into\n"
+    "DIR/<name>/ (default DIR: out), as one run on one machine writes it:\n"
+    "summary.csv and the trajectories byte for byte, study.json the same but\n"
+    "for timings, workers and host; the figures drawn.  Each SHARD_DIR is a\n"
+    "shard's directory (DIR/<name>/shards/I-of-N) or a directory holding them\n"
+    "(DIR/<name>/shards).  Every result is verified (record checksums, job keys,\n"
+    "trajectory sizes and checksums) before it is used; nothing is recomputed.\n"
+    "\n"
+    "  --out DIR      output root (default out)\n"
+    "  --study FILE   the study file (default: the path each manifest names);\n"
+    "                 it must be byte for byte the file the shards ran\n"
+    "  --quiet        no closing account\n"
+    "\n"
+    "Refused, naming them: shards of another study, of another version of\n"
+    "the study file or of another engine version; shards of different splits\n"
+    "(N); a shard given twice; missing shards; a result missing or damaged.\n"
+    "\n"
+    "Exit status: 0 merged (every run ok), 1 merged with failed runs, 2 refused\n"
+    "or the outputs cannot be written.\n";
+
+int cli_merge(int argc, char **argv)
+{
+    run_options o;
+    const char *study_path = NULL;
+    const char **dirs = NULL;
+    int ndirs = 0, status = 2;
+    mrg_set *set = NULL;
+    study *s = NULL;
+    run_results *res = NULL;
+    char err[1024];
+    run_options_defaults(&o);
+    o.jobs = 1;
+    o.progress = RUN_PROGRESS_PLAIN;
+    if (!(dirs = calloc((size_t)argc + 1, sizeof *dirs))) {
+        cli_error("merge: out of memory");
+        return 2;
+    }
+    for (int i = 1; i < argc; i++) {
+        const char *v = NULL;
+        int k;
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+            fputs(merge_help, stdout);
+            status = 0;
+            goto out;
+        } else if ((k = opt_match(argc, argv, &i, "--out", &v))) {
+            if (k < 0 || !*v) {
+                if (k > 0)
+                    cli_error("--out needs a directory");
+                goto out;
+            }
+            o.out_dir = v;
+        } else if ((k = opt_match(argc, argv, &i, "--study", &v))) {
+            if (k < 0)
+                goto out;
+            study_path = v;
+        } else if (!strcmp(argv[i], "--quiet") || !strcmp(argv[i], "-q")) {
+            o.quiet = 1;
+        } else if (argv[i][0] == '-' && argv[i][1]) {
+            cli_error("merge: unknown option '%s' (see saccade merge --help)", argv[i]);
+            goto out;
+        } else {
+            dirs[ndirs++] = argv[i];
+        }
+    }
+    if (ndirs == 0) {
+        cli_error("merge: which shard directories? (see saccade merge --help)");
+        goto out;
+    }
+    if (mrg_collect(dirs, ndirs, &set, err, sizeof err) != MRG_OK) {
+        cli_error("merge: %s", err);
+        goto out;
+    }
+    if (!study_path)
+        study_path = set->m[0]->study_file;
+    if (study_load(study_path, 1, &s, err, sizeof err) != STUDY_OK) {
+        fprintf(stderr, "%s\n", err);
+        goto out;
+    }
+    if (mrg_check_study(set, s, study_path, err, sizeof err) != MRG_OK ||
+        fig_validate(s, err, sizeof err) != 0) {
+        cli_error("merge: %s", err);
+        goto out;
+    }
+    o.keep_trajectories = 0; /* the figures simulate again what they draw */
+    o.figures = draw_figures;
+    o.seed_dirs = set->dirs;
+    o.nseed = (int)set->n;
+    int rc = run_study(s, &o, &res, err, sizeof err);
+    if (rc == RUN_EINTERRUPTED) {
+        cli_error("merge: %s: %s", s->name, err);
+        status = 128 + (res->signal ? res->signal : SIGINT);
+        goto out;
+    }
+    if (rc < 0) {
+        cli_error("merge: %s", err);
+        goto out;
+    }
+    if (!o.quiet)
+        fprintf(stderr, "saccade: %s: merged %zu shards: %zu jobs, %zu ok, %zu failed; %s/\n",
+                s->name, set->n, res->njobs, res->nok, res->nfailed, res->outdir);
+    status = rc == RUN_OK ? 0 : 1;
+out:
+    run_results_free(res);
+    study_free(s);
+    mrg_set_free(set);
+    free(dirs);
     return status;
 }
 

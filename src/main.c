@@ -17,6 +17,7 @@ static const char usage[] =
     "  validate   check a study file and print its job count\n"
     "  list       list the study files of a directory with their titles\n"
     "  report     write the HTML report of the studies run into out/\n"
+    "  merge      join the shards of a study run with run --shard I/N\n"
     "\n"
     "'saccade COMMAND --help' documents each command.\n";
 
@@ -32,6 +33,7 @@ static const command commands[] = {
     {"validate", cli_validate},
     {"list", cli_list},
     {"report", cli_report},
+    {"merge", cli_merge},
 };
 
 int main(int argc, char **argv)

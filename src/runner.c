@@ -2,6 +2,9 @@
  * and the outputs of a study run (see runner.h for the contract). */
 #include "runner.h"
 
+#include "jobkey.h"
+
+#include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <math.h>
@@ -12,6 +15,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/prctl.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/types.h>
@@ -25,6 +29,21 @@
 #ifndef SAC_GIT_COMMIT
 #define SAC_GIT_COMMIT "unknown"
 #endif
+
+const char *run_strerror(int code)
+{
+    switch (code) {
+    case RUN_OK: return "ok";
+    case RUN_FAILED: return "some runs failed";
+    case RUN_ENOMEM: return "out of memory";
+    case RUN_EIO: return "outputs cannot be written";
+    case RUN_EFORK: return "no worker could be started";
+    case RUN_EINTERRUPTED: return "interrupted";
+    case RUN_EARG: return "bad run options";
+    case RUN_EMISSING: return "results missing from the seed directories";
+    default: return "unknown error";
+    }
+}
 
 const char *run_status_name(int status)
 {
@@ -103,7 +122,55 @@ typedef struct wire_head {
     int32_t io_errno; /* the worker could not write a trajectory file */
     uint32_t nmodels;
     uint64_t payload; /* bytes after the head */
+    uint64_t tsize[SIM_NMODELS]; /* the trajectory files written, bytes */
+    uint64_t tsum[SIM_NMODELS];  /* and their key_hash() */
 } wire_head;
+
+/* ---- the results cache -------------------------------------------------
+ * One record per finished job in OUT/<name>/.results (see runner.h).  The
+ * record is memset before it is filled, so its padding is zero and the
+ * checksum covers defined bytes. */
+
+#define REC_MAGIC 0x52434153u /* "SACR" */
+#define CACHE_SYNC_SECONDS 1.0
+
+typedef struct run_record {
+    uint32_t magic;
+    uint32_t size; /* sizeof(run_record): another layout is another format */
+    char engine[24];
+    uint64_t key;
+    uint32_t models;
+    uint32_t zero;
+    sim_result res[SIM_NMODELS];
+    uint64_t tsize[SIM_NMODELS];
+    uint64_t tsum[SIM_NMODELS];
+    uint64_t check; /* key_hash() of every byte before it */
+} run_record;
+
+static uint64_t rec_check(const run_record *r)
+{
+    return key_hash(KEY_SEED, r, offsetof(run_record, check));
+}
+
+static int u64_cmp(const void *a, const void *b)
+{
+    uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* A job key and the job, sorted by key: the records find their jobs. */
+typedef struct key_ix {
+    uint64_t key;
+    size_t job;
+} key_ix;
+
+static int key_ix_cmp(const void *a, const void *b)
+{
+    const key_ix *x = a, *y = b;
+    if (x->key != y->key)
+        return x->key < y->key ? -1 : 1;
+    return x->job < y->job ? -1 : x->job > y->job;
+}
 
 /* ---- state ---------------------------------------------------------------- */
 
@@ -142,6 +209,16 @@ typedef struct run_ctx {
     long self;   /* parent pid, in temporary names */
     fault *faults;
     size_t nfaults;
+    uint64_t *keys;  /* njobs job keys */
+    key_ix *kix;     /* njobs, sorted by key */
+    size_t *todo;    /* the jobs to compute, in job order */
+    size_t ntodo;
+    int rec_fd;      /* OUT/<name>/.results, appended; -1 when not open */
+    double last_sync;
+    run_record *acc;       /* the records accepted from the caches */
+    size_t nacc, capacc;
+    uint64_t *reused_key;  /* their keys, sorted (the cache sweep keeps these) */
+    size_t nreused_key;
     double t0;
     int fatal; /* a RUN_E* code once something went wrong beyond a job */
     char *err;
@@ -180,6 +257,17 @@ static int traj_path(char *buf, size_t len, const run_ctx *c, size_t job, int m,
                            c->s->jobs[job].id, sim_model_names[m], c->self)
                 : snprintf(buf, len, "%s/trajectories/%s-%s.csv", c->r->outdir,
                            c->s->jobs[job].id, sim_model_names[m]);
+    return k < 0 || (size_t)k >= len ? -1 : 0;
+}
+
+/* OUTDIR/.cache/<key>-<model>.csv, or with ".tmp.<pid>" when pid > 0. */
+static int cache_path(char *buf, size_t len, const char *outdir, uint64_t key, int m, long pid)
+{
+    char hex[17];
+    int k = pid > 0 ? snprintf(buf, len, "%s/.cache/%s-%s.csv.tmp.%ld", outdir, key_hex(key, hex),
+                               sim_model_names[m], pid)
+                    : snprintf(buf, len, "%s/.cache/%s-%s.csv", outdir, key_hex(key, hex),
+                               sim_model_names[m]);
     return k < 0 || (size_t)k >= len ? -1 : 0;
 }
 
@@ -229,9 +317,70 @@ static int fault_of(const run_ctx *c, size_t job)
     return 0;
 }
 
-/* Run one job's models; trajectory files are written here, in parallel,
- * under their temporary names.  Returns the errno of a failed file write. */
-static int worker_job(const run_ctx *c, size_t job, sim_result *res, trj_traj **traj)
+/* A FILE that hashes what it writes: the trajectory's checksum costs no
+ * second pass over the file. */
+typedef struct hash_sink {
+    int fd;
+    key_state st;
+    uint64_t size;
+} hash_sink;
+
+static ssize_t sink_write(void *cookie, const char *p, size_t n)
+{
+    hash_sink *k = cookie;
+    if (write_all(k->fd, p, n) != 0)
+        return -1;
+    key_add(&k->st, p, n);
+    k->size += n;
+    return (ssize_t)n;
+}
+
+/* Write one trajectory to the cache: a temporary name, then the rename, so
+ * that a file under its final cache name is always complete.  Returns 0 or
+ * an errno. */
+static int worker_traj(const run_ctx *c, size_t job, int m, const trj_traj *t, uint64_t *size,
+                       uint64_t *sum)
+{
+    char tmp[4300], fin[4300];
+    uint64_t key = c->keys[job];
+    if (cache_path(tmp, sizeof tmp, c->r->outdir, key, m, (long)getpid()) != 0 ||
+        cache_path(fin, sizeof fin, c->r->outdir, key, m, 0) != 0)
+        return ENAMETOOLONG;
+    hash_sink k = {-1, {0, 0, {0}, 0}, 0};
+    key_init(&k.st, KEY_SEED);
+    if ((k.fd = open(tmp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666)) < 0)
+        return errno;
+    cookie_io_functions_t io = {NULL, sink_write, NULL, NULL};
+    FILE *f = fopencookie(&k, "w", io);
+    int e = 0;
+    if (!f) {
+        e = errno ? errno : ENOMEM;
+    } else {
+        static char fbuf[1 << 16];
+        setvbuf(f, fbuf, _IOFBF, sizeof fbuf);
+        errno = 0;
+        if (sim_write_trajectory(f, sim_model_names[m], t, 1) != 0)
+            e = errno ? errno : EIO;
+        if (fclose(f) != 0 && !e)
+            e = errno ? errno : EIO;
+    }
+    if (close(k.fd) != 0 && !e)
+        e = errno;
+    if (!e && rename(tmp, fin) != 0)
+        e = errno;
+    if (e) {
+        unlink(tmp);
+        return e;
+    }
+    *size = k.size;
+    *sum = key_final(&k.st);
+    return 0;
+}
+
+/* Run one job's models; trajectory files are written here, in parallel, into
+ * the cache.  Returns the errno of a failed file write. */
+static int worker_job(const run_ctx *c, size_t job, sim_result *res, trj_traj **traj,
+                      wire_head *h)
 {
     const study *s = c->s;
     sim_config cfg = s->jobs[job].cfg;
@@ -242,22 +391,8 @@ static int worker_job(const run_ctx *c, size_t job, sim_result *res, trj_traj **
         if (!(s->models & SIM_MASK(m)))
             continue;
         sim_run(&cfg, m, &res[m], c->want_traj ? traj[m] : NULL);
-        if (s->trajectories && res[m].status == SIM_OK && !io) {
-            char path[4200];
-            FILE *f = NULL;
-            if (traj_path(path, sizeof path, c, job, m, 1) != 0) {
-                io = ENAMETOOLONG;
-            } else if (!(f = fopen(path, "w"))) {
-                io = errno;
-            } else {
-                static char fbuf[1 << 16];
-                setvbuf(f, fbuf, _IOFBF, sizeof fbuf);
-                if (sim_write_trajectory(f, sim_model_names[m], traj[m], 1) != 0)
-                    io = errno ? errno : EIO;
-                if (fclose(f) != 0 && !io)
-                    io = errno ? errno : EIO;
-            }
-        }
+        if (s->trajectories && res[m].status == SIM_OK && !io)
+            io = worker_traj(c, job, m, traj[m], &h->tsize[m], &h->tsum[m]);
     }
     return io;
 }
@@ -269,6 +404,11 @@ static void worker_main(const run_ctx *c, int job_fd, int res_fd)
     signal(SIGINT, SIG_DFL);
     signal(SIGTERM, SIG_DFL);
     signal(SIGPIPE, SIG_DFL);
+    /* Die with the parent: a runner killed by SIGKILL must not leave workers
+     * writing into the cache under the next run's feet. */
+    prctl(PR_SET_PDEATHSIG, SIGKILL);
+    if (getppid() != (pid_t)c->self)
+        _exit(0); /* the parent died before prctl() */
     trj_traj *traj[SIM_NMODELS] = {NULL, NULL};
     if (c->want_traj)
         for (int m = 0; m < SIM_NMODELS; m++)
@@ -306,8 +446,13 @@ static void worker_main(const run_ctx *c, int job_fd, int res_fd)
         }
         sim_result res[SIM_NMODELS];
         memset(res, 0, sizeof res);
-        int io = worker_job(c, job, res, traj);
-        wire_head h = {WIRE_MAGIC, idx, io, (uint32_t)nmodels_of(c->s), 0};
+        wire_head h;
+        memset(&h, 0, sizeof h);
+        int io = worker_job(c, job, res, traj, &h);
+        h.magic = WIRE_MAGIC;
+        h.job = idx;
+        h.io_errno = io;
+        h.nmodels = (uint32_t)nmodels_of(c->s);
         wlen = 0;
         wput(&h, sizeof h);
         for (int m = 0; m < SIM_NMODELS; m++)
@@ -404,12 +549,8 @@ static void record_failure(run_ctx *c, long job, int status, const char *msg)
         res->step_ag = res->step_ant = (double)NAN;
         res->m.cpu_seconds = (double)NAN;
     }
-    /* a worker killed mid-write may leave a partial temporary file */
-    for (int m = 0; c->s->trajectories && m < SIM_NMODELS; m++) {
-        char path[4200];
-        if ((c->s->models & SIM_MASK(m)) && traj_path(path, sizeof path, c, (size_t)job, m, 1) == 0)
-            unlink(path);
-    }
+    /* a worker killed mid-write leaves a partial ".tmp." file in the cache:
+     * remove_tmps() sweeps it at the end of the run */
     j->done = 1;
     c->r->ndone++;
     c->r->nfailed++;
@@ -417,12 +558,12 @@ static void record_failure(run_ctx *c, long job, int status, const char *msg)
 
 static size_t jobs_left(const run_ctx *c)
 {
-    return c->nrequeue + (c->s->njobs - c->next);
+    return c->nrequeue + (c->ntodo - c->next);
 }
 
 static void send_job(run_ctx *c, worker *w)
 {
-    size_t job = c->nrequeue ? c->requeue[c->nrequeue - 1] : c->next;
+    size_t job = c->nrequeue ? c->requeue[c->nrequeue - 1] : c->todo[c->next];
     uint32_t idx = (uint32_t)job;
     if (write_all(w->job_fd, &idx, sizeof idx) != 0) {
         /* EPIPE: the worker died; it is reaped and replaced later */
@@ -446,6 +587,40 @@ static void requeue_rest(run_ctx *c, worker *w)
     for (int k = 1; k < w->nq; k++)
         c->requeue[c->nrequeue++] = (size_t)w->q[k];
     w->nq = 0;
+}
+
+/* Record a finished job in .results: one write() (a few hundred bytes into
+ * the page cache, microseconds), made durable by fdatasync() at most once a
+ * second and at the end. */
+static void append_record(run_ctx *c, size_t job, const sim_result *res, const wire_head *h)
+{
+    if (c->rec_fd < 0)
+        return;
+    run_record rec;
+    memset(&rec, 0, sizeof rec);
+    rec.magic = REC_MAGIC;
+    rec.size = (uint32_t)sizeof rec;
+    snprintf(rec.engine, sizeof rec.engine, "%s", SAC_VERSION);
+    rec.key = c->keys[job];
+    rec.models = c->s->models;
+    for (int m = 0; m < SIM_NMODELS; m++) {
+        if (!(c->s->models & SIM_MASK(m)))
+            continue;
+        rec.res[m] = res[m];
+        rec.tsize[m] = h->tsize[m];
+        rec.tsum[m] = h->tsum[m];
+    }
+    rec.check = rec_check(&rec);
+    if (write_all(c->rec_fd, &rec, sizeof rec) != 0) {
+        set_err(c, RUN_EIO, "cannot write '%s/.results': %s", c->r->outdir, strerror(errno));
+        close_fd(&c->rec_fd);
+        return;
+    }
+    double now = now_mono();
+    if (now - c->last_sync >= CACHE_SYNC_SECONDS) {
+        c->last_sync = now;
+        fdatasync(c->rec_fd);
+    }
 }
 
 /* A complete reply in w->buf: store it.  Returns the bytes used, 0 if the
@@ -487,8 +662,10 @@ static long take_reply(run_ctx *c, worker *w)
         p += n * TRJ_NCOL * sizeof(double);
     }
     if (h.io_errno)
-        set_err(c, RUN_EIO, "cannot write the trajectories of job %s under %s/trajectories: %s",
+        set_err(c, RUN_EIO, "cannot write the trajectories of job %s under %s/.cache: %s",
                 c->s->jobs[h.job].id, c->r->outdir, strerror(h.io_errno));
+    else if (!fault_of(c, h.job))
+        append_record(c, h.job, j->res, &h);
     j->done = 1;
     j->wall_seconds = now_mono() - w->started;
     c->r->ndone++;
@@ -659,29 +836,29 @@ static void progress(run_ctx *c, int final)
     char els[32], eta[32] = "?";
     fmt_secs(els, sizeof els, el);
     if (r->ndone)
-        fmt_secs(eta, sizeof eta, el / (double)r->ndone * (double)(r->njobs - r->ndone));
+        fmt_secs(eta, sizeof eta, el / (double)r->ndone * (double)(r->nwant - r->ndone));
     if (c->bar) {
         if (!final && now - c->last_draw < 0.1)
             return;
         c->last_draw = now;
         enum { W = 24 };
         char bar[W + 1];
-        size_t fill = r->njobs ? r->ndone * W / r->njobs : W;
+        size_t fill = r->nwant ? r->ndone * W / r->nwant : W;
         for (size_t i = 0; i < W; i++)
             bar[i] = i < fill ? '#' : '.';
         bar[W] = '\0';
         fprintf(stderr, "\r%s [%s] %zu/%zu jobs, %zu failed, %s, ETA %s  ", c->s->name, bar,
-                r->ndone, r->njobs, r->nfailed, els, final ? "0.0 s" : eta);
+                r->ndone, r->nwant, r->nfailed, els, final ? "0.0 s" : eta);
         if (final)
             fputc('\n', stderr);
         fflush(stderr);
     } else {
         /* one line each time a quarter is passed (several at once: one line) */
-        int q = r->njobs ? (int)(r->ndone * 4 / r->njobs) : 4;
+        int q = r->nwant ? (int)(r->ndone * 4 / r->nwant) : 4;
         if (q > c->plain_q) {
             c->plain_q = q;
             fprintf(stderr, "%s: %zu/%zu jobs (%d%%), %zu failed, %s\n", c->s->name, r->ndone,
-                    r->njobs, r->njobs ? (int)(r->ndone * 100 / r->njobs) : 100, r->nfailed,
+                    r->nwant, r->nwant ? (int)(r->ndone * 100 / r->nwant) : 100, r->nfailed,
                     els);
         }
     }
@@ -921,12 +1098,19 @@ static int write_json(FILE *f, const study *s, const run_results *r, const run_o
             fputc(',', f);
         json_str(f, s->swept_paths[k]);
     }
-    fprintf(f, "],\n  \"trajectories\": %s,\n  \"njobs\": %zu,\n  \"ok\": %zu,\n  \"failed\": %zu,\n"
-               "  \"jobs\": [\n",
+    fprintf(f, "],\n  \"trajectories\": %s,\n  \"njobs\": %zu,\n  \"ok\": %zu,\n  \"failed\": %zu,\n",
             s->trajectories ? "true" : "false", s->njobs, r->nok, r->nfailed);
+    fprintf(f, "  \"reused\": %zu,\n", r->nreused);
+    if (o->shard.count)
+        fprintf(f, "  \"shard\": {\"index\": %d, \"count\": %d, \"jobs\": %zu},\n",
+                o->shard.index, o->shard.count, r->nwant);
+    fputs("  \"jobs\": [\n", f);
+    size_t left = r->nwant;
     for (size_t i = 0; i < s->njobs; i++) {
+        if (!shard_owns(&o->shard, i))
+            continue; /* a shard's study.json lists its own jobs */
         json_job(f, s, r, i);
-        fputs(i + 1 < s->njobs ? ",\n" : "\n", f);
+        fputs(--left ? ",\n" : "\n", f);
     }
     fputs("  ]\n}\n", f);
     return ferror(f) ? -1 : 0;
@@ -962,9 +1146,9 @@ static int mkdir_p(const char *path)
 static int make_dirs(run_ctx *c)
 {
     char d[4200];
-    const char *sub[] = {"", "/figures", "/trajectories"};
-    for (int i = 0; i < 3; i++) {
-        if (i == 2 && !c->s->trajectories)
+    const char *sub[] = {"", "/figures", "/.cache", "/trajectories"};
+    for (int i = 0; i < 4; i++) {
+        if (i == 3 && !c->s->trajectories)
             break;
         snprintf(d, sizeof d, "%s%s", c->r->outdir, sub[i]);
         if (mkdir_p(d) != 0) {
@@ -996,15 +1180,151 @@ static int write_tmp(run_ctx *c, const char *tmp, int json)
     return rc;
 }
 
-/* Remove every temporary trajectory file of the jobs handed out. */
-static void remove_traj_tmps(run_ctx *c)
+/* Remove the files of OUTDIR/sub whose name holds ".tmp." (a killed
+ * runner's or worker's leftovers; this run's own at its end), and with
+ * cache != 0 also the cache files whose key no accepted record has (all of
+ * them on a fresh run). */
+static void sweep_dir(run_ctx *c, const char *sub, int cache)
 {
-    for (size_t i = 0; c->s->trajectories && i < c->next; i++)
-        for (int m = 0; m < SIM_NMODELS; m++) {
-            char path[4200];
-            if ((c->s->models & SIM_MASK(m)) && traj_path(path, sizeof path, c, i, m, 1) == 0)
-                unlink(path);
+    char dir[4200], path[4600];
+    snprintf(dir, sizeof dir, "%s%s", c->r->outdir, sub);
+    DIR *d = opendir(dir);
+    if (!d)
+        return; /* not there: nothing to sweep */
+    struct dirent *e;
+    while ((e = readdir(d))) {
+        const char *n = e->d_name;
+        int drop = strstr(n, ".tmp.") != NULL;
+        if (!drop && cache && n[0] != '.') {
+            /* <16 hex>-<model>.csv: kept while a reused record names it */
+            char hex[17] = "";
+            uint64_t k;
+            if (strlen(n) >= 17)
+                memcpy(hex, n, 16);
+            drop = strlen(n) < 17 || n[16] != '-' || key_parse(hex, &k) != 0 ||
+                   !c->reused_key || !bsearch(&k, c->reused_key, c->nreused_key,
+                                               sizeof *c->reused_key, u64_cmp);
         }
+        if (drop && snprintf(path, sizeof path, "%s/%s", dir, n) < (int)sizeof path)
+            unlink(path);
+    }
+    closedir(d);
+}
+
+static void remove_tmps(run_ctx *c)
+{
+    sweep_dir(c, "", 0);
+    sweep_dir(c, "/trajectories", 0);
+    sweep_dir(c, "/.cache", 0);
+}
+
+/* Put one file in place under a temporary name: a hard link to the cache
+ * file (no copy, and the cache keeps it for a later resume), or a copy where
+ * links do not work (another file system).  Returns 0 or an errno. */
+static int copy_file(const char *from, const char *to)
+{
+    int in = open(from, O_RDONLY | O_CLOEXEC), out = -1, e = 0;
+    if (in < 0)
+        return errno;
+    if ((out = open(to, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666)) < 0) {
+        e = errno;
+        close(in);
+        return e;
+    }
+    char buf[1 << 16];
+    for (;;) {
+        ssize_t k = read(in, buf, sizeof buf);
+        if (k < 0 && errno == EINTR)
+            continue;
+        if (k < 0) {
+            e = errno;
+            break;
+        }
+        if (k == 0)
+            break;
+        if (write_all(out, buf, (size_t)k) != 0) {
+            e = errno;
+            break;
+        }
+    }
+    close(in);
+    if (close(out) != 0 && !e)
+        e = errno;
+    if (e)
+        unlink(to);
+    return e;
+}
+
+static int link_or_copy(const char *from, const char *to)
+{
+    if (link(from, to) == 0)
+        return 0;
+    if (errno == EEXIST) { /* a stale name the sweep could not remove */
+        unlink(to);
+        if (link(from, to) == 0)
+            return 0;
+    }
+    return copy_file(from, to);
+}
+
+/* OUTDIR/manifest.txt of a shard, through its temporary name. */
+static int write_manifest(run_ctx *c)
+{
+    char fin[4200], tmp[4256];
+    snprintf(fin, sizeof fin, "%s/manifest.txt", c->r->outdir);
+    snprintf(tmp, sizeof tmp, "%s.tmp.%ld", fin, c->self);
+    shard_manifest m;
+    memset(&m, 0, sizeof m);
+    snprintf(m.study, sizeof m.study, "%s", c->s->name);
+    snprintf(m.study_file, sizeof m.study_file, "%s", c->s->path);
+    snprintf(m.engine, sizeof m.engine, "%s", SAC_VERSION);
+    m.spec = c->o->shard;
+    m.njobs_total = c->s->njobs;
+    if (shard_file_hash(c->s->path, &m.study_hash) != 0) {
+        set_err(c, RUN_EIO, "cannot read the study file '%s' for the manifest: %s", c->s->path,
+                strerror(errno));
+        return -1;
+    }
+    m.job = calloc(c->r->nwant + 1, sizeof *m.job);
+    m.key = calloc(c->r->nwant + 1, sizeof *m.key);
+    const char **ids = calloc(c->r->nwant + 1, sizeof *ids);
+    FILE *f = NULL;
+    int rc = -1;
+    if (!m.job || !m.key || !ids) {
+        set_err(c, RUN_ENOMEM, "out of memory");
+        goto out;
+    }
+    for (size_t i = 0; i < c->s->njobs; i++)
+        if (shard_owns(&m.spec, i)) {
+            m.job[m.n] = i;
+            m.key[m.n] = c->keys[i];
+            ids[m.n++] = c->s->jobs[i].id;
+        }
+    if (!(f = fopen(tmp, "w"))) {
+        set_err(c, RUN_EIO, "cannot write '%s': %s", fin, strerror(errno));
+        goto out;
+    }
+    int w = shard_manifest_write(f, &m, ids), e = errno;
+    if (fclose(f) != 0 && w == 0) {
+        w = -1;
+        e = errno;
+    }
+    if (w != 0) {
+        set_err(c, RUN_EIO, "cannot write '%s': %s", fin, strerror(e));
+        unlink(tmp);
+        goto out;
+    }
+    if (rename(tmp, fin) != 0) {
+        set_err(c, RUN_EIO, "cannot rename '%s' to '%s': %s", tmp, fin, strerror(errno));
+        unlink(tmp);
+        goto out;
+    }
+    rc = 0;
+out:
+    free(m.job);
+    free(m.key);
+    free(ids);
+    return rc;
 }
 
 /* The final renames.  summary.csv goes last: when it is there, so is the
@@ -1022,26 +1342,37 @@ static int commit(run_ctx *c)
         unlink(sum_tmp);
         return -1;
     }
+    if (c->o->shard.count && write_manifest(c) != 0) {
+        unlink(sum_tmp);
+        unlink(js_tmp);
+        return -1;
+    }
     for (size_t i = 0; c->s->trajectories && i < c->s->njobs; i++)
-        for (int m = 0; m < SIM_NMODELS; m++) {
-            if (!(c->s->models & SIM_MASK(m)))
+        for (int m = 0; m < SIM_NMODELS && !c->fatal; m++) {
+            if (!(c->s->models & SIM_MASK(m)) || !shard_owns(&c->o->shard, i))
                 continue;
-            char tmp[4200], fin[4200];
+            char tmp[4200], fin[4200], src[4300];
             traj_path(tmp, sizeof tmp, c, i, m, 1);
             traj_path(fin, sizeof fin, c, i, m, 0);
             if (c->r->jobs[i].res[m].status != SIM_OK) {
                 unlink(fin); /* a previous run's file would contradict summary.csv */
                 continue;
             }
-            if (rename(tmp, fin) != 0 && !c->fatal)
+            cache_path(src, sizeof src, c->r->outdir, c->keys[i], m, 0);
+            int e = link_or_copy(src, tmp);
+            if (e)
+                set_err(c, RUN_EIO, "cannot write '%s': %s", fin, strerror(e));
+            else if (rename(tmp, fin) != 0)
                 set_err(c, RUN_EIO, "cannot rename '%s' to '%s': %s", tmp, fin, strerror(errno));
+            /* rename() of two links to one file does nothing and leaves tmp */
+            unlink(tmp);
         }
     if (c->fatal || rename(js_tmp, js) != 0 || rename(sum_tmp, sum) != 0) {
         set_err(c, RUN_EIO, "cannot rename the outputs into '%s': %s", c->r->outdir,
                 strerror(errno));
         unlink(js_tmp);
         unlink(sum_tmp);
-        remove_traj_tmps(c);
+        remove_tmps(c);
         return -1;
     }
     return 0;
@@ -1081,11 +1412,247 @@ bad:
     return -1;
 }
 
+/* ---- resume and seeding -------------------------------------------------- */
+
+/* Is the file at path size bytes with key_hash() sum? */
+static int file_matches(const char *path, uint64_t size, uint64_t sum)
+{
+    struct stat st;
+    uint64_t h;
+    return stat(path, &st) == 0 && S_ISREG(st.st_mode) && (uint64_t)st.st_size == size &&
+           shard_file_hash(path, &h) == 0 && h == sum;
+}
+
+/* Verify the trajectories a record relies on; a foreign record's come from
+ * DIR/trajectories/<id>-<model>.csv (any job with the key) and are put into
+ * this run's cache.  Returns 1 when every one is there and intact. */
+static int record_trajs_ok(run_ctx *c, const run_record *rec, const char *dir, int foreign,
+                           const key_ix *first, const key_ix *end)
+{
+    if (!c->s->trajectories)
+        return 1;
+    for (int m = 0; m < SIM_NMODELS; m++) {
+        if (!(c->s->models & SIM_MASK(m)) || rec->res[m].status != SIM_OK)
+            continue;
+        char own[4300], src[4600];
+        cache_path(own, sizeof own, c->r->outdir, rec->key, m, 0);
+        if (!foreign) {
+            if (!file_matches(own, rec->tsize[m], rec->tsum[m]))
+                return 0;
+            continue;
+        }
+        int found = 0;
+        for (const key_ix *x = first; x < end && !found; x++) {
+            snprintf(src, sizeof src, "%s/trajectories/%s-%s.csv", dir, c->s->jobs[x->job].id,
+                     sim_model_names[m]);
+            found = file_matches(src, rec->tsize[m], rec->tsum[m]);
+        }
+        if (!found)
+            return 0;
+        char tmp[4300];
+        cache_path(tmp, sizeof tmp, c->r->outdir, rec->key, m, c->self);
+        int e = link_or_copy(src, tmp);
+        if (e || rename(tmp, own) != 0) {
+            set_err(c, RUN_EIO, "cannot write '%s': %s", own, strerror(e ? e : errno));
+            unlink(tmp);
+            return 0;
+        }
+    }
+    return 1;
+}
+
+/* Take the verified records of DIR/.results (see runner.h, "Resume"). */
+static int load_records(run_ctx *c, const char *dir, int foreign)
+{
+    char path[4200];
+    snprintf(path, sizeof path, "%s/.results", dir);
+    int fd = open(path, O_RDONLY | O_CLOEXEC);
+    if (fd < 0) {
+        if (errno == ENOENT && !foreign)
+            return 0; /* nothing to resume from: a fresh start */
+        set_err(c, foreign ? RUN_EMISSING : RUN_EIO, "cannot read '%s': %s", path, strerror(errno));
+        return -1;
+    }
+    const study *s = c->s;
+    run_results *r = c->r;
+    run_record rec;
+    for (;;) {
+        size_t got = 0;
+        while (got < sizeof rec) {
+            ssize_t k = read(fd, (char *)&rec + got, sizeof rec - got);
+            if (k < 0 && errno == EINTR)
+                continue;
+            if (k <= 0)
+                break;
+            got += (size_t)k;
+        }
+        if (got == 0)
+            break;
+        if (got < sizeof rec) {
+            r->nrejected++; /* a record cut short by a kill mid-write */
+            break;
+        }
+        if (rec.magic != REC_MAGIC || rec.size != sizeof rec || rec.check != rec_check(&rec) ||
+            strncmp(rec.engine, SAC_VERSION, sizeof rec.engine) != 0) {
+            r->nrejected++; /* damaged, or another build's */
+            continue;
+        }
+        /* the jobs of this run with the key */
+        size_t a = 0, b = s->njobs; /* the first of the key's range */
+        while (a < b) {
+            size_t mid = a + (b - a) / 2;
+            if (c->kix[mid].key < rec.key)
+                a = mid + 1;
+            else
+                b = mid;
+        }
+        size_t e = a;
+        int wanted = 0, open_job = 0;
+        while (e < s->njobs && c->kix[e].key == rec.key) {
+            size_t j = c->kix[e].job;
+            if (shard_owns(&c->o->shard, j)) {
+                wanted = 1;
+                open_job |= !r->jobs[j].done;
+            }
+            e++;
+        }
+        if (!wanted || rec.models != s->models) {
+            r->nstale++;
+            continue;
+        }
+        if (!open_job)
+            continue; /* a duplicate of a record already taken */
+        if (!record_trajs_ok(c, &rec, dir, foreign, c->kix + a, c->kix + e)) {
+            if (c->fatal)
+                break;
+            r->nrejected++;
+            continue;
+        }
+        for (size_t x = a; x < e; x++) {
+            size_t j = c->kix[x].job;
+            run_job *jb = &r->jobs[j];
+            if (!shard_owns(&c->o->shard, j) || jb->done)
+                continue;
+            int ok = 1;
+            for (int m = 0; m < SIM_NMODELS; m++)
+                if (s->models & SIM_MASK(m)) {
+                    jb->res[m] = rec.res[m];
+                    ok &= rec.res[m].status == SIM_OK;
+                }
+            jb->done = 1;
+            r->ndone++;
+            r->nreused++;
+            if (ok)
+                r->nok++;
+            else
+                r->nfailed++;
+        }
+        if (c->nacc == c->capacc) {
+            size_t cap = c->capacc ? 2 * c->capacc : 64;
+            run_record *p = realloc(c->acc, cap * sizeof *p);
+            if (!p) {
+                set_err(c, RUN_ENOMEM, "out of memory reading '%s'", path);
+                break;
+            }
+            c->acc = p;
+            c->capacc = cap;
+        }
+        c->acc[c->nacc++] = rec;
+    }
+    close(fd);
+    return c->fatal ? -1 : 0;
+}
+
+/* Start this run's .results with the accepted records (a new file renamed
+ * over the old one: a failure here leaves the old cache), then keep it open
+ * for appending. */
+static int open_records(run_ctx *c)
+{
+    char fin[4200], tmp[4256];
+    snprintf(fin, sizeof fin, "%s/.results", c->r->outdir);
+    snprintf(tmp, sizeof tmp, "%s.tmp.%ld", fin, c->self);
+    int fd = open(tmp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+    if (fd < 0) {
+        set_err(c, RUN_EIO, "cannot write '%s': %s", fin, strerror(errno));
+        return -1;
+    }
+    if ((c->nacc && write_all(fd, c->acc, c->nacc * sizeof *c->acc) != 0) || fdatasync(fd) != 0 ||
+        rename(tmp, fin) != 0) {
+        set_err(c, RUN_EIO, "cannot write '%s': %s", fin, strerror(errno));
+        close(fd);
+        unlink(tmp);
+        return -1;
+    }
+    /* the descriptor follows the file through the rename: keep appending */
+    if (lseek(fd, 0, SEEK_END) < 0 || fcntl(fd, F_SETFL, O_APPEND) != 0) {
+        set_err(c, RUN_EIO, "cannot write '%s': %s", fin, strerror(errno));
+        close(fd);
+        return -1;
+    }
+    c->rec_fd = fd;
+    c->last_sync = now_mono();
+    return 0;
+}
+
+/* Keys, the caches, the jobs left to compute. */
+static int prepare_jobs(run_ctx *c)
+{
+    const study *s = c->s;
+    run_results *r = c->r;
+    if (!(c->keys = calloc(s->njobs, sizeof *c->keys)) ||
+        !(c->kix = calloc(s->njobs, sizeof *c->kix)) ||
+        !(c->todo = calloc(s->njobs, sizeof *c->todo))) {
+        set_err(c, RUN_ENOMEM, "out of memory");
+        return -1;
+    }
+    for (size_t i = 0; i < s->njobs; i++) {
+        c->keys[i] = key_job(&s->jobs[i].cfg);
+        c->kix[i] = (key_ix){c->keys[i], i};
+        r->nwant += shard_owns(&c->o->shard, i);
+    }
+    qsort(c->kix, s->njobs, sizeof *c->kix, key_ix_cmp);
+    /* a killed runner's leftovers go first, before anything is trusted */
+    remove_tmps(c);
+    if (c->o->nseed > 0) {
+        for (int k = 0; k < c->o->nseed; k++)
+            if (load_records(c, c->o->seed_dirs[k], 1) != 0)
+                return -1;
+    } else if (c->o->resume && load_records(c, r->outdir, 0) != 0) {
+        return -1;
+    }
+    if (c->nacc && !(c->reused_key = calloc(c->nacc, sizeof *c->reused_key))) {
+        set_err(c, RUN_ENOMEM, "out of memory");
+        return -1;
+    }
+    for (size_t i = 0; i < c->nacc; i++)
+        c->reused_key[i] = c->acc[i].key;
+    c->nreused_key = c->nacc;
+    if (c->nreused_key) /* qsort(NULL, 0, ...) is undefined */
+        qsort(c->reused_key, c->nreused_key, sizeof *c->reused_key, u64_cmp);
+    sweep_dir(c, "/.cache", 1); /* a fresh run: the whole old cache */
+    if (open_records(c) != 0)
+        return -1;
+    for (size_t i = 0; i < s->njobs; i++)
+        if (shard_owns(&c->o->shard, i) && !r->jobs[i].done)
+            c->todo[c->ntodo++] = i;
+    if (c->o->nseed > 0 && c->ntodo > 0) {
+        char ids[256] = "";
+        size_t len = 0;
+        for (size_t k = 0; k < c->ntodo && k < 8; k++)
+            len += (size_t)snprintf(ids + len, sizeof ids - len, "%s%s", k ? ", " : "",
+                                    s->jobs[c->todo[k]].id);
+        set_err(c, RUN_EMISSING, "%zu job%s without a valid result in the shards (%s%s)",
+                c->ntodo, c->ntodo == 1 ? "" : "s", ids, c->ntodo > 8 ? ", ..." : "");
+        return -1;
+    }
+    return 0;
+}
+
 int run_study(const study *s, const run_options *o, run_results **out, char *err, size_t errlen)
 {
     run_ctx ctx = {0};
     run_ctx *c = &ctx;
-    struct sigaction sa, old_int, old_term, old_pipe;
+    struct sigaction sa, old_int, old_term, old_pipe, old_xfsz;
     int handlers = 0;
     run_results *r = NULL;
     if (err && errlen)
@@ -1097,6 +1664,7 @@ int run_study(const study *s, const run_options *o, run_results **out, char *err
     c->errlen = errlen;
     c->self = (long)getpid();
     c->t0 = now_mono();
+    c->rec_fd = -1;
 
     if (!(r = calloc(1, sizeof *r)) || !(r->jobs = calloc(s->njobs, sizeof *r->jobs))) {
         free(r);
@@ -1112,8 +1680,15 @@ int run_study(const study *s, const run_options *o, run_results **out, char *err
         set_err(c, RUN_EARG, "bad run options (jobs %d, timeout %g)", o->jobs, o->job_timeout);
         goto done;
     }
-    if (snprintf(r->outdir, sizeof r->outdir, "%s/%s", o->out_dir, s->name) >=
-        (int)sizeof r->outdir) {
+    int ol = o->shard.count
+                 ? snprintf(r->outdir, sizeof r->outdir, "%s/%s/shards/%d-of-%d", o->out_dir,
+                            s->name, o->shard.index, o->shard.count)
+                 : snprintf(r->outdir, sizeof r->outdir, "%s/%s", o->out_dir, s->name);
+    if (o->shard.count && (o->shard.index < 1 || o->shard.index > o->shard.count)) {
+        set_err(c, RUN_EARG, "bad shard %d of %d", o->shard.index, o->shard.count);
+        goto done;
+    }
+    if (ol < 0 || ol >= (int)sizeof r->outdir) {
         set_err(c, RUN_EARG, "output directory name too long");
         goto done;
     }
@@ -1125,15 +1700,6 @@ int run_study(const study *s, const run_options *o, run_results **out, char *err
         goto done;
     c->keep = o->keep_trajectories;
     c->want_traj = s->trajectories || c->keep;
-    c->nw = o->jobs < (long)s->njobs ? o->jobs : (int)s->njobs;
-    r->workers = c->nw;
-    if (!(c->w = calloc((size_t)c->nw, sizeof *c->w)) ||
-        !(c->requeue = calloc((size_t)c->nw * RUN_DEPTH, sizeof *c->requeue))) {
-        set_err(c, RUN_ENOMEM, "out of memory");
-        goto done;
-    }
-    for (int i = 0; i < c->nw; i++)
-        c->w[i].job_fd = c->w[i].res_fd = -1;
     c->bar = o->progress == RUN_PROGRESS_BAR ||
              (o->progress == RUN_PROGRESS_AUTO && isatty(STDERR_FILENO));
 
@@ -1154,9 +1720,23 @@ int run_study(const study *s, const run_options *o, run_results **out, char *err
     sigaction(SIGTERM, &sa, &old_term);
     sa.sa_handler = SIG_IGN; /* a dead worker's pipe gives EPIPE, not death */
     sigaction(SIGPIPE, &sa, &old_pipe);
+    /* past a file size limit write() fails with EFBIG, reported, instead of
+     * SIGXFSZ killing the runner with its outputs half written */
+    sigaction(SIGXFSZ, &sa, &old_xfsz);
     handlers = 1;
-    if (make_dirs(c) != 0)
+    if (make_dirs(c) != 0 || prepare_jobs(c) != 0)
         goto done;
+
+    /* the pool: never more workers than jobs to compute */
+    c->nw = o->jobs < (long)c->ntodo ? o->jobs : (int)c->ntodo;
+    r->workers = c->nw;
+    if (!(c->w = calloc((size_t)c->nw + 1, sizeof *c->w)) ||
+        !(c->requeue = calloc((size_t)c->nw * RUN_DEPTH + 1, sizeof *c->requeue))) {
+        set_err(c, RUN_ENOMEM, "out of memory");
+        goto done;
+    }
+    for (int i = 0; i < c->nw; i++)
+        c->w[i].job_fd = c->w[i].res_fd = -1;
 
     struct pollfd *pfd = calloc((size_t)c->nw + 1, sizeof *pfd);
     int *pw = calloc((size_t)c->nw + 1, sizeof *pw);
@@ -1167,7 +1747,7 @@ int run_study(const study *s, const run_options *o, run_results **out, char *err
         goto done;
     }
     int pending = 0;
-    while (r->ndone < s->njobs && !got_signal && !c->fatal) {
+    while (r->ndone < r->nwant && !got_signal && !c->fatal) {
         /* keep the pool full while jobs remain */
         for (int i = 0; i < c->nw && jobs_left(c) > 0; i++)
             if (!c->w[i].pid && spawn(c, i) != 0 && !live_workers(c)) {
@@ -1233,16 +1813,22 @@ int run_study(const study *s, const run_options *o, run_results **out, char *err
         stop_workers(c, 1);
         if (c->bar && c->last_draw > 0 && !o->quiet)
             fputc('\n', stderr); /* end the bar's line before the message */
-        remove_traj_tmps(c);
+        remove_tmps(c);
         if (got_signal && !c->fatal) {
             r->signal = got_signal;
             set_err(c, RUN_EINTERRUPTED,
-                    "interrupted (signal %d, %s): %zu of %zu jobs done, nothing written",
-                    (int)got_signal, strsignal(got_signal), r->ndone, s->njobs);
+                    "interrupted (signal %d, %s): %zu of %zu jobs done, outputs not written "
+                    "(the finished jobs are kept for --resume)",
+                    (int)got_signal, strsignal(got_signal), r->ndone, r->nwant);
         }
         goto done;
     }
     stop_workers(c, 0);
+    remove_tmps(c); /* what killed workers (timeouts, crashes) left in the cache */
+    if (c->rec_fd >= 0 && fdatasync(c->rec_fd) != 0)
+        set_err(c, RUN_EIO, "cannot write '%s/.results': %s", r->outdir, strerror(errno));
+    if (c->fatal)
+        goto done;
     progress(c, 1);
     r->wall_seconds = now_mono() - c->t0;
 
@@ -1271,10 +1857,15 @@ int run_study(const study *s, const run_options *o, run_results **out, char *err
     }
 
 done:
+    if (c->rec_fd >= 0) {
+        fdatasync(c->rec_fd); /* what was recorded survives a crash of the machine too */
+        close_fd(&c->rec_fd);
+    }
     if (handlers) {
         sigaction(SIGINT, &old_int, NULL);
         sigaction(SIGTERM, &old_term, NULL);
         sigaction(SIGPIPE, &old_pipe, NULL);
+        sigaction(SIGXFSZ, &old_xfsz, NULL);
     }
     close_fd(&sig_pipe[0]);
     close_fd(&sig_pipe[1]);
@@ -1284,6 +1875,11 @@ done:
     free(c->w);
     free(c->requeue);
     free(c->faults);
+    free(c->keys);
+    free(c->kix);
+    free(c->todo);
+    free(c->acc);
+    free(c->reused_key);
     if (r && !r->wall_seconds)
         r->wall_seconds = now_mono() - c->t0;
     if (c->fatal)

@@ -29,10 +29,53 @@
  * study, never on -j or the order of completion; timings live in study.json.
  *
  * Signals.  run_study() catches SIGINT and SIGTERM for its duration (SIGPIPE
- * is ignored) and restores the previous dispositions before it returns: on
- * either it stops handing out jobs, kills the workers, removes its temporary
- * files and returns RUN_EINTERRUPTED with the signal in results->signal.
- * Workers reset the handlers to the defaults.
+ * and SIGXFSZ are ignored, so that a full pipe or a file size limit is an
+ * error return, not a death) and restores the previous dispositions before
+ * it returns: on either it stops handing out jobs, kills the workers, removes
+ * its temporary files and returns RUN_EINTERRUPTED with the signal in
+ * results->signal.  The results cache (below) is kept for --resume.  Workers
+ * reset the handlers to the defaults and die with the parent
+ * (PR_SET_PDEATHSIG), so a runner killed with SIGKILL leaves no orphans.
+ *
+ * The results cache.  Every finished job is recorded as it completes, so that
+ * a killed runner loses at most the jobs in flight:
+ *   OUT/<name>/.results             fixed-size binary records, appended by the
+ *                                   parent (one write() per job; fdatasync()
+ *                                   at most once a second, and at the end)
+ *   OUT/<name>/.cache/<key>-<model>.csv
+ *                                   the trajectory of an ok run, written by the
+ *                                   worker under a ".tmp." name and renamed;
+ *                                   the final trajectories/ files are hard
+ *                                   links to these (a copy across file systems)
+ * A record (run_record below; this build's layout: other builds refuse it by
+ * its size field) holds the job key (jobkey.h), the engine version, every
+ * model's sim_result, the size and key_hash() of each trajectory file, and a
+ * key_hash() over all of it.  Jobs whose worker crashed, timed out or exited,
+ * and jobs touched by SACCADE_TEST_FAULT, are not recorded: a resume runs
+ * them again.
+ *
+ * Resume (o->resume).  The records are read and each one verified: the
+ * checksum, the record size and magic, the engine version, the key against
+ * the current study's jobs (all jobs with that key take it), and each
+ * trajectory file it names (size and checksum).  What passes is reused; what
+ * fails is counted (results->nrejected: damaged; ->nstale: a key no job of
+ * this study has, such as a job whose parameters changed) and recomputed.
+ * The outputs are then written exactly as an uninterrupted run writes them.
+ * .results is rewritten with the accepted records first (compaction), and
+ * cache files no record refers to are removed.  Without o->resume a run
+ * starts a new cache.  Either way stale "*.tmp.*" files of a killed runner
+ * (in OUT/<name>/, trajectories/ and .cache/) are removed first.
+ *
+ * Shards (o->shard, see shard.h).  Only the jobs of the slice are run, into
+ * OUT/<name>/shards/I-of-N/, which then holds the slice's summary.csv rows,
+ * trajectories, study.json (the slice's jobs), .results, .cache/ and
+ * manifest.txt.
+ *
+ * Seeding (o->seed_dirs, for merge).  The results are taken from the
+ * .results of other run directories (shards of this study), with their
+ * trajectories verified in DIR/trajectories/<id>-<model>.csv and linked (or
+ * copied) into this run's cache; nothing is computed.  A job that no seed
+ * directory has a valid record for is an error (RUN_EMISSING) naming it.
  *
  * Test-only fault switch: the environment variable
  *     SACCADE_TEST_FAULT=JOBID:KIND[,JOBID:KIND...]
@@ -51,6 +94,7 @@
 #include <stddef.h>
 #include <stdio.h>
 
+#include "shard.h"
 #include "sim.h"
 #include "study.h"
 #include "traj.h"
@@ -62,7 +106,8 @@ enum {
     RUN_EIO = -2,          /* an output directory or file could not be written */
     RUN_EFORK = -3,        /* no worker could be started (fork or pipe failed) */
     RUN_EINTERRUPTED = -4, /* SIGINT or SIGTERM: nothing written, see ->signal */
-    RUN_EARG = -5          /* bad run_options */
+    RUN_EARG = -5,         /* bad run_options */
+    RUN_EMISSING = -6      /* seeding: a job has no valid result in the seed directories */
 };
 
 /* Runner statuses, stored in sim_result.status next to SIM_OK and SIM_FAIL*
@@ -96,6 +141,10 @@ typedef struct run_options {
                               (for the figures); costs n rows x 17 doubles each */
     run_figure_fn figures; /* may be NULL: no figures drawn */
     void *figures_data;
+    int resume;           /* reuse the verified records of OUT/<name>/.results */
+    shard_spec shard;     /* count 0: the whole study; else only that slice */
+    const char *const *seed_dirs; /* merge: take every result from these */
+    int nseed;
 } run_options;
 
 enum {
@@ -131,6 +180,10 @@ typedef struct run_results {
     char started[32];   /* UTC, ISO 8601: 2024-05-01T12:00:00Z */
     char outdir[4096];  /* out_dir/<name> */
     int signal;         /* SIGINT or SIGTERM when interrupted, else 0 */
+    size_t nwant;       /* jobs this run is responsible for (the slice, or all) */
+    size_t nreused;     /* resume/seeding: jobs taken from verified records */
+    size_t nrejected;   /* records (or their trajectory files) found damaged */
+    size_t nstale;      /* valid records of a job this study does not have */
 } run_results;
 
 /* Run the study.  *out (never NULL on return unless out of memory before
@@ -143,6 +196,9 @@ int run_study(const study *s, const run_options *o, run_results **out, char *err
 
 /* Accepts NULL. */
 void run_results_free(run_results *r);
+
+/* Static text for a RUN_E* code. */
+const char *run_strerror(int code);
 
 /* Write s/r as CSV text, as summary.csv holds it, to f (for tests and
  * tools).  Returns 0, or -1 on a write error (errno set). */
