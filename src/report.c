@@ -287,7 +287,19 @@ static int csv_read(const char *path, csv *t)
         char **row = NULL;
         size_t nf = 0, fcap = 0;
         for (;;) {
-            char *fld = malloc(strlen(p) + 1);
+            /* measure the field first: a buffer the size of the rest of the
+             * file per field made memory grow with the square of the file */
+            const char *end = p;
+            if (*end == '"') {
+                for (end++; *end && !(*end == '"' && end[1] != '"'); end++)
+                    if (*end == '"')
+                        end++;
+                if (*end == '"')
+                    end++;
+            }
+            while (*end && *end != ',' && *end != '\n' && *end != '\r')
+                end++;
+            char *fld = malloc((size_t)(end - p) + 1);
             size_t n = 0;
             if (!fld)
                 goto oom;
@@ -597,20 +609,34 @@ static int page(const char *outdir, const char *sname, info *in, char *err, size
 
     /* parameters and residuals */
     fputs("<h2>Parameters</h2>\n", f);
-    fprintf(f, "<p class=\"muted\">Of the first job%s%s%s; swept settings vary per job (see "
-               "study.json). Values that differ from Table 4.1 are marked *.</p>\n",
-            in->have_params ? " (" : "", in->have_params ? in->model0 : "",
-            in->have_params ? " model)" : ", Table 4.1 defaults: study.json had none");
+    fputs("<p class=\"muted\">Of the first job", f);
+    if (in->have_params) {
+        fputs(" (", f);
+        esc(f, in->model0);
+        fputs(" model)", f);
+    } else {
+        fputs(", Table 4.1 defaults: study.json had none", f);
+    }
+    fputs("; swept settings vary per job (see study.json). Values that differ from Table 4.1 "
+          "are marked *.</p>\n", f);
+    {
+        char why[128]; /* G, ltmp and the derived Bg_reduced for the table */
+        prm_finalize(&in->prm, why, sizeof why);
+    }
     size_t nt;
     const prm_info *pt = prm_table(&nt);
     fputs("<div class=\"scroll\"><table><tr><th class=\"l\">key</th><th>value</th>"
           "<th class=\"l\">unit</th><th class=\"l\">meaning</th></tr>\n", f);
     for (size_t k = 0; k < nt; k++) {
         double v = prm_get(&in->prm, &pt[k]);
+        int derived = !strcmp(pt[k].key, "Bg_reduced") && !in->prm.bg_reduced_set;
+        if (derived)
+            v = in->prm.Bg_red_eff;
         fputs("<tr><td class=\"l\"><code>", f);
         esc(f, pt[k].key);
         fprintf(f, "</code></td><td>%.6g%s</td><td class=\"l\">", v,
-                fabs(v - pt[k].value) > 1e-12 * fmax(1, fabs(v)) ? " *" : "");
+                derived ? " (Bg + 2 Bpm)"
+                        : fabs(v - pt[k].value) > 1e-12 * fmax(1, fabs(v)) ? " *" : "");
         esc(f, pt[k].unit);
         fputs("</td><td class=\"l\">", f);
         esc(f, pt[k].meaning);
