@@ -754,6 +754,10 @@ static void overlay_lines(rctx *r, const fig_spec *sp, const size_t *idx, size_t
     }
     if (labels)
         legend_title(r, axes, na, mv, p);
+    /* A long legend hides curves wherever it goes inside the plot (seen:
+     * the 14 runs of position-vs-Bpm): put it beside the plot instead. */
+    if (labels && n > 8)
+        rnd_panel_set_legend(p, RND_LEGEND_OUTSIDE);
     if (xcol == TRJ_T && isfinite(tmax))
         rnd_panel_set_xrange(p, 0, tmax);
 }

@@ -23,9 +23,9 @@ outputs:
        title: "Eye position for muscle mass M (complete model, Bpm 0.06)"}
     - {kind: velocity, name: velocity-vs-M, select: {params.Bpm: 0.06}, model: complete, t_max: 0.1,
        title: "Eye velocity for muscle mass M (complete model, Bpm 0.06)"}
-    - {kind: trajectory, name: position-vs-Bpm, select: {params.M: 0.748}, t_max: 0.1,
+    - {kind: trajectory, name: position-vs-Bpm, select: {params.M: 0.748}, t_max: 0.1, width: 1600,
        title: "Eye position for muscle viscosity Bpm (M 0.748)"}
-    - {kind: velocity, name: velocity-vs-Bpm, select: {params.M: 0.748}, t_max: 0.1,
+    - {kind: velocity, name: velocity-vs-Bpm, select: {params.M: 0.748}, t_max: 0.1, width: 1600,
        title: "Eye velocity for muscle viscosity Bpm (M 0.748)"}
     - {kind: metric, name: metrics-vs-M, x: params.M, select: {params.Bpm: 0.06},
        y: [peak_velocity, duration, overshoot, glissade], title: "Saccade metrics vs muscle mass M (Bpm 0.06)"}
