@@ -8,11 +8,14 @@
 #   make report          out/report.html
 #   make fuzz            libFuzzer run of the study parser (FUZZ_SECONDS)
 #   make SANITIZE=1 test the same with ASan and UBSan, in build/asan/
+#   make MPI=1           build/mpi/saccade with run --mpi (Open MPI), see README
 
 # ---- user settings ---------------------------------------------------------
 CC        ?= cc
 OPT       ?= -O2
 SANITIZE  ?=
+MPI       ?=
+MPICC     ?= mpicc
 JOBS      ?=
 FUZZ_SECONDS ?= 60
 # ----------------------------------------------------------------------------
@@ -23,6 +26,26 @@ SANFLAGS :=
 else
 BUILD := build/asan
 SANFLAGS := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
+endif
+
+# ---- the optional MPI build (issue 7): make MPI=1 -------------------------
+# Everything goes to build/mpi (build/mpi/asan with SANITIZE=1), so the normal
+# build never sees it.  src/mpi/*.c joins the library; it and cli_study.c are
+# compiled with -DSAC_MPI and Open MPI's include flags (from mpicc), and the
+# binaries link Open MPI's libraries: the same $(CC) and warnings as the rest.
+MPI_SRC :=
+ifneq ($(MPI),)
+BUILD := $(patsubst build%,build/mpi%,$(BUILD))
+MPI_SRC := $(wildcard src/mpi/*.c)
+MPI_CFLAGS := $(shell $(MPICC) --showme:compile 2>/dev/null)
+MPI_LIBS := $(shell $(MPICC) --showme:link 2>/dev/null)
+ifeq ($(MPI_LIBS),)
+$(error MPI=1: '$(MPICC) --showme:link' gave nothing: install Open MPI (apt-get install libopenmpi-dev openmpi-bin))
+endif
+$(MPI_SRC:%.c=$(BUILD)/obj/%.o) $(BUILD)/obj/src/cli_study.o: private CPPFLAGS += -DSAC_MPI $(MPI_CFLAGS)
+$(BUILD)/saccade $(BUILD)/tests/%: private LDLIBS_ALL += $(MPI_LIBS)
+.DEFAULT_GOAL := all # the .d below must not become the default goal
+-include $(wildcard $(BUILD)/obj/src/mpi/*.d)
 endif
 
 WARN := -Wall -Wextra -Wshadow -Wmissing-prototypes -Wstrict-prototypes \
@@ -41,7 +64,7 @@ CPPFLAGS := -D_GNU_SOURCE -DSAC_VERSION='"$(VERSION)"' -Isrc -Irender
 CFLAGS_ALL := -std=c11 $(OPT) -g $(WARN) $(SANFLAGS) $(PKG_CFLAGS) -MMD -MP
 LDLIBS_ALL := $(PKG_LIBS) $(SUNDIALS_LIBS) -lm
 
-LIB_SRC := $(filter-out src/main.c,$(wildcard src/*.c)) $(wildcard render/*.c)
+LIB_SRC := $(filter-out src/main.c,$(wildcard src/*.c)) $(wildcard render/*.c) $(MPI_SRC)
 LIB_OBJ := $(LIB_SRC:%.c=$(BUILD)/obj/%.o)
 TEST_SRC := $(wildcard tests/unit_*.c)
 TEST_BIN := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
@@ -106,6 +129,7 @@ test: $(SACCADE) $(TEST_BIN)
 bench: $(SACCADE) $(BENCH_BIN)
 	@for b in $(BENCH_BIN); do $$b || exit 1; done
 	@BUILD=$(BUILD) SACCADE=$(SACCADE) sh tests/bench_runner.sh
+	@sh tests/bench_mpi.sh
 
 # valgrind memcheck of a small study and of simulate (about 30 s)
 memcheck: $(SACCADE)

@@ -6,6 +6,9 @@
 #include "report.h"
 #include "runner.h"
 #include "study.h"
+#ifdef SAC_MPI
+#include "mpi/farm.h"
+#endif
 
 #include <errno.h>
 #include <math.h>
@@ -76,7 +79,7 @@ static int draw_figures(const study *s, const run_results *r, const char *figdir
 
 static const char run_help[] =
     "usage: saccade run STUDY.yaml [-j N] [--out DIR] [--quiet] [--force]\n"
-    "         [--job-timeout S] [--resume] [--shard I/N | --no-shard]\n"
+    "         [--job-timeout S] [--resume] [--shard I/N | --no-shard] [--mpi]\n"
     "\n"
     "Expand the study into jobs and run every model of each job in a pool of\n"
     "N worker processes, then write into DIR/<name>/:\n"
@@ -129,6 +132,11 @@ static const char run_help[] =
     "                     Inside a Slurm job array the shard is taken from\n"
     "                     SLURM_ARRAY_TASK_ID/_MIN/_STEP/_COUNT when --shard is\n"
     "                     not given; --no-shard runs the whole study anyway.\n"
+    "  --mpi              MPI task farm (build with make MPI=1): under\n"
+    "                     'mpirun -np N build/mpi/saccade run STUDY --mpi' rank 0\n"
+    "                     hands the jobs to ranks 1..N-1 and writes the same\n"
+    "                     outputs as a local run; -j is then the local pool\n"
+    "                     for jobs a lost rank left (see docs-mpi.md).\n"
     "\n"
     "SIGINT (Ctrl-C) or SIGTERM stops the workers and removes the temporary\n"
     "files: the outputs of the interrupted run are not written (the previous\n"
@@ -143,7 +151,7 @@ int cli_run(int argc, char **argv)
 {
     run_options o;
     const char *path = NULL;
-    int force = 0, status = 2, no_shard = 0;
+    int force = 0, status = 2, no_shard = 0, use_mpi = 0;
     study *s = NULL;
     run_results *res = NULL;
     char err[1024];
@@ -190,6 +198,12 @@ int cli_run(int argc, char **argv)
             o.resume = 1;
         } else if (!strcmp(argv[i], "--no-shard")) {
             no_shard = 1;
+        } else if (!strcmp(argv[i], "--mpi")) {
+#ifndef SAC_MPI
+            cli_error("run: this build has no MPI support (make MPI=1)");
+            return 2;
+#endif
+            use_mpi = 1; /* src/mpi/farm.h; under mpirun every rank gets here */
         } else if ((k = opt_match(argc, argv, &i, "--shard", &v))) {
             if (k < 0)
                 return 2;
@@ -215,8 +229,9 @@ int cli_run(int argc, char **argv)
         cli_error("run: --shard and --no-shard together");
         return 2;
     }
-    /* a Slurm array task runs its shard without being told */
-    if (!no_shard && !o.shard.count && shard_from_env(&o.shard, err, sizeof err) < 0) {
+    /* a Slurm array task runs its shard without being told (not under
+     * --mpi: the ranks of one mpirun are one run) */
+    if (!no_shard && !use_mpi && !o.shard.count && shard_from_env(&o.shard, err, sizeof err) < 0) {
         cli_error("run: %s", err);
         return 2;
     }
@@ -235,7 +250,12 @@ int cli_run(int argc, char **argv)
     o.keep_trajectories = fig_needs_trajectories(s);
     o.figures = draw_figures;
 
+#ifdef SAC_MPI
+    int rc = use_mpi ? mpi_run_study(s, &o, &res, err, sizeof err)
+                     : run_study(s, &o, &res, err, sizeof err);
+#else
     int rc = run_study(s, &o, &res, err, sizeof err);
+#endif
     if (res && o.resume && (!o.quiet || res->nrejected))
         cli_error("%s: resume: %zu job%s reused, %zu recomputed, %zu record%s rejected (damaged), "
                   "%zu not of this study", s->name, res->nreused, res->nreused == 1 ? "" : "s",
