@@ -131,23 +131,11 @@ typedef struct wire_head {
  * record is memset before it is filled, so its padding is zero and the
  * checksum covers defined bytes. */
 
-#define REC_MAGIC 0x52434153u /* "SACR" */
 #define CACHE_SYNC_SECONDS 1.0
 
-typedef struct run_record {
-    uint32_t magic;
-    uint32_t size; /* sizeof(run_record): another layout is another format */
-    char engine[24];
-    uint64_t key;
-    uint32_t models;
-    uint32_t zero;
-    sim_result res[SIM_NMODELS];
-    uint64_t tsize[SIM_NMODELS];
-    uint64_t tsum[SIM_NMODELS];
-    uint64_t check; /* key_hash() of every byte before it */
-} run_record;
+static uint64_t rec_check(const run_record *r) { return run_record_checksum(r); }
 
-static uint64_t rec_check(const run_record *r)
+uint64_t run_record_checksum(const run_record *r)
 {
     return key_hash(KEY_SEED, r, offsetof(run_record, check));
 }
@@ -598,7 +586,7 @@ static void append_record(run_ctx *c, size_t job, const sim_result *res, const w
         return;
     run_record rec;
     memset(&rec, 0, sizeof rec);
-    rec.magic = REC_MAGIC;
+    rec.magic = RUN_REC_MAGIC;
     rec.size = (uint32_t)sizeof rec;
     snprintf(rec.engine, sizeof rec.engine, "%s", SAC_VERSION);
     rec.key = c->keys[job];
@@ -1492,7 +1480,7 @@ static int load_records(run_ctx *c, const char *dir, int foreign)
             r->nrejected++; /* a record cut short by a kill mid-write */
             break;
         }
-        if (rec.magic != REC_MAGIC || rec.size != sizeof rec || rec.check != rec_check(&rec) ||
+        if (rec.magic != RUN_REC_MAGIC || rec.size != sizeof rec || rec.check != rec_check(&rec) ||
             strncmp(rec.engine, SAC_VERSION, sizeof rec.engine) != 0) {
             r->nrejected++; /* damaged, or another build's */
             continue;

@@ -92,6 +92,7 @@
 #define RUN_RUNNER_H
 
 #include <stddef.h>
+#include <stdint.h>
 #include <stdio.h>
 
 #include "shard.h"
@@ -203,5 +204,27 @@ const char *run_strerror(int code);
 /* Write s/r as CSV text, as summary.csv holds it, to f (for tests and
  * tools).  Returns 0, or -1 on a write error (errno set). */
 int run_write_summary(FILE *f, const study *s, const run_results *r);
+
+
+/* One record of the results cache OUT/<name>/.results: one per finished job,
+ * appended by the parent as the job completes and checked by --resume (and
+ * written by the MPI farm, src/mpi/farm.c, which hands its answers to the
+ * runner this way).  Fill it after a memset, so that padding is zero and the
+ * checksum covers defined bytes; then set check = run_record_checksum(). */
+#define RUN_REC_MAGIC 0x52434153u /* "SACR" */
+typedef struct run_record {
+    uint32_t magic;  /* RUN_REC_MAGIC */
+    uint32_t size;   /* sizeof(run_record): another layout is another format */
+    char engine[24]; /* SAC_VERSION */
+    uint64_t key;    /* the job key (jobkey.h) */
+    uint32_t models; /* SIM_MASK bits */
+    uint32_t zero;
+    sim_result res[SIM_NMODELS];
+    uint64_t tsize[SIM_NMODELS]; /* the trajectory files written, bytes */
+    uint64_t tsum[SIM_NMODELS];  /* and their key_hash() */
+    uint64_t check;              /* run_record_checksum(): every byte before it */
+} run_record;
+
+uint64_t run_record_checksum(const run_record *r);
 
 #endif

@@ -43,24 +43,6 @@ typedef struct farm_wire {
     uint64_t tsum[SIM_NMODELS];
 } farm_wire;
 
-/* The runner's .results record, field for field (runner.c, run_record).
- * The runner refuses a record whose size field or checksum is not its own,
- * so a drift between the two is a loud "rejected" count and a local
- * recomputation (reported by mpi_run_study), never a wrong result. */
-#define REC_MAGIC 0x52434153u /* "SACR" */
-typedef struct farm_record {
-    uint32_t magic;
-    uint32_t size;
-    char engine[24];
-    uint64_t key;
-    uint32_t models;
-    uint32_t zero;
-    sim_result res[SIM_NMODELS];
-    uint64_t tsize[SIM_NMODELS];
-    uint64_t tsum[SIM_NMODELS];
-    uint64_t check; /* key_hash() of every byte before it */
-} farm_record;
-
 static double now_mono(void)
 {
     struct timespec ts;
@@ -377,14 +359,14 @@ static void send_batch(farm *f, int r)
 
 static void append_records(farm *f, const farm_wire *w, int n)
 {
-    farm_record rec[FARM_BATCH_MAX];
+    run_record rec[FARM_BATCH_MAX];
     int nr = 0;
     for (int i = 0; i < n; i++) {
         if (w[i].io_errno || fault_of(w[i].job))
             continue; /* the local pool computes it again (and reports the error) */
-        farm_record *r = &rec[nr++];
+        run_record *r = &rec[nr++];
         memset(r, 0, sizeof *r); /* padding is zero: the checksum covers defined bytes */
-        r->magic = REC_MAGIC;
+        r->magic = RUN_REC_MAGIC;
         r->size = (uint32_t)sizeof *r;
         snprintf(r->engine, sizeof r->engine, "%s", SAC_VERSION);
         r->key = f->keys[w[i].job];
@@ -395,7 +377,7 @@ static void append_records(farm *f, const farm_wire *w, int n)
                 r->tsize[m] = w[i].tsize[m];
                 r->tsum[m] = w[i].tsum[m];
             }
-        r->check = key_hash(KEY_SEED, r, offsetof(farm_record, check));
+        r->check = run_record_checksum(r);
     }
     if (nr == 0 || f->rec_fd < 0)
         return;
@@ -475,10 +457,10 @@ static size_t read_done_keys(int fd, uint64_t **out)
 {
     size_t n = 0, cap = 0;
     uint64_t *k = NULL;
-    farm_record rec;
+    run_record rec;
     while (read(fd, &rec, sizeof rec) == (ssize_t)sizeof rec) {
-        if (rec.magic != REC_MAGIC || rec.size != sizeof rec ||
-            rec.check != key_hash(KEY_SEED, &rec, offsetof(farm_record, check)) ||
+        if (rec.magic != RUN_REC_MAGIC || rec.size != sizeof rec ||
+            rec.check != run_record_checksum(&rec) ||
             strncmp(rec.engine, SAC_VERSION, sizeof rec.engine) != 0)
             continue;
         if (n == cap) {
