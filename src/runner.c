@@ -323,17 +323,9 @@ static ssize_t sink_write(void *cookie, const char *p, size_t n)
     return (ssize_t)n;
 }
 
-/* Write one trajectory to the cache: a temporary name, then the rename, so
- * that a file under its final cache name is always complete.  Returns 0 or
- * an errno. */
-static int worker_traj(const run_ctx *c, size_t job, int m, const trj_traj *t, uint64_t *size,
-                       uint64_t *sum)
+int run_write_trajectory_file(const char *tmp, const char *fin, const char *model,
+                              const trj_traj *t, uint64_t *size, uint64_t *sum)
 {
-    char tmp[4300], fin[4300];
-    uint64_t key = c->keys[job];
-    if (cache_path(tmp, sizeof tmp, c->r->outdir, key, m, (long)getpid()) != 0 ||
-        cache_path(fin, sizeof fin, c->r->outdir, key, m, 0) != 0)
-        return ENAMETOOLONG;
     hash_sink k = {-1, {0, 0, {0}, 0}, 0};
     key_init(&k.st, KEY_SEED);
     if ((k.fd = open(tmp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666)) < 0)
@@ -347,7 +339,7 @@ static int worker_traj(const run_ctx *c, size_t job, int m, const trj_traj *t, u
         static char fbuf[1 << 16];
         setvbuf(f, fbuf, _IOFBF, sizeof fbuf);
         errno = 0;
-        if (sim_write_trajectory(f, sim_model_names[m], t, 1) != 0)
+        if (sim_write_trajectory(f, model, t, 1) != 0)
             e = errno ? errno : EIO;
         if (fclose(f) != 0 && !e)
             e = errno ? errno : EIO;
@@ -363,6 +355,18 @@ static int worker_traj(const run_ctx *c, size_t job, int m, const trj_traj *t, u
     *size = k.size;
     *sum = key_final(&k.st);
     return 0;
+}
+
+/* Write one trajectory to the cache.  Returns 0 or an errno. */
+static int worker_traj(const run_ctx *c, size_t job, int m, const trj_traj *t, uint64_t *size,
+                       uint64_t *sum)
+{
+    char tmp[4300], fin[4300];
+    uint64_t key = c->keys[job];
+    if (cache_path(tmp, sizeof tmp, c->r->outdir, key, m, (long)getpid()) != 0 ||
+        cache_path(fin, sizeof fin, c->r->outdir, key, m, 0) != 0)
+        return ENAMETOOLONG;
+    return run_write_trajectory_file(tmp, fin, sim_model_names[m], t, size, sum);
 }
 
 /* Run one job's models; trajectory files are written here, in parallel, into

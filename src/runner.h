@@ -227,4 +227,13 @@ typedef struct run_record {
 
 uint64_t run_record_checksum(const run_record *r);
 
+
+/* Write trajectory t of model to tmp, hashing it as it goes, then rename it
+ * to fin (same directory), so that a file under its final name is always
+ * complete; *size and *sum receive its length and key_hash().  Used for the
+ * results cache by the local workers and the MPI ranks.  Returns 0 or an
+ * errno (tmp removed). */
+int run_write_trajectory_file(const char *tmp, const char *fin, const char *model,
+                              const trj_traj *t, uint64_t *size, uint64_t *sum);
+
 #endif

@@ -100,22 +100,6 @@ static int fault_of(size_t job)
 
 /* ---- ranks 1..N-1 --------------------------------------------------------- */
 
-typedef struct hash_sink {
-    int fd;
-    key_state st;
-    uint64_t size;
-} hash_sink;
-
-static ssize_t sink_write(void *cookie, const char *p, size_t n)
-{
-    hash_sink *k = cookie;
-    if (write_all(k->fd, p, n) != 0)
-        return -1;
-    key_add(&k->st, p, n);
-    k->size += n;
-    return (ssize_t)n;
-}
-
 /* OUTDIR/.cache/<key>-<model>.csv through a temporary name that holds
  * ".tmp." (the runner sweeps leftovers) and the rank and pid (two nodes may
  * share a pid).  Returns 0 or an errno. */
@@ -129,35 +113,7 @@ static int rank_traj(const char *outdir, int rank, uint64_t key, int m, const tr
     int b = snprintf(fin, sizeof fin, "%s/.cache/%s-%s.csv", outdir, hex, sim_model_names[m]);
     if (a < 0 || a >= (int)sizeof tmp || b < 0 || b >= (int)sizeof fin)
         return ENAMETOOLONG;
-    hash_sink k = {-1, {0, 0, {0}, 0}, 0};
-    key_init(&k.st, KEY_SEED);
-    if ((k.fd = open(tmp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666)) < 0)
-        return errno;
-    cookie_io_functions_t io = {NULL, sink_write, NULL, NULL};
-    FILE *f = fopencookie(&k, "w", io);
-    int e = 0;
-    if (!f) {
-        e = errno ? errno : ENOMEM;
-    } else {
-        static char fbuf[1 << 16];
-        setvbuf(f, fbuf, _IOFBF, sizeof fbuf);
-        errno = 0;
-        if (sim_write_trajectory(f, sim_model_names[m], t, 1) != 0)
-            e = errno ? errno : EIO;
-        if (fclose(f) != 0 && !e)
-            e = errno ? errno : EIO;
-    }
-    if (close(k.fd) != 0 && !e)
-        e = errno;
-    if (!e && rename(tmp, fin) != 0)
-        e = errno;
-    if (e) {
-        unlink(tmp);
-        return e;
-    }
-    *size = k.size;
-    *sum = key_final(&k.st);
-    return 0;
+    return run_write_trajectory_file(tmp, fin, sim_model_names[m], t, size, sum);
 }
 
 static void rank_job(const study *s, const char *outdir, int rank, size_t job, trj_traj **traj,
