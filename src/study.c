@@ -1938,7 +1938,7 @@ int study_list(const char *dir, FILE *out)
             /* listable all the same: it runs when forced */
             char err2[512];
             if (load_file(path, 1, 1, &s, err2, sizeof err2) == 0) {
-                fprintf(out, "%s  %s  (%zu jobs: more than max_jobs %ld, needs force)\n", s->name,
+                fprintf(out, "%-16s  %s  (%zu jobs: more than max_jobs %ld, needs force)\n", s->name,
                         s->title, s->njobs, s->max_jobs);
                 study_free(s);
                 s = NULL;
@@ -1947,9 +1947,9 @@ int study_list(const char *dir, FILE *out)
             }
         }
         if (r == 0)
-            fprintf(out, "%s  %s\n", s->name, s->title);
+            fprintf(out, "%-16s  %s\n", s->name, s->title); /* a column for the titles */
         else {
-            fprintf(out, "%s  error: %s\n", names[i], err);
+            fprintf(out, "%-16s  error: %s\n", names[i], err);
             broken++;
         }
         study_free(s);

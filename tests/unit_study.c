@@ -527,10 +527,10 @@ static void test_list(void)
         fclose(out);
     char want[1024];
     snprintf(want, sizeof want,
-             "ay  the first\n"
-             "bee  the second\n"
-             "c-broken.yaml  error: %s/c-broken.yaml:3:13: key 'params.M': parameter 'M' must be > 0, got -1\n"
-             "dee  big  (3 jobs: more than max_jobs 2, needs force)\n",
+             "ay                the first\n"
+             "bee               the second\n"
+             "c-broken.yaml     error: %s/c-broken.yaml:3:13: key 'params.M': parameter 'M' must be > 0, got -1\n"
+             "dee               big  (3 jobs: more than max_jobs 2, needs force)\n",
              dir);
     CHECK(rc == 1, "one broken file: %d", rc);
     CHECK(buf && !strcmp(buf, want), "list output:\n%s\nwanted:\n%s", buf ? buf : "", want);
