@@ -1079,14 +1079,19 @@ static void fmt_tick(char *out, size_t len, double v, int dec)
 static int axis_fill(rnd_ctx *c, const pl_style *st, pl_axis *a, double step, int k10)
 {
     double kmin = ceil(a->lo / step - 1e-9), kmax = floor(a->hi / step + 1e-9);
-    if (kmax - kmin + 1 > PL_MAX_TICKS)
+    /* Past 2^52 multiples of the step, k + 1 == k in double and the loop
+     * below would never end (a span tiny against its values); too many
+     * ticks is refused here, before anything is written. */
+    if (!(fabs(kmin) < 4503599627370496.0 && fabs(kmax) < 4503599627370496.0) ||
+        kmax - kmin + 1 > PL_MAX_TICKS)
         return 0;
     int dec = k10 - a->exp10 < 0 ? -(k10 - a->exp10) : 0;
     double scale = pow(10.0, -a->exp10);
     a->n = 0;
     a->maxw = 0;
-    for (double k = kmin; k <= kmax; k += 1.0) {
-        double v = k * step;
+    long nk = (long)(kmax - kmin) + 1;
+    for (long i_k = 0; i_k < nk && a->n < PL_MAX_TICKS; i_k++) {
+        double v = (kmin + (double)i_k) * step;
         if (fabs(v) < step * 1e-9)
             v = 0.0;
         int i = a->n++;
@@ -1189,6 +1194,11 @@ static void range_finish(double *lo, double *hi, pl_range r, double ulo, double 
         dlo = ulo;
     if (isfinite(uhi))
         dhi = uhi;
+    /* A span within rounding of its values is constant data too: ticks at
+     * that scale cannot be told apart (and past 2^52 steps, not counted). */
+    if (dlo < dhi && !isfinite(ulo) && !isfinite(uhi) &&
+        dhi - dlo < 64.0 * DBL_EPSILON * fmax(fabs(dlo), fabs(dhi)))
+        dhi = dlo = 0.5 * (dlo + dhi);
     if (!(dlo < dhi)) {
         /* constant data (or a fixed end beyond the data): open a sensible
          * window around it */

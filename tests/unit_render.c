@@ -345,6 +345,35 @@ static void check_legend(void)
 }
 
 /* Data that would break a careless renderer: each must render (rc 0). */
+/* Spans within rounding of their values (review finding: the tick loop
+ * never ended once k + 1 == k, and wrote past the tick arrays): a flat
+ * metric that differs in the last bit, and a big offset with a small span. */
+static void check_rounding_spans(void)
+{
+    static double x5[5] = {0, 1, 2, 3, 4}, ulp[5], off[5], xo[5];
+    for (int i = 0; i < 5; i++) {
+        ulp[i] = i % 2 ? nextafter(10.0, 20.0) : 10.0;
+        off[i] = 1e16 + 2.0 * i;
+        xo[i] = 1e16 + 2.0 * i;
+    }
+    rnd_fig *f = rnd_fig_new(1, 3);
+    rnd_fig_set_size(f, 480, 200);
+    rnd_panel_line(rnd_fig_panel(f, 0, 0), x5, ulp, 5, 1, "last bit");
+    rnd_panel_line(rnd_fig_panel(f, 0, 1), x5, off, 5, 1, "1e16 + 2i");
+    rnd_panel_line(rnd_fig_panel(f, 0, 2), xo, x5, 5, 1, "x at 1e16");
+    rnd_canvas c = {0};
+    int rc = rnd_fig_render(ctx, f, &c);
+    CHECK(rc == 0, "rounding-level spans render: %s %s", rnd_strerror(rc), rnd_ctx_errmsg(ctx));
+    rnd_panel_layout l;
+    for (int k = 0; k < 3 && rc == 0; k++) {
+        rnd_fig_layout(ctx, 0, k, &l);
+        CHECK(l.nyticks >= 1 && l.nyticks <= 64 && l.nxticks >= 1 && l.nxticks <= 64,
+              "panel %d: %d x ticks, %d y ticks", k, l.nxticks, l.nyticks);
+    }
+    rnd_canvas_release(&c);
+    rnd_fig_free(f);
+}
+
 static void check_hostile(void)
 {
     static double big[6] = {1e300, -1e300, 1e300, 5, -5, 1e-300};
@@ -682,6 +711,7 @@ int main(void)
     check_gaps_and_empty();
     check_legend();
     check_hostile();
+    check_rounding_spans();
     check_png();
     golden_data();
     golden("four_panel", golden_four());
