@@ -445,6 +445,26 @@ static int parse_spec(const study *s, const study_figure *f, fig_spec *sp, char 
             return opt_fail(&v, study_figure_opt(f, "reference"),
                             "reference main-sequence needs x: input.amplitude");
     }
+    if (sp->kind == K_GLISSADE) {
+        /* its two panels sort the runs by which error is swept */
+        int swept = 0;
+        for (size_t k = 0; k < s->nswept; k++)
+            swept |= !strcmp(s->swept_paths[k], "input.width_error") ||
+                     !strcmp(s->swept_paths[k], "input.height_error");
+        if (!swept)
+            return opt_fail(&v, NULL, "kind 'glissade' needs input.width_error or "
+                                      "input.height_error swept");
+    }
+    if (sp->kind == K_METRIC)
+        /* a metric is plotted against numbers: words (matched, thesis) have no place */
+        for (size_t j = 0; j < s->njobs; j++)
+            if (isnan(s->jobs[j].swept_value[sp->xaxis]) &&
+                job_selected(s, sp->select, &s->jobs[j]))
+                return opt_fail(&v, study_figure_opt(f, "x"),
+                                "x: %s takes the word '%s' in job %s: a metric needs numbers "
+                                "(select the numeric jobs)",
+                                s->swept_paths[sp->xaxis], s->jobs[j].swept_text[sp->xaxis],
+                                s->jobs[j].id);
     /* the selection against the jobs: something must be left */
     size_t njobs = 0;
     for (size_t j = 0; j < s->njobs; j++)
@@ -555,7 +575,13 @@ static const trj_traj *run_traj(rctx *r, size_t i)
     sim_result res;
     if (!t)
         return NULL;
-    sim_run(&r->runs[i].job->cfg, r->runs[i].model, &res, t);
+    if (sim_run(&r->runs[i].job->cfg, r->runs[i].model, &res, t) != SIM_OK) {
+        /* left out of the plots like a failed run, but said */
+        fprintf(stderr, "saccade: figures: job %s %s could not be simulated again: %s\n",
+                r->runs[i].job->id, sim_model_names[r->runs[i].model], res.message);
+        trj_free(t);
+        return NULL;
+    }
     r->own[i] = t;
     r->traj[i] = t;
     return t;
@@ -728,6 +754,16 @@ static void overlay_lines(rctx *r, const fig_spec *sp, const size_t *idx, size_t
     int axes[64], mv;
     size_t na = varying_axes(r, idx, n, axes, &mv);
     double tmax = -INFINITY;
+    /* Past two dozen runs a legend entry per run fills the figure (seen: 120
+     * runs, a legend over everything): one entry says what the colours mean. */
+    int many = labels && n > 24;
+    if (many) {
+        char lab[256];
+        snprintf(lab, sizeof lab, "%zu runs%s", n,
+                 na == 1 ? ", dark to light: low to high swept value" : "");
+        rnd_series_set_color(rnd_panel_line(p, NULL, NULL, 0, 1, lab), RND_GREY);
+        labels = 0;
+    }
     for (size_t i = 0; i < n; i++) {
         const fig_run *u = &r->runs[idx[i]];
         const trj_traj *t = run_traj(r, idx[i]);
@@ -752,7 +788,7 @@ static void overlay_lines(rctx *r, const fig_spec *sp, const size_t *idx, size_t
             rnd_series_set_dash(se, dash2);
         tmax = fmax(tmax, run_tmax(sp, t));
     }
-    if (labels)
+    if (labels || many)
         legend_title(r, axes, na, mv, p);
     /* A long legend hides curves wherever it goes inside the plot (seen:
      * the 14 runs of position-vs-Bpm): put it beside the plot instead. */
@@ -1119,10 +1155,15 @@ done:
 static int write_atomic(rctx *r, const char *path, const char *text, size_t len)
 {
     char tmp[4200];
-    snprintf(tmp, sizeof tmp, "%s.tmp%ld", path, (long)getpid());
-    FILE *fp = fopen(tmp, "w");
-    if (!fp || fwrite(text, 1, len, fp) != len || fclose(fp) != 0 || rename(tmp, path) != 0) {
-        int e = errno;
+    snprintf(tmp, sizeof tmp, "%s.tmp.%ld", path, (long)getpid());
+    FILE *fp = fopen(tmp, "wx"); /* exclusive: never through a file already there */
+    int ok = fp && fwrite(text, 1, len, fp) == len;
+    int e = errno;
+    if (fp && fclose(fp) != 0 && ok) /* closed on every path */
+        ok = 0, e = errno;
+    if (ok && rename(tmp, path) != 0)
+        ok = 0, e = errno;
+    if (!ok) {
         snprintf(r->err, r->errlen, "%s: cannot write: %s", path, strerror(e));
         if (fp)
             remove(tmp);
@@ -1217,6 +1258,10 @@ static int draw_sens(rctx *r, const study_figure *f, const fig_spec *sp)
     snprintf(path, sizeof path, "%s/%s.csv", r->figdir, f->name);
     if ((rc = write_atomic(r, path, csv.p, csv.n)) < 0)
         goto done;
+    /* the CSV keeps the path's own units; the axis shows its label's (ms, %) */
+    for (int m = 0; m < SIM_NMODELS; m++)
+        for (size_t i = 0; i < xy[m].n; i++)
+            xy[m].x[i] *= xf;
     rc = FIG_ENOMEM;
     int cols = (int)sp->ny;
     if (!(fig = new_fig(sp, 1, cols, cols * 600 > 1800 ? 1800 : cols * 600 < 1000 ? 1000 : cols * 600, 650)))
@@ -1456,7 +1501,7 @@ int fig_render_study_ctx(rnd_ctx *ctx, const study *s, const fig_run *runs, size
     for (size_t i = 0; i < s->nfigures; i++) {
         const study_figure *f = &s->figures[i];
         fig_spec sp;
-        char msg[1024];
+        char msg[1024] = "";
         char *keep = r.err;
         size_t keeplen = r.errlen;
         /* later failures must not overwrite the first message */
