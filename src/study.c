@@ -901,7 +901,12 @@ static int set_from_node(ld *c, sim_config *cfg, const char *path, const ynode *
             return fail(c, STUDY_EVALUE, y, "%s", msg);
         return 0;
     }
-    if (words && y->type == Y_SCALAR && !is_null(y)) {
+    int is_word = 0;
+    for (size_t i = 0; words && i < nw; i++)
+        is_word |= y->type == Y_SCALAR && y->text && !strcmp(y->text, words[i]);
+    /* a quoted scalar passes as text only when it is one of the path's words:
+     * a quoted "0.025" stays a string, as everywhere else, and is refused */
+    if (words && y->type == Y_SCALAR && !is_null(y) && (is_word || !y->quoted)) {
         if (sim_set(cfg, path, y->text, msg, sizeof msg) != SIM_OK)
             return fail(c, STUDY_EVALUE, y, "%s", msg);
         *word = 1;
@@ -1372,6 +1377,9 @@ static int parse_figure(ld *c, const ynode *y, size_t idx)
     if (yt && !is_null(yt)) {
         if ((rc = want_text(c, yt, &t)) != 0)
             return rc;
+        if (strlen(t) > 256) /* as the study's title: a figure title is one line */
+            return fail(c, STUDY_ESCHEMA, yt, "a figure title is at most 256 bytes, got %zu",
+                        strlen(t));
         if (!(f->title = xstrdup(t)))
             return fail_nomem(c);
     }
