@@ -90,7 +90,7 @@ static const bad_case bad[] = {
     {"bad-scale.yaml", STUDY_EVALUE, "5:51", "sweep.grid.params.M.scale", "'linear' or 'log'"},
     {"bad-initial.yaml", STUDY_EVALUE, "3:18", "input.initial", "'thesis' or 'equilibrium'"},
     {"bad-pulse-word.yaml", STUDY_EVALUE, "3:22", "input.pulse_width", "or 'matched', got 'mached'"},
-    {"bad-quoted-width.yaml", STUDY_ESCHEMA, "5:31", "input.pulse_width[1]", "(quoted, so not a number)"},
+    {"bad-quoted-width.yaml", STUDY_ESCHEMA, "5:31", "sweep.grid.input.pulse_width[1]", "(quoted, so not a number)"},
     {"bad-figure-title.yaml", STUDY_ESCHEMA, "5:42", "outputs.figures[0].title", "at most 256 bytes, got 300"},
     /* the job limit */
     {"bad-max-jobs.yaml", STUDY_ELIMIT, "5:3", "sweep", "expands to 12 jobs, more than max_jobs (10)"},
