@@ -2142,8 +2142,11 @@ static int gl_draw(rnd_ctx *c, int w, int h)
     }
     gl->BufferSubData(GL_ARRAY_BUFFER, 0, (GLsizeiptr)vb, c->v);
     gl->BufferSubData(GL_ELEMENT_ARRAY_BUFFER, 0, (GLsizeiptr)ib, c->idx);
-    if ((rc = ctx_glcheck(c, "glBufferData")) != RND_OK)
+    if ((rc = ctx_glcheck(c, "glBufferData")) != RND_OK) {
+        /* the sizes recorded above may not have been allocated: start over */
+        c->vbo_cap = c->ibo_cap = 0;
         return rc;
+    }
     gl->Enable(GL_BLEND);
     gl->BlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
     for (size_t i = 0; i < c->nc; i++) {

@@ -421,8 +421,20 @@ int rnd_font_sync(rnd_font *f, const rnd_glapi *gl, unsigned *tex)
         gl->TexSubImage2D(GL_TEXTURE_2D, 0, 0, f->dirty_y0, TXT_ATLAS_W, f->dirty_y1 - f->dirty_y0,
                           GL_RED, GL_UNSIGNED_BYTE, f->atlas + (size_t)f->dirty_y0 * TXT_ATLAS_W);
     }
+    /* drain the whole error queue, so that no stale error is blamed later */
+    int bad = 0;
+    for (int i = 0; i < 16; i++) {
+        GLenum e = gl->GetError();
+        if (e == GL_NO_ERROR)
+            break;
+        bad = 1;
+    }
+    if (bad) {
+        f->tex_h = 0; /* upload it whole next time */
+        return RND_EGL;
+    }
     f->dirty_y0 = f->atlas_h;
     f->dirty_y1 = 0;
     *tex = f->tex;
-    return gl->GetError() == GL_NO_ERROR ? RND_OK : RND_EGL;
+    return RND_OK;
 }

@@ -76,7 +76,7 @@ typedef int (*rnd_glyph_fn)(void *user, const rnd_glyph_quad *q);
  * rotated 90 degrees counter-clockwise, reading bottom to top (y-axis
  * labels), so the string runs from (x, y) up to (x, y - width).  Glyphs
  * without ink (spaces) produce no quad.  Errors: RND_EINVAL, RND_ENOMEM
- * (atlas at its 2048 x 2048 limit), RND_EFONT, or what fn returned. */
+ * (atlas at its 1024 x 4096 limit), RND_EFONT, or what fn returned. */
 int rnd_text_layout(rnd_font *f, int face, double size, const char *utf8, double x, double y,
                     int rot90, rnd_glyph_fn fn, void *user);
 
