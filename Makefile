@@ -101,13 +101,23 @@ $(BUILD)/obj/%.o: %.c $(BUILD)/.flags
 	@echo "CC $<"
 	@$(CC) $(CPPFLAGS) $(CFLAGS_ALL) -c $< -o $@
 
-# The commit is baked into one object only (the runner writes it into
-# study.json), so a new commit recompiles one file.
+# The commit is baked into a few objects only, so a new commit recompiles
+# those: the runner writes it into study.json, and the engine id (version,
+# short commit, "-dirty" for uncommitted changes to tracked files) goes into
+# the job key, the results records and the shard manifest, so that results
+# of different builds never mix on --resume or merge.
+ENGINE_ID := $(VERSION)+$(shell git rev-parse --short=8 HEAD 2>/dev/null || echo unknown)$(shell git diff --quiet HEAD -- 2>/dev/null || echo -dirty)
+ENGINE_OBJ := $(addprefix $(BUILD)/obj/src/,runner.o jobkey.o merge.o shard.o mpi/farm.o)
 $(BUILD)/obj/src/runner.o: $(BUILD)/.commit
 $(BUILD)/obj/src/runner.o: CPPFLAGS += -DSAC_GIT_COMMIT='"$(GIT_COMMIT)"'
+$(ENGINE_OBJ): $(BUILD)/.commit
+$(ENGINE_OBJ): CPPFLAGS += -DSAC_ENGINE_ID='"$(ENGINE_ID)"'
+# FORCE must be phony: under the bare .SECONDARY: above, a missing FORCE
+# does not make its targets out of date, and the stamps never changed.
+.PHONY: FORCE
 $(BUILD)/.commit: FORCE
 	@mkdir -p $(BUILD)
-	@echo '$(GIT_COMMIT)' | cmp -s - $@ || echo '$(GIT_COMMIT)' > $@
+	@echo '$(GIT_COMMIT) $(ENGINE_ID)' | cmp -s - $@ || echo '$(GIT_COMMIT) $(ENGINE_ID)' > $@
 
 $(BUILD)/libsaccade.a: $(LIB_OBJ)
 	@rm -f $@

@@ -122,7 +122,7 @@ static const char run_help[] =
     "                     the same study: each finished job is recorded in\n"
     "                     DIR/<name>/.results with its job key (a hash of its\n"
     "                     resolved parameters, input, time and solver settings,\n"
-    "                     models and engine version) and checksums; records and\n"
+    "                     models and engine build) and checksums; records and\n"
     "                     trajectory files that verify are reused, the rest is\n"
     "                     computed, and the outputs are those of an\n"
     "                     uninterrupted run.  Without --resume a run starts anew.\n"
@@ -235,11 +235,21 @@ int cli_run(int argc, char **argv)
         cli_error("run: %s", err);
         return 2;
     }
-    /* Load and check everything before anything is created under --out. */
+    /* Load and check everything before anything is created under --out.
+     * The file is hashed before and after: the shard manifest names the
+     * bytes that were parsed, not what the file holds when the run ends. */
+    uint64_t h_before = 0, h_after = 0;
+    int hashed = shard_file_hash(path, &h_before) == 0;
     if (study_load(path, force, &s, err, sizeof err) != STUDY_OK) {
         fprintf(stderr, "%s\n", err);
         return 2;
     }
+    if (hashed && (shard_file_hash(path, &h_after) != 0 || h_after != h_before)) {
+        cli_error("run: the study file '%s' changed while it was read: run again", path);
+        goto out;
+    }
+    o.study_hash = h_before;
+    o.study_hash_set = hashed;
     /* Figure options are checked before anything is created, like the
      * rest of the study.  The figures read the trajectories from memory
      * when kept (else they simulate again). */

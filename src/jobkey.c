@@ -7,6 +7,15 @@
 #define SAC_VERSION "unknown"
 #endif
 
+#ifndef SAC_ENGINE_ID
+#define SAC_ENGINE_ID SAC_VERSION
+#endif
+
+const char *key_engine_id(void)
+{
+    return SAC_ENGINE_ID;
+}
+
 #define KEY_PRIME UINT64_C(0x100000001b3)
 
 static uint64_t word_le(const unsigned char *b)
@@ -105,7 +114,7 @@ static uint64_t put_int(uint64_t h, long v)
 uint64_t key_job(const sim_config *c)
 {
     uint64_t h = put_str(KEY_SEED, "saccade-job-key/1");
-    h = put_str(h, SAC_VERSION);
+    h = put_str(h, SAC_ENGINE_ID);
     h = put_int(h, (long)c->models);
     size_t nt;
     const prm_info *t = prm_table(&nt);

@@ -3,7 +3,7 @@
  * A job key names what a job computes, not where it sits in a study: it is
  * the hash of the job's fully resolved sim_config as far as it decides the
  * results, namely
- *     the format tag "saccade-job-key/1" and the engine version SAC_VERSION,
+ *     the format tag "saccade-job-key/1" and the engine id key_engine_id(),
  *     the model mask, and for every model the job runs its name and every
  *     prm_table() key with the exact bit pattern of its double (and whether
  *     Bg_reduced was given),
@@ -49,6 +49,14 @@ typedef struct key_state {
 void key_init(key_state *st, uint64_t h);
 void key_add(key_state *st, const void *p, size_t n);
 uint64_t key_final(const key_state *st);
+
+/* The engine id: SAC_VERSION "+" the build's short git commit (8 hex
+ * digits), "-dirty" when the tree had uncommitted changes to tracked files
+ * ("0.1.0+1234abcd-dirty", at most 23 characters), or SAC_VERSION alone in a
+ * build without it.  It enters every job key and names the engine in the
+ * results records and the shard manifests, so that results of different
+ * builds never mix.  Static string. */
+const char *key_engine_id(void);
 
 /* The key of a finalized sim_config (see above). */
 uint64_t key_job(const sim_config *cfg);

@@ -148,9 +148,9 @@ int mrg_collect(const char *const *args, int nargs, mrg_set **out, char *err, si
     for (size_t i = 0; i < n; i++) {
         const shard_manifest *b = list[i];
         rc = MRG_EMISMATCH;
-        if (strcmp(b->engine, SAC_VERSION) != 0) {
+        if (strcmp(b->engine, key_engine_id()) != 0) {
             snprintf(err, errlen, "%s: run by engine version %s, this is %s: run it again", b->dir,
-                     b->engine, SAC_VERSION);
+                     b->engine, key_engine_id());
             goto fail;
         }
         if (strcmp(a->study, b->study) != 0) {

@@ -4,8 +4,8 @@
  * without a manifest.txt but with shard subdirectories, such as
  * out/<name>/shards, stands for all of them, in name order) and checks that
  * together they are every shard 1..N of one split of one study file, run by
- * this engine version:
- *   - same study name, study file hash and engine version (SAC_VERSION)
+ * this engine (key_engine_id()):
+ *   - same study name, study file hash and engine id (key_engine_id())
  *     in every manifest, the engine also equal to this build's;
  *   - the same N everywhere (shards of two different splits overlap);
  *   - each I once (a duplicate is refused naming both directories);

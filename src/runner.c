@@ -15,6 +15,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/file.h>
 #include <sys/prctl.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
@@ -41,6 +42,7 @@ const char *run_strerror(int code)
     case RUN_EINTERRUPTED: return "interrupted";
     case RUN_EARG: return "bad run options";
     case RUN_EMISSING: return "results missing from the seed directories";
+    case RUN_EBUSY: return "the output directory is in use by another run";
     default: return "unknown error";
     }
 }
@@ -202,6 +204,7 @@ typedef struct run_ctx {
     size_t *todo;    /* the jobs to compute, in job order */
     size_t ntodo;
     int rec_fd;      /* OUT/<name>/.results, appended; -1 when not open */
+    int lock_fd;     /* OUT/<name>/.lock, held for the run; -1 when not ours */
     double last_sync;
     run_record *acc;       /* the records accepted from the caches */
     size_t nacc, capacc;
@@ -498,6 +501,10 @@ static int spawn(run_ctx *c, int slot)
         }
         close_fd(&sig_pipe[0]);
         close_fd(&sig_pipe[1]);
+        /* nor the parent's files: a worker never writes .results, and a
+         * worker alive after its parent must not keep the lock */
+        close_fd(&c->rec_fd);
+        close_fd(&c->lock_fd);
         close(jp[1]);
         close(rp[0]);
         worker_main(c, jp[0], rp[1]);
@@ -522,6 +529,8 @@ fail:;
     return -1;
 }
 
+static void append_record(run_ctx *c, size_t job, const sim_result *res, const wire_head *h);
+
 /* Record a job whose worker did not report: every model gets the status. */
 static void record_failure(run_ctx *c, long job, int status, const char *msg)
 {
@@ -541,6 +550,12 @@ static void record_failure(run_ctx *c, long job, int status, const char *msg)
         res->step_ag = res->step_ant = (double)NAN;
         res->m.cpu_seconds = (double)NAN;
     }
+    /* Recorded too, so that a shard with a crashed job can be merged (merge
+     * takes the row as it is); --resume sees the runner status and runs the
+     * job again (a hang or a crash may have been the machine's). */
+    wire_head none;
+    memset(&none, 0, sizeof none);
+    append_record(c, (size_t)job, j->res, &none);
     /* a worker killed mid-write leaves a partial ".tmp." file in the cache:
      * remove_tmps() sweeps it at the end of the run */
     j->done = 1;
@@ -592,7 +607,7 @@ static void append_record(run_ctx *c, size_t job, const sim_result *res, const w
     memset(&rec, 0, sizeof rec);
     rec.magic = RUN_REC_MAGIC;
     rec.size = (uint32_t)sizeof rec;
-    snprintf(rec.engine, sizeof rec.engine, "%s", SAC_VERSION);
+    snprintf(rec.engine, sizeof rec.engine, "%s", key_engine_id());
     rec.key = c->keys[job];
     rec.models = c->s->models;
     for (int m = 0; m < SIM_NMODELS; m++) {
@@ -1151,6 +1166,60 @@ static int make_dirs(run_ctx *c)
     return 0;
 }
 
+/* fsync a file or a directory by name (a directory: so that the renames
+ * into it survive a crash of the machine).  Returns 0 or -1 (errno set). */
+static int fsync_path(const char *path)
+{
+    int fd = open(path, O_RDONLY | O_CLOEXEC);
+    if (fd < 0)
+        return -1;
+    int rc = fsync(fd), e = errno;
+    close(fd);
+    errno = e;
+    return rc;
+}
+
+/* fflush, fsync and fclose a temporary output: durable before its rename.
+ * Returns 0, or -1 with errno set. */
+static int close_synced(FILE *f)
+{
+    int rc = fflush(f) != 0 || fsync(fileno(f)) != 0 ? -1 : 0, e = errno;
+    if (fclose(f) != 0 && rc == 0)
+        return -1;
+    errno = e;
+    return rc;
+}
+
+int run_lock(const char *dir, int *code, char *err, size_t errlen)
+{
+    char path[4200];
+    *code = RUN_EIO;
+    if (snprintf(path, sizeof path, "%s/.lock", dir) >= (int)sizeof path) {
+        snprintf(err, errlen, "output directory name too long");
+        return -1;
+    }
+    int fd = open(path, O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+    if (fd < 0) {
+        snprintf(err, errlen, "cannot open the lock '%s': %s", path, strerror(errno));
+        return -1;
+    }
+    while (flock(fd, LOCK_EX | LOCK_NB) != 0) {
+        if (errno == EINTR)
+            continue;
+        int e = errno;
+        close(fd);
+        if (e == EWOULDBLOCK) {
+            *code = RUN_EBUSY;
+            snprintf(err, errlen, "'%s' is in use by another run (it holds '%s'): wait for it "
+                     "to end, or use another --out", dir, path);
+        } else {
+            snprintf(err, errlen, "cannot lock '%s': %s", path, strerror(e));
+        }
+        return -1;
+    }
+    return fd;
+}
+
 /* Write one output under its temporary name. */
 static int write_tmp(run_ctx *c, const char *tmp, int json)
 {
@@ -1161,7 +1230,7 @@ static int write_tmp(run_ctx *c, const char *tmp, int json)
     }
     int rc = json ? write_json(f, c->s, c->r, c->o) : run_write_summary(f, c->s, c->r);
     int e = errno;
-    if (fclose(f) != 0 && rc == 0) {
+    if (close_synced(f) != 0 && rc == 0) {
         rc = -1;
         e = errno;
     }
@@ -1259,20 +1328,19 @@ static int link_or_copy(const char *from, const char *to)
     return copy_file(from, to);
 }
 
-/* OUTDIR/manifest.txt of a shard, through its temporary name. */
-static int write_manifest(run_ctx *c)
+/* OUTDIR/manifest.txt of a shard, written to tmp only: commit() renames it. */
+static int write_manifest(run_ctx *c, const char *fin, const char *tmp)
 {
-    char fin[4200], tmp[4256];
-    snprintf(fin, sizeof fin, "%s/manifest.txt", c->r->outdir);
-    snprintf(tmp, sizeof tmp, "%s.tmp.%ld", fin, c->self);
     shard_manifest m;
     memset(&m, 0, sizeof m);
     snprintf(m.study, sizeof m.study, "%s", c->s->name);
     snprintf(m.study_file, sizeof m.study_file, "%s", c->s->path);
-    snprintf(m.engine, sizeof m.engine, "%s", SAC_VERSION);
+    snprintf(m.engine, sizeof m.engine, "%s", key_engine_id());
     m.spec = c->o->shard;
     m.njobs_total = c->s->njobs;
-    if (shard_file_hash(c->s->path, &m.study_hash) != 0) {
+    if (c->o->study_hash_set) {
+        m.study_hash = c->o->study_hash;
+    } else if (shard_file_hash(c->s->path, &m.study_hash) != 0) {
         set_err(c, RUN_EIO, "cannot read the study file '%s' for the manifest: %s", c->s->path,
                 strerror(errno));
         return -1;
@@ -1297,17 +1365,12 @@ static int write_manifest(run_ctx *c)
         goto out;
     }
     int w = shard_manifest_write(f, &m, ids), e = errno;
-    if (fclose(f) != 0 && w == 0) {
+    if (close_synced(f) != 0 && w == 0) {
         w = -1;
         e = errno;
     }
     if (w != 0) {
         set_err(c, RUN_EIO, "cannot write '%s': %s", fin, strerror(e));
-        unlink(tmp);
-        goto out;
-    }
-    if (rename(tmp, fin) != 0) {
-        set_err(c, RUN_EIO, "cannot rename '%s' to '%s': %s", tmp, fin, strerror(errno));
         unlink(tmp);
         goto out;
     }
@@ -1319,55 +1382,157 @@ out:
     return rc;
 }
 
-/* The final renames.  summary.csv goes last: when it is there, so is the
- * rest of this run. */
+/* Does this run put job i's trajectory of model m in place? */
+static int traj_wanted(const run_ctx *c, size_t i, int m)
+{
+    return c->s->trajectories && (c->s->models & SIM_MASK(m)) && shard_owns(&c->o->shard, i) &&
+           c->r->jobs[i].res[m].status == SIM_OK;
+}
+
+static int str_cmp(const void *a, const void *b)
+{
+    return strcmp(*(const char *const *)a, *(const char *const *)b);
+}
+
+/* After summary.csv is in place: remove the files of trajectories/ this run
+ * did not produce (a failed run's, a job no longer in the study), so that
+ * the directory holds what a fresh run would write. */
+static void remove_stale_trajs(run_ctx *c)
+{
+    char dir[4200], path[4600];
+    snprintf(dir, sizeof dir, "%s/trajectories", c->r->outdir);
+    size_t n = 0, cap = 0, bytes = 0, used = 0;
+    for (size_t i = 0; i < c->s->njobs; i++)
+        for (int m = 0; m < SIM_NMODELS; m++)
+            if (traj_wanted(c, i, m)) {
+                cap++;
+                bytes += strlen(c->s->jobs[i].id) + strlen(sim_model_names[m]) + 6;
+            }
+    char **keep = calloc(cap + 1, sizeof *keep);
+    char *names = malloc(bytes + 1);
+    if (!keep || !names)
+        goto out; /* out of memory: the stale files stay, nothing is wrong */
+    for (size_t i = 0; i < c->s->njobs; i++)
+        for (int m = 0; m < SIM_NMODELS; m++)
+            if (traj_wanted(c, i, m)) {
+                keep[n] = names + used;
+                used += (size_t)snprintf(keep[n], bytes + 1 - used, "%s-%s.csv",
+                                         c->s->jobs[i].id, sim_model_names[m]) + 1;
+                n++;
+            }
+    if (n)
+        qsort(keep, n, sizeof *keep, str_cmp);
+    DIR *d = opendir(dir);
+    if (!d)
+        goto out;
+    struct dirent *e;
+    while ((e = readdir(d))) {
+        const char *nm = e->d_name;
+        size_t len = strlen(nm);
+        if (nm[0] == '.' || len < 4 || strcmp(nm + len - 4, ".csv") != 0)
+            continue;
+        if (n && bsearch(&nm, keep, n, sizeof *keep, str_cmp))
+            continue;
+        if (snprintf(path, sizeof path, "%s/%s", dir, nm) < (int)sizeof path)
+            unlink(path);
+    }
+    closedir(d);
+    if (!c->s->trajectories)
+        rmdir(dir); /* as a fresh run without trajectories has none (fails if not empty) */
+out:
+    free(keep);
+    free(names);
+}
+
+/* The outputs, in two phases.  First every file is prepared under its
+ * temporary name (summary.csv, study.json, the manifest, each trajectory
+ * linked or copied from the cache), each checked; a failure there removes
+ * the temporaries and leaves every old output as it was.  Only then are
+ * they renamed: the trajectories, the manifest, study.json, and summary.csv
+ * last (when it is there, so is the rest of this run).  The files of the
+ * previous run that this one does not produce go after that. */
 static int commit(run_ctx *c)
 {
-    char sum[4200], sum_tmp[4256], js[4200], js_tmp[4256];
+    char sum[4200], sum_tmp[4256], js[4200], js_tmp[4256], mf[4200], mf_tmp[4256];
+    char tdir[4200];
     snprintf(sum, sizeof sum, "%s/summary.csv", c->r->outdir);
     snprintf(sum_tmp, sizeof sum_tmp, "%s.tmp.%ld", sum, c->self);
     snprintf(js, sizeof js, "%s/study.json", c->r->outdir);
     snprintf(js_tmp, sizeof js_tmp, "%s.tmp.%ld", js, c->self);
-    if (write_tmp(c, sum_tmp, 0) != 0)
-        return -1;
-    if (write_tmp(c, js_tmp, 1) != 0) {
-        unlink(sum_tmp);
-        return -1;
-    }
-    if (c->o->shard.count && write_manifest(c) != 0) {
-        unlink(sum_tmp);
-        unlink(js_tmp);
-        return -1;
-    }
-    for (size_t i = 0; c->s->trajectories && i < c->s->njobs; i++)
+    snprintf(mf, sizeof mf, "%s/manifest.txt", c->r->outdir);
+    snprintf(mf_tmp, sizeof mf_tmp, "%s.tmp.%ld", mf, c->self);
+    snprintf(tdir, sizeof tdir, "%s/trajectories", c->r->outdir);
+    int shard = c->o->shard.count != 0;
+
+    /* phase 1: everything under its temporary name */
+    if (write_tmp(c, sum_tmp, 0) != 0 || write_tmp(c, js_tmp, 1) != 0 ||
+        (shard && write_manifest(c, mf, mf_tmp) != 0))
+        goto fail;
+    for (size_t i = 0; i < c->s->njobs && !c->fatal; i++)
         for (int m = 0; m < SIM_NMODELS && !c->fatal; m++) {
-            if (!(c->s->models & SIM_MASK(m)) || !shard_owns(&c->o->shard, i))
+            if (!traj_wanted(c, i, m))
                 continue;
             char tmp[4200], fin[4200], src[4300];
+            struct stat st;
             traj_path(tmp, sizeof tmp, c, i, m, 1);
             traj_path(fin, sizeof fin, c, i, m, 0);
-            if (c->r->jobs[i].res[m].status != SIM_OK) {
-                unlink(fin); /* a previous run's file would contradict summary.csv */
-                continue;
+            /* what would make the rename fail, found before anything moved */
+            if (lstat(fin, &st) == 0 && S_ISDIR(st.st_mode)) {
+                set_err(c, RUN_EIO, "cannot write '%s': %s", fin, strerror(EISDIR));
+                break;
             }
             cache_path(src, sizeof src, c->r->outdir, c->keys[i], m, 0);
             int e = link_or_copy(src, tmp);
             if (e)
                 set_err(c, RUN_EIO, "cannot write '%s': %s", fin, strerror(e));
-            else if (rename(tmp, fin) != 0)
+        }
+    if (c->fatal)
+        goto fail;
+
+    /* phase 2: the renames, summary.csv last */
+    for (size_t i = 0; i < c->s->njobs && !c->fatal; i++)
+        for (int m = 0; m < SIM_NMODELS && !c->fatal; m++) {
+            if (!traj_wanted(c, i, m))
+                continue;
+            char tmp[4200], fin[4200];
+            traj_path(tmp, sizeof tmp, c, i, m, 1);
+            traj_path(fin, sizeof fin, c, i, m, 0);
+            if (rename(tmp, fin) != 0)
                 set_err(c, RUN_EIO, "cannot rename '%s' to '%s': %s", tmp, fin, strerror(errno));
             /* rename() of two links to one file does nothing and leaves tmp */
             unlink(tmp);
         }
-    if (c->fatal || rename(js_tmp, js) != 0 || rename(sum_tmp, sum) != 0) {
-        set_err(c, RUN_EIO, "cannot rename the outputs into '%s': %s", c->r->outdir,
-                strerror(errno));
-        unlink(js_tmp);
-        unlink(sum_tmp);
-        remove_tmps(c);
+    if (c->fatal)
+        goto fail;
+    if (c->s->trajectories && fsync_path(tdir) != 0) {
+        set_err(c, RUN_EIO, "cannot sync '%s': %s", tdir, strerror(errno));
+        goto fail;
+    }
+    if (shard && rename(mf_tmp, mf) != 0) {
+        set_err(c, RUN_EIO, "cannot rename '%s' to '%s': %s", mf_tmp, mf, strerror(errno));
+        goto fail;
+    }
+    if (rename(js_tmp, js) != 0) {
+        set_err(c, RUN_EIO, "cannot rename '%s' to '%s': %s", js_tmp, js, strerror(errno));
+        goto fail;
+    }
+    if (rename(sum_tmp, sum) != 0) {
+        set_err(c, RUN_EIO, "cannot rename '%s' to '%s': %s", sum_tmp, sum, strerror(errno));
+        goto fail;
+    }
+    if (fsync_path(c->r->outdir) != 0) {
+        set_err(c, RUN_EIO, "cannot sync '%s': %s", c->r->outdir, strerror(errno));
         return -1;
     }
+    remove_stale_trajs(c);
     return 0;
+fail:
+    unlink(sum_tmp);
+    unlink(js_tmp);
+    if (shard)
+        unlink(mf_tmp);
+    remove_tmps(c);
+    return -1;
 }
 
 /* ---- the entry point ---------------------------------------------------- */
@@ -1453,6 +1618,27 @@ static int record_trajs_ok(run_ctx *c, const run_record *rec, const char *dir, i
     return 1;
 }
 
+/* Did the run that wrote the record write the trajectories of its ok
+ * models?  (A file is never empty: it has a header line.) */
+static int record_has_trajs(const run_record *rec)
+{
+    for (int m = 0; m < SIM_NMODELS; m++)
+        if ((rec->models & SIM_MASK(m)) && rec->res[m].status == SIM_OK && rec->tsize[m] == 0)
+            return 0;
+    return 1;
+}
+
+/* Does the record hold a runner status (crashed, timeout, exited)?  Such a
+ * record is a failed row for merge but no result for --resume. */
+static int record_runner_failed(const run_record *rec)
+{
+    for (int m = 0; m < SIM_NMODELS; m++)
+        if ((rec->models & SIM_MASK(m)) && rec->res[m].status >= RUN_STATUS_CRASHED &&
+            rec->res[m].status <= RUN_STATUS_EXITED)
+            return 1;
+    return 0;
+}
+
 /* Take the verified records of DIR/.results (see runner.h, "Resume"). */
 static int load_records(run_ctx *c, const char *dir, int foreign)
 {
@@ -1485,7 +1671,7 @@ static int load_records(run_ctx *c, const char *dir, int foreign)
             break;
         }
         if (rec.magic != RUN_REC_MAGIC || rec.size != sizeof rec || rec.check != rec_check(&rec) ||
-            strncmp(rec.engine, SAC_VERSION, sizeof rec.engine) != 0) {
+            strncmp(rec.engine, key_engine_id(), sizeof rec.engine) != 0) {
             r->nrejected++; /* damaged, or another build's */
             continue;
         }
@@ -1514,6 +1700,12 @@ static int load_records(run_ctx *c, const char *dir, int foreign)
         }
         if (!open_job)
             continue; /* a duplicate of a record already taken */
+        if (!foreign && record_runner_failed(&rec))
+            continue; /* a crash, a timeout, an exit: --resume runs it again */
+        if (s->trajectories && !record_has_trajs(&rec)) {
+            r->nstale++; /* of a run without trajectories: intact, not what is needed */
+            continue;
+        }
         if (!record_trajs_ok(c, &rec, dir, foreign, c->kix + a, c->kix + e)) {
             if (c->fatal)
                 break;
@@ -1573,6 +1765,13 @@ static int open_records(run_ctx *c)
         set_err(c, RUN_EIO, "cannot write '%s': %s", fin, strerror(errno));
         close(fd);
         unlink(tmp);
+        return -1;
+    }
+    /* the rename itself survives a crash of the machine only once the
+     * directory is synced */
+    if (fsync_path(c->r->outdir) != 0) {
+        set_err(c, RUN_EIO, "cannot sync '%s': %s", c->r->outdir, strerror(errno));
+        close(fd);
         return -1;
     }
     /* the descriptor follows the file through the rename: keep appending */
@@ -1657,6 +1856,7 @@ int run_study(const study *s, const run_options *o, run_results **out, char *err
     c->self = (long)getpid();
     c->t0 = now_mono();
     c->rec_fd = -1;
+    c->lock_fd = -1;
 
     if (!(r = calloc(1, sizeof *r)) || !(r->jobs = calloc(s->njobs, sizeof *r->jobs))) {
         free(r);
@@ -1716,7 +1916,19 @@ int run_study(const study *s, const run_options *o, run_results **out, char *err
      * SIGXFSZ killing the runner with its outputs half written */
     sigaction(SIGXFSZ, &sa, &old_xfsz);
     handlers = 1;
-    if (make_dirs(c) != 0 || prepare_jobs(c) != 0)
+    if (make_dirs(c) != 0)
+        goto done;
+    /* the lock before anything is read or swept: another runner's temporary
+     * files and records are not ours to touch */
+    if (!o->locked) {
+        char lerr[4600];
+        int code;
+        if ((c->lock_fd = run_lock(r->outdir, &code, lerr, sizeof lerr)) < 0) {
+            set_err(c, code, "%s", lerr);
+            goto done;
+        }
+    }
+    if (prepare_jobs(c) != 0)
         goto done;
 
     /* the pool: never more workers than jobs to compute */
@@ -1853,6 +2065,7 @@ done:
         fdatasync(c->rec_fd); /* what was recorded survives a crash of the machine too */
         close_fd(&c->rec_fd);
     }
+    close_fd(&c->lock_fd); /* last: the outputs and the cache are complete */
     if (handlers) {
         sigaction(SIGINT, &old_int, NULL);
         sigaction(SIGTERM, &old_term, NULL);

@@ -23,9 +23,17 @@
  *   study.json                      the resolved study, timings, host, commit
  *   figures/                        created; o->figures draws into it
  * Each file is written under a temporary name in its final directory (the
- * name contains ".tmp.") and renamed into place once every job is done, so
- * an interrupted or failed run leaves the previous outputs (if any) intact
- * and no partial file.  summary.csv and the trajectories depend only on the
+ * name contains ".tmp.") and fsynced; only when every one is ready (and no
+ * final name is a directory) are they renamed into place: the trajectories,
+ * manifest.txt, study.json, summary.csv last, then the directories fsynced.
+ * So an interrupted or failed run leaves the previous outputs (if any)
+ * intact and no partial file.  After summary.csv, the files of
+ * trajectories/ this run did not produce (a failed job's, a job no longer in
+ * the study) are removed, so the directory is what a fresh run writes.
+ *
+ * Lock.  run_study() holds flock() on OUT/<name>/.lock for the whole run
+ * (unless o->locked); a second run, merge or MPI farm on the same directory
+ * fails with RUN_EBUSY (exit 2) and touches nothing.  summary.csv and the trajectories depend only on the
  * study, never on -j or the order of completion; timings live in study.json.
  *
  * Signals.  run_study() catches SIGINT and SIGTERM for its duration (SIGPIPE
@@ -48,18 +56,21 @@
  *                                   the final trajectories/ files are hard
  *                                   links to these (a copy across file systems)
  * A record (run_record below; this build's layout: other builds refuse it by
- * its size field) holds the job key (jobkey.h), the engine version, every
- * model's sim_result, the size and key_hash() of each trajectory file, and a
- * key_hash() over all of it.  Jobs whose worker crashed, timed out or exited,
- * and jobs touched by SACCADE_TEST_FAULT, are not recorded: a resume runs
- * them again.
+ * its size field) holds the job key (jobkey.h), the engine id
+ * (key_engine_id(): version, commit, dirty flag), every model's sim_result,
+ * the size and key_hash() of each trajectory file, and a key_hash() over all
+ * of it.  Jobs whose worker crashed, timed out or exited are recorded with
+ * that runner status: merge takes them as the failed rows they are, and
+ * --resume runs them again.  Jobs that SACCADE_TEST_FAULT made reply (kind 1)
+ * are not recorded.
  *
  * Resume (o->resume).  The records are read and each one verified: the
- * checksum, the record size and magic, the engine version, the key against
+ * checksum, the record size and magic, the engine id, the key against
  * the current study's jobs (all jobs with that key take it), and each
  * trajectory file it names (size and checksum).  What passes is reused; what
  * fails is counted (results->nrejected: damaged; ->nstale: a key no job of
- * this study has, such as a job whose parameters changed) and recomputed.
+ * this study has, such as a job whose parameters changed, or a record of a
+ * run without the trajectories this one wants) and recomputed.
  * The outputs are then written exactly as an uninterrupted run writes them.
  * .results is rewritten with the accepted records first (compaction), and
  * cache files no record refers to are removed.  Without o->resume a run
@@ -108,7 +119,8 @@ enum {
     RUN_EFORK = -3,        /* no worker could be started (fork or pipe failed) */
     RUN_EINTERRUPTED = -4, /* SIGINT or SIGTERM: nothing written, see ->signal */
     RUN_EARG = -5,         /* bad run_options */
-    RUN_EMISSING = -6      /* seeding: a job has no valid result in the seed directories */
+    RUN_EMISSING = -6,     /* seeding: a job has no valid result in the seed directories */
+    RUN_EBUSY = -7         /* another run holds OUT/<name>/.lock */
 };
 
 /* Runner statuses, stored in sim_result.status next to SIM_OK and SIM_FAIL*
@@ -146,7 +158,19 @@ typedef struct run_options {
     shard_spec shard;     /* count 0: the whole study; else only that slice */
     const char *const *seed_dirs; /* merge: take every result from these */
     int nseed;
+    int locked;           /* the caller holds OUT/<name>/.lock (run_lock()) */
+    uint64_t study_hash;  /* with study_hash_set: shard_file_hash() of the bytes */
+    int study_hash_set;   /* the study was parsed from (else the file is hashed) */
 } run_options;
+
+/* Take the lock of a run directory: flock(LOCK_EX | LOCK_NB) on dir/.lock
+ * (created; never removed, so that two runners always meet on one inode),
+ * held until the descriptor is closed (at exit at the latest).  run_study()
+ * takes it for the whole run unless o->locked; the MPI farm takes it on
+ * rank 0 for its run and sets o->locked.  Returns the descriptor (O_CLOEXEC),
+ * or -1 with a one-line message in err: RUN_EBUSY's "in use by another run"
+ * when another process holds it, else the failing call. */
+int run_lock(const char *dir, int *code, char *err, size_t errlen);
 
 enum {
     RUN_PROGRESS_AUTO = 0, /* a bar when stderr is a terminal, else plain lines */
@@ -215,7 +239,7 @@ int run_write_summary(FILE *f, const study *s, const run_results *r);
 typedef struct run_record {
     uint32_t magic;  /* RUN_REC_MAGIC */
     uint32_t size;   /* sizeof(run_record): another layout is another format */
-    char engine[24]; /* SAC_VERSION */
+    char engine[24]; /* key_engine_id(): "0.1.0+1234abcd-dirty" at most */
     uint64_t key;    /* the job key (jobkey.h) */
     uint32_t models; /* SIM_MASK bits */
     uint32_t zero;

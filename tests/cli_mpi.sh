@@ -95,6 +95,31 @@ check "crash, no abort: outputs equal the local run" same_outputs "$tmp/local/ru
 check "crash, no abort: job 003 is a crashed row" grep -q '^003,.*,crashed,' "$tmp/mpi/run-basic/summary.csv"
 unset SACCADE_TEST_FAULT
 
+# ---- --resume after a torn last record: .results cut to whole records ----------
+rm -rf "$tmp/local" "$tmp/torn"
+"$MPIS" run "$tmp/basic.yaml" -j 2 --out "$tmp/local" --quiet
+"$MPIS" run "$tmp/basic.yaml" -j 2 --out "$tmp/torn" --quiet
+T=$tmp/torn/run-basic
+rs=$(( $(wc -c < "$T/.results") / 6 ))
+head -c $((rs * 2 + rs / 2)) "$T/.results" > "$tmp/cut" && cat "$tmp/cut" > "$T/.results"
+rm "$T/summary.csv"
+mpi -- "$tmp/basic.yaml" --mpi --resume --out "$tmp/torn" 2>"$tmp/torn.err"; rc=$?
+check "torn record: --mpi --resume exit 0 (got $rc)" [ "$rc" = 0 ]
+check "torn record: every answer of the ranks accepted" sh -c "! grep -q 'did not accept' '$tmp/torn.err'"
+check "torn record: outputs equal the local run" same_outputs "$tmp/local/run-basic" "$T"
+check "torn record: .results holds 6 whole records" [ "$(wc -c < "$T/.results")" = $((rs * 6)) ]
+
+# ---- rank 0 holds the directory's lock ---------------------------------------------
+if command -v flock >/dev/null 2>&1; then
+    flock "$T/.lock" sleep 5 &
+    fpid=$!
+    sleep 0.3
+    mpi -- "$tmp/basic.yaml" --mpi --out "$tmp/torn" >"$tmp/lock.err" 2>&1; rc=$?
+    check "--mpi on a busy directory: exit 2 (got $rc)" [ "$rc" = 2 ]
+    check "--mpi on a busy directory: says it is in use" grep -q 'in use by another run' "$tmp/lock.err"
+    kill $fpid 2>/dev/null; wait $fpid 2>/dev/null
+fi
+
 # ---- refused ---------------------------------------------------------------------
 mpi -- "$tmp/basic.yaml" --mpi --shard 1/2 --out "$tmp/sh" >"$tmp/shard.err" 2>&1; rc=$?
 check "--mpi --shard: exit 2 (got $rc)" [ "$rc" = 2 ]

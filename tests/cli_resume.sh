@@ -140,5 +140,42 @@ $SACCADE run $S/run-basic.yaml -j 2 --out "$tmp/full" --resume 2>/dev/null; rc=$
 check "after the failure, --resume completes (exit $rc)" [ "$rc" = 0 ]
 check "after the failure, --resume: outputs as a clean run" same_outputs "$tmp/chg/run-basic" "$F"
 
+# ---- a commit that fails half way leaves the old outputs whole --------------
+# (the trajectories are prepared under temporary names first, renamed only
+# when every one is ready, summary.csv last)
+$SACCADE run $S/run-basic.yaml -j 2 --out "$tmp/half" --quiet
+H=$tmp/half/run-basic
+cp -R "$H" "$tmp/half-before"
+sed 's/end: 0.05/end: 0.06/' $S/run-basic.yaml > "$tmp/longer.yaml"
+last=$(ls "$H/trajectories" | tail -n 1)
+rm "$H/trajectories/$last" && mkdir "$H/trajectories/$last" && : > "$H/trajectories/$last/x"
+$SACCADE run "$tmp/longer.yaml" -j 2 --out "$tmp/half" --quiet 2>"$tmp/half.err"; rc=$?
+check "a directory where a trajectory goes: non-zero exit (got $rc)" [ "$rc" != 0 ]
+check "a directory where a trajectory goes: the path named" grep -q "$last" "$tmp/half.err"
+check "failed commit: summary.csv intact" cmp -s "$H/summary.csv" "$tmp/half-before/summary.csv"
+check "failed commit: study.json intact" cmp -s "$H/study.json" "$tmp/half-before/study.json"
+n=0; for f in "$tmp"/half-before/trajectories/*; do cmp -s "$f" "$H/trajectories/${f##*/}" 2>/dev/null && n=$((n + 1)); done
+check "failed commit: the 11 other trajectories intact ($n)" [ "$n" = 11 ]
+check "failed commit: no temporary files" no_tmp "$H"
+
+# ---- a sweep that shrinks: the trajectories of the jobs gone are removed ----
+sed 's/input.amplitude: \[5, 10, 15\]/input.amplitude: [5, 10]/' $S/run-basic.yaml > "$tmp/shrunk.yaml"
+$SACCADE run "$tmp/shrunk.yaml" -j 2 --out "$tmp/shrref" --quiet
+$SACCADE run $S/run-basic.yaml -j 2 --out "$tmp/shr" --quiet
+$SACCADE run "$tmp/shrunk.yaml" -j 2 --out "$tmp/shr" --quiet; rc=$?
+check "shrunk sweep: exit 0 (got $rc)" [ "$rc" = 0 ]
+check "shrunk sweep: outputs (and no more trajectories) as a fresh run" same_outputs "$tmp/shrref/run-basic" "$tmp/shr/run-basic"
+$SACCADE run $S/run-basic.yaml -j 2 --out "$tmp/shr2" --quiet
+$SACCADE run "$tmp/shrunk.yaml" -j 2 --out "$tmp/shr2" --resume --quiet 2>/dev/null; rc=$?
+check "shrunk sweep + --resume: outputs as a fresh run (exit $rc)" same_outputs "$tmp/shrref/run-basic" "$tmp/shr2/run-basic"
+
+# ---- records of a run without trajectories, resumed by one with: stale --------
+sed 's/trajectories: true/trajectories: false/' $S/run-basic.yaml > "$tmp/notraj.yaml"
+$SACCADE run "$tmp/notraj.yaml" -j 2 --out "$tmp/nt" --quiet
+$SACCADE run $S/run-basic.yaml -j 2 --out "$tmp/nt" --resume 2>"$tmp/nt.err"; rc=$?
+set -- $(reused "$tmp/nt.err")
+check "records without the trajectories now wanted: 0 reused, 6 recomputed, 0 damaged, 6 stale ($*)" [ "$*" = "0 6 0 6" ]
+check "... and the outputs equal a fresh run (exit $rc)" same_outputs "$tmp/chg/run-basic" "$tmp/nt/run-basic"
+
 echo "cli_resume: $pass passed, $fail failed"
 [ "$fail" = 0 ]

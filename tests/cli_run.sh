@@ -143,5 +143,29 @@ for c in run validate list; do
     check "$c --help: exit 0 and usage" sh -c "[ $rc = 0 ] && grep -q '^usage: saccade $c' '$tmp/help'"
 done
 
+# ---- one runner per output directory: OUT/<name>/.lock -----------------------
+$SACCADE run $S/run-many.yaml -j 1 --out "$tmp/lock" --quiet 2>"$tmp/lock1.err" &
+pid=$!
+sleep 0.5
+$SACCADE run $S/run-many.yaml -j 1 --out "$tmp/lock" --quiet 2>"$tmp/lock2.err"; rc=$?
+check "a second runner on a busy directory: exit 2 (got $rc)" [ "$rc" = 2 ]
+check "a second runner: one line saying it is in use" sh -c "[ \$(wc -l < '$tmp/lock2.err') = 1 ] && grep -q 'in use by another run' '$tmp/lock2.err'"
+wait $pid; rc=$?
+check "the first runner completes normally (exit $rc: $(cat "$tmp/lock1.err"))" [ "$rc" = 0 ]
+check "the first runner's outputs are whole" sh -c "[ \$(wc -l < '$tmp/lock/run-many/summary.csv') = 801 ] && [ \$(ls '$tmp/lock/run-many/trajectories' | wc -l) = 800 ]"
+check "the first runner: no temporary files" no_tmp "$tmp/lock"
+if command -v flock >/dev/null 2>&1; then
+    # merge takes the same lock on its output directory
+    $SACCADE run $S/run-basic.yaml -j 2 --shard 1/1 --out "$tmp/lm" --quiet
+    mkdir -p "$tmp/lmo/run-basic"
+    flock "$tmp/lmo/run-basic/.lock" sleep 3 &
+    fpid=$!
+    sleep 0.3
+    $SACCADE merge --out "$tmp/lmo" "$tmp/lm/run-basic/shards" 2>"$tmp/lm.err"; rc=$?
+    check "merge into a busy directory: exit 2, in use (got $rc)" sh -c "[ $rc = 2 ] && grep -q 'in use by another run' '$tmp/lm.err'"
+    check "merge into a busy directory: nothing written" [ ! -e "$tmp/lmo/run-basic/summary.csv" ]
+    kill $fpid 2>/dev/null; wait $fpid 2>/dev/null
+fi
+
 echo "cli_run: $pass passed, $fail failed"
 [ "$fail" = 0 ]

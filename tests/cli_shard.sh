@@ -69,6 +69,24 @@ check "merge of the shards/ directory: exit 0, identical" sh -c "[ $rc = 0 ]" &&
 $SACCADE run "$tmp/basic.yaml" --out "$tmp/merged" --resume 2>"$tmp/mr.err"
 check "the merged directory resumes with every job reused" grep -q 'resume: 6 jobs reused, 0 recomputed' "$tmp/mr.err"
 
+# ---- a shard with a crashed job merges into the local run's failed row -------
+SACCADE_TEST_FAULT=2:2 $SACCADE run "$tmp/basic.yaml" -j 2 --out "$tmp/flocal" --quiet 2>/dev/null; rc=$?
+check "local run with job 002 crashing: exit 1 (got $rc)" [ "$rc" = 1 ]
+for i in 1 2; do
+    SACCADE_TEST_FAULT=2:2 $SACCADE run "$tmp/basic.yaml" -j 2 --shard $i/2 --out "$tmp/fsh" --quiet 2>/dev/null
+done
+$SACCADE merge --out "$tmp/fmerged" "$tmp/fsh/run-basic/shards" 2>"$tmp/fm.err"; rc=$?
+check "merge of a shard with a crashed job: exit 1, the failed row (got $rc: $(cat "$tmp/fm.err"))" [ "$rc" = 1 ]
+check "merge with a crashed job: outputs identical to the local run" same_outputs "$tmp/flocal/run-basic" "$tmp/fmerged/run-basic"
+# a timeout as well (a hang, killed after --job-timeout)
+SACCADE_TEST_FAULT=3:3 $SACCADE run "$tmp/basic.yaml" -j 2 --job-timeout 0.5 --out "$tmp/tlocal" --quiet 2>/dev/null
+SACCADE_TEST_FAULT=3:3 $SACCADE run "$tmp/basic.yaml" -j 2 --job-timeout 0.5 --shard 1/2 --out "$tmp/tsh" --quiet 2>/dev/null
+$SACCADE merge --out "$tmp/tmerged" "$tmp/tsh/run-basic/shards/1-of-2" "$tmp/fsh/run-basic/shards/2-of-2" 2>/dev/null
+check "merge with a timed-out job: summary.csv has the timeout row" grep -q '^003,.*,timeout,' "$tmp/tmerged/run-basic/summary.csv"
+# --resume still runs a crashed job again
+$SACCADE run "$tmp/basic.yaml" -j 2 --shard 2/2 --out "$tmp/fsh" --resume 2>"$tmp/fr.err"; rc=$?
+check "--resume of the shard recomputes the crashed job (exit $rc: $(cat "$tmp/fr.err"))" sh -c "[ $rc = 0 ] && grep -q 'resume: 2 jobs reused, 1 recomputed, 0 records rejected' '$tmp/fr.err'"
+
 # ---- Slurm job arrays ---------------------------------------------------------
 for id in 1 2 3; do
     SLURM_ARRAY_TASK_ID=$id SLURM_ARRAY_TASK_MIN=1 SLURM_ARRAY_TASK_COUNT=3 \

@@ -239,8 +239,27 @@ static void test_shards(void)
     CHECK(shard_owns(&none, 12345), "not sharded: every job");
 }
 
+/* The engine id names the build: version, commit, dirty flag. */
+static void test_engine_id(void)
+{
+    const char *id = key_engine_id();
+    size_t nv = strlen(SAC_VERSION);
+    CHECK(strncmp(id, SAC_VERSION, nv) == 0, "the engine id '%s' starts with the version", id);
+    CHECK(strlen(id) < 24, "the engine id '%s' fits the record's engine[24]", id);
+    if (id[nv]) { /* built with the commit */
+        size_t k = 0;
+        while (id[nv + 1 + k] && strchr("0123456789abcdef", id[nv + 1 + k]))
+            k++;
+        CHECK(id[nv] == '+' && (k == 8 || !strncmp(id + nv + 1, "unknown", 7)),
+              "the engine id '%s' is VERSION+<8 hex>", id);
+        CHECK(!id[nv + 1 + k] || !strcmp(id + nv + 1 + k, "-dirty"),
+              "the engine id '%s' ends with the commit or -dirty", id);
+    }
+}
+
 int main(void)
 {
+    test_engine_id();
     test_hash();
     test_studies();
     test_shards();

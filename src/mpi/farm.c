@@ -324,7 +324,7 @@ static void append_records(farm *f, const farm_wire *w, int n)
         memset(r, 0, sizeof *r); /* padding is zero: the checksum covers defined bytes */
         r->magic = RUN_REC_MAGIC;
         r->size = (uint32_t)sizeof *r;
-        snprintf(r->engine, sizeof r->engine, "%s", SAC_VERSION);
+        snprintf(r->engine, sizeof r->engine, "%s", key_engine_id());
         r->key = f->keys[w[i].job];
         r->models = f->s->models;
         for (int m = 0; m < SIM_NMODELS; m++)
@@ -414,10 +414,28 @@ static size_t read_done_keys(int fd, uint64_t **out)
     size_t n = 0, cap = 0;
     uint64_t *k = NULL;
     run_record rec;
-    while (read(fd, &rec, sizeof rec) == (ssize_t)sizeof rec) {
+    for (;;) {
+        size_t got = 0;
+        while (got < sizeof rec) { /* a read may return less: loop */
+            ssize_t nr = read(fd, (char *)&rec + got, sizeof rec - got);
+            if (nr < 0 && errno == EINTR)
+                continue;
+            if (nr <= 0)
+                break;
+            got += (size_t)nr;
+        }
+        if (got < sizeof rec)
+            break; /* the end (a torn tail was cut off before) */
         if (rec.magic != RUN_REC_MAGIC || rec.size != sizeof rec ||
             rec.check != run_record_checksum(&rec) ||
-            strncmp(rec.engine, SAC_VERSION, sizeof rec.engine) != 0)
+            strncmp(rec.engine, key_engine_id(), sizeof rec.engine) != 0)
+            continue;
+        int runner_failed = 0; /* a crash or a timeout: the runner runs it again */
+        for (int m = 0; m < SIM_NMODELS; m++)
+            runner_failed |= (rec.models & SIM_MASK(m)) &&
+                             rec.res[m].status >= RUN_STATUS_CRASHED &&
+                             rec.res[m].status <= RUN_STATUS_EXITED;
+        if (runner_failed)
             continue;
         if (n == cap) {
             size_t c2 = cap ? 2 * cap : 256;
@@ -473,7 +491,7 @@ static void patch_json(const char *outdir, int workers, size_t reused, double wa
             fwrite(line, 1, (size_t)len, o);
     }
     free(line);
-    int bad = ferror(in) != 0;
+    int bad = ferror(in) != 0 || fflush(o) != 0 || fsync(fileno(o)) != 0; /* durable first */
     fclose(in);
     if (fclose(o) != 0 || bad || rename(tmp, path) != 0)
         unlink(tmp);
@@ -487,6 +505,7 @@ int mpi_run_study(const study *s, const run_options *o, run_results **out, char 
     farm *f = &fm;
     uint64_t *done = NULL;
     size_t ndone_keys = 0;
+    int lock_fd = -1;
     char outdir[4200], path[4300];
     *out = NULL;
     if (err && errlen)
@@ -517,6 +536,17 @@ int mpi_run_study(const study *s, const run_options *o, run_results **out, char 
     if (rank == 0 && mkdir_p(path) != 0) {
         fprintf(stderr, "saccade: run: cannot create directory '%s': %s\n", path, strerror(errno));
         MPI_Abort(MPI_COMM_WORLD, 2);
+    }
+    /* rank 0 holds the directory's lock for the farm and the runner after
+     * it (ro.locked): another runner there would sweep and truncate ours */
+    if (rank == 0) {
+        int code;
+        char lerr[4600];
+        if ((lock_fd = run_lock(outdir, &code, lerr, sizeof lerr)) < 0) {
+            fprintf(stderr, "saccade: run: %s\n", lerr);
+            fflush(stderr);
+            MPI_Abort(MPI_COMM_WORLD, 2);
+        }
     }
     MPI_Barrier(MPI_COMM_WORLD);
     if (rank != 0)
@@ -550,8 +580,20 @@ int mpi_run_study(const study *s, const run_options *o, run_results **out, char 
         rc = RUN_EIO;
         goto abort_all;
     }
-    if (o->resume)
+    if (o->resume) {
+        /* a runner killed mid-write leaves a torn last record: cut .results
+         * to whole records, or every record appended after it would be
+         * misaligned (and rejected) */
+        struct stat st;
+        if (fstat(f->rec_fd, &st) != 0 ||
+            (st.st_size % (off_t)sizeof(run_record) &&
+             ftruncate(f->rec_fd, st.st_size - st.st_size % (off_t)sizeof(run_record)) != 0)) {
+            snprintf(err, errlen, "cannot write '%s': %s", path, strerror(errno));
+            rc = RUN_EIO;
+            goto abort_all;
+        }
         ndone_keys = read_done_keys(f->rec_fd, &done);
+    }
     if (lseek(f->rec_fd, 0, SEEK_END) < 0 || fcntl(f->rec_fd, F_SETFL, O_APPEND) != 0) {
         snprintf(err, errlen, "cannot write '%s': %s", path, strerror(errno));
         rc = RUN_EIO;
@@ -651,6 +693,7 @@ int mpi_run_study(const study *s, const run_options *o, run_results **out, char 
      * computes in its pool. */
     run_options ro = *o;
     ro.resume = 1;
+    ro.locked = 1;
     rc = run_study(s, &ro, out, err, errlen);
     run_results *res = *out;
     if (res && rc >= 0) {
@@ -677,6 +720,8 @@ abort_all:
 out:
     if (f->rec_fd >= 0)
         close(f->rec_fd);
+    if (lock_fd >= 0)
+        close(lock_fd);
     for (int r = 1; f->rk && r < nranks; r++) {
         free(f->rk[r].q);
         free(f->rk[r].last_of);
