@@ -51,6 +51,23 @@ static int set_or_fail(sim_config *c, const char *path, const char *text, const 
 static int apply_set(sim_config *c, const char *assign)
 {
     char err[256];
+    const char *eq = strchr(assign, '=');
+    /* a dotted path (input.step_ag, params.reduced.Bpm, ...) as in study files */
+    if (eq && memchr(assign, '.', (size_t)(eq - assign))) {
+        char path[128];
+        size_t n = (size_t)(eq - assign);
+        if (n >= sizeof path) {
+            cli_error("--set: key too long in '%s'", assign);
+            return 2;
+        }
+        memcpy(path, assign, n);
+        path[n] = '\0';
+        if (sim_set(c, path, eq + 1, err, sizeof err) != SIM_OK) {
+            cli_error("--set: %s", err);
+            return 2;
+        }
+        return 0;
+    }
     for (int m = 0; m < SIM_NMODELS; m++)
         if (prm_set_assignment(&c->prm[m], assign, err, sizeof err) != PRM_OK) {
             cli_error("--set: %s", err);
@@ -133,7 +150,9 @@ static const char simulate_help[] =
     "  --pulse-width W    pulse width in s (default 0.022), or 'matched': the\n"
     "                     width for which the movement ends on the target\n"
     "  --set KEY=VALUE    override a parameter of spec section 2 (repeatable;\n"
-    "                     'saccade params' lists the keys)\n"
+    "                     'saccade params' lists the keys); a dotted KEY is any\n"
+    "                     setting of a study file: params.reduced.Bpm=0.1,\n"
+    "                     input.step_ag=1, input.width_error=0.002, ...\n"
     "  --t-end S          end of the run in s (default 0.2)\n"
     "  --dt S             output grid in s (default 0.0001)\n"
     "  --initial I        thesis (eq 4.15/5.27, default) or equilibrium (rest)\n"

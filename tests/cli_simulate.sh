@@ -28,6 +28,11 @@ check "trajectory last time" '[ "$(tail -1 "$tmp/t.csv" | cut -d, -f2)" = "0.15"
 check "no temporary left" '[ -z "$(ls "$tmp" | grep tmp)" ]'
 
 "$S" simulate --set Bpm=0.08 --model reduced >/dev/null; check "--set Bpm=0.08 accepted" '[ $? = 0 ]'
+# a dotted --set is a study-file setting: full step levels hold past the 36.5 deg limit
+"$S" simulate --model complete --amplitude 40 --set input.step_ag=1 --set input.step_ant=0 \
+    --pulse-width 0.15 >"$tmp/o3.csv"; rc=$?
+check "dotted --set input.step_ag runs 40 deg" '[ $rc = 0 ]'
+check "40 deg with full step levels ends past 35 deg" 'awk -F, "NR == 2 { exit !(\$8 > 35) }" "$tmp/o3.csv"'
 
 expect2() { # name, key to be named, args...
     name=$1; key=$2; shift 2
@@ -52,6 +57,8 @@ expect2 "unknown option" "--frobnicate" simulate --frobnicate
 expect2 "missing value" "--amplitude" simulate --amplitude
 expect2 "params unknown key" "'lmx'" params --set lmx=1
 expect2 "negative amplitude" "input.amplitude" simulate --amplitude -5
+expect2 "unknown dotted key" "'input.bogus'" simulate --set input.bogus=1
+expect2 "per-model value names the path" "params.reduced.Bpm" simulate --set params.reduced.Bpm=-1
 expect2 "far-off key, no wild guess" "'zzzzzzzzzzzzzzzzzzzz'" simulate --set zzzzzzzzzzzzzzzzzzzz=1
 check "no suggestion for a far-off key" '! grep -q "did you mean" "$tmp/e"'
 
