@@ -262,7 +262,7 @@ static int cache_path(char *buf, size_t len, const char *outdir, uint64_t key, i
     return k < 0 || (size_t)k >= len ? -1 : 0;
 }
 
-static int write_all(int fd, const void *p, size_t n)
+int run_write_all(int fd, const void *p, size_t n)
 {
     const char *q = p;
     while (n) {
@@ -319,7 +319,7 @@ typedef struct hash_sink {
 static ssize_t sink_write(void *cookie, const char *p, size_t n)
 {
     hash_sink *k = cookie;
-    if (write_all(k->fd, p, n) != 0)
+    if (run_write_all(k->fd, p, n) != 0)
         return -1;
     key_add(&k->st, p, n);
     k->size += n;
@@ -461,7 +461,7 @@ static void worker_main(const run_ctx *c, int job_fd, int res_fd)
             wput(traj[m]->data, (size_t)n * TRJ_NCOL * sizeof(double));
         }
         ((wire_head *)wbuf)->payload = wlen - sizeof h;
-        if (write_all(res_fd, wbuf, wlen) != 0)
+        if (run_write_all(res_fd, wbuf, wlen) != 0)
             _exit(72); /* the parent is gone */
     }
 }
@@ -572,7 +572,7 @@ static void send_job(run_ctx *c, worker *w)
 {
     size_t job = c->nrequeue ? c->requeue[c->nrequeue - 1] : c->todo[c->next];
     uint32_t idx = (uint32_t)job;
-    if (write_all(w->job_fd, &idx, sizeof idx) != 0) {
+    if (run_write_all(w->job_fd, &idx, sizeof idx) != 0) {
         /* EPIPE: the worker died; it is reaped and replaced later */
         close_fd(&w->job_fd);
         return;
@@ -618,7 +618,7 @@ static void append_record(run_ctx *c, size_t job, const sim_result *res, const w
         rec.tsum[m] = h->tsum[m];
     }
     rec.check = rec_check(&rec);
-    if (write_all(c->rec_fd, &rec, sizeof rec) != 0) {
+    if (run_write_all(c->rec_fd, &rec, sizeof rec) != 0) {
         set_err(c, RUN_EIO, "cannot write '%s/.results': %s", c->r->outdir, strerror(errno));
         close_fd(&c->rec_fd);
         return;
@@ -1303,7 +1303,7 @@ static int copy_file(const char *from, const char *to)
         }
         if (k == 0)
             break;
-        if (write_all(out, buf, (size_t)k) != 0) {
+        if (run_write_all(out, buf, (size_t)k) != 0) {
             e = errno;
             break;
         }
@@ -1760,7 +1760,7 @@ static int open_records(run_ctx *c)
         set_err(c, RUN_EIO, "cannot write '%s': %s", fin, strerror(errno));
         return -1;
     }
-    if ((c->nacc && write_all(fd, c->acc, c->nacc * sizeof *c->acc) != 0) || fdatasync(fd) != 0 ||
+    if ((c->nacc && run_write_all(fd, c->acc, c->nacc * sizeof *c->acc) != 0) || fdatasync(fd) != 0 ||
         rename(tmp, fin) != 0) {
         set_err(c, RUN_EIO, "cannot write '%s': %s", fin, strerror(errno));
         close(fd);

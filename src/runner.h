@@ -260,4 +260,8 @@ uint64_t run_record_checksum(const run_record *r);
 int run_write_trajectory_file(const char *tmp, const char *fin, const char *model,
                               const trj_traj *t, uint64_t *size, uint64_t *sum);
 
+/* write() all n bytes, retrying after EINTR and short writes; 0, or -1 with
+ * errno set. */
+int run_write_all(int fd, const void *p, size_t n);
+
 #endif

@@ -59,22 +59,6 @@ static void nap(long us)
     nanosleep(&ts, NULL);
 }
 
-static int write_all(int fd, const void *p, size_t n)
-{
-    const char *q = p;
-    while (n) {
-        ssize_t k = write(fd, q, n);
-        if (k < 0) {
-            if (errno == EINTR)
-                continue;
-            return -1;
-        }
-        q += k;
-        n -= (size_t)k;
-    }
-    return 0;
-}
-
 /* SACCADE_TEST_FAULT=JOBID:KIND,... (runner.h): the kind for 0-based job,
  * 0 for none.  A malformed value is the runner's to report; here it is none. */
 static int fault_of(size_t job)
@@ -337,7 +321,7 @@ static void append_records(farm *f, const farm_wire *w, int n)
     }
     if (nr == 0 || f->rec_fd < 0)
         return;
-    if (write_all(f->rec_fd, rec, (size_t)nr * sizeof *rec) != 0) {
+    if (run_write_all(f->rec_fd, rec, (size_t)nr * sizeof *rec) != 0) {
         fprintf(stderr, "saccade: mpi: cannot append to .results: %s (the local pool computes "
                         "the rest)\n", strerror(errno));
         close(f->rec_fd);
