@@ -39,6 +39,27 @@ a=$(col "$out/saccades/summary.csv" 002 complete amplitude)
 between "$a" 24.5 25.5 && ok || ko "25 deg matched amplitude '$a'"
 # figure 6.4: height errors move the peak velocity, width errors hardly do
 [ -s "$out/glissade/figures/fig-6-4.csv" ] && ok || ko "no fig-6-4.csv"
+# the two non-thesis studies: they run, write their figures and tables
+for s in mass-viscosity main-sequence; do
+    if "$S" run "studies/$s.yaml" --out "$out" --quiet >/dev/null 2>"$out/$s.err"; then ok; else ko "run $s: $(cat "$out/$s.err")"; fi
+done
+for f in mass-viscosity/sensitivity-M mass-viscosity/sensitivity-Bpm mass-viscosity/metrics-vs-M \
+         mass-viscosity/position-vs-Bpm main-sequence/main-sequence; do
+    [ -s "$out/${f%%/*}/figures/${f#*/}.png" ] && ok || ko "missing $f.png"
+done
+# sensitivity coefficients: a table per parameter; muscle viscosity slows the
+# complete model's saccade (d ln peak velocity / d ln Bpm < 0 at Table 4.1's 0.06)
+c=$(awk -F, '$1 == "complete" && $2 == "peak_velocity" && $3 == 0.06 { print $5 }' "$out/mass-viscosity/figures/sensitivity-Bpm.csv")
+awk -v c="$c" 'BEGIN { exit !(c != "" && c < 0) }' && ok || ko "d ln Vp / d ln Bpm at 0.06 is '$c', not < 0"
+# the reduced model has no muscle mass: M moves nothing of it
+r=$(awk -F, '$1 == "reduced" && $2 == "peak_velocity" { if ($5 > m) m = $5; if (-$5 > m) m = -$5 } END { print m + 0 }' "$out/mass-viscosity/figures/sensitivity-M.csv")
+awk -v r="$r" 'BEGIN { exit !(r < 1e-6) }' && ok || ko "reduced model sensitivity to M is '$r', not 0"
+# main sequence: every amplitude lands (matched widths), peak velocity grows up to 10 deg
+n=$(awk -F, 'NR > 1 && $4 == "ok"' "$out/main-sequence/summary.csv" | wc -l)
+[ "$n" = 34 ] && ok || ko "main-sequence: $n of 34 runs ok"
+v1=$(col "$out/main-sequence/summary.csv" 001 complete peak_velocity)
+v5=$(col "$out/main-sequence/summary.csv" 005 complete peak_velocity)
+awk -v a="$v1" -v b="$v5" 'BEGIN { exit !(a != "" && a < b) }' && ok || ko "main-sequence: peak velocity 1 deg '$v1' not below 9 deg '$v5'"
 # the report
 if "$S" report --out "$out" >/dev/null 2>"$out/rep.err"; then ok; else ko "report: $(cat "$out/rep.err")"; fi
 [ -s "$out/report.html" ] && ok || ko "no report.html"
