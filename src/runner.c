@@ -300,6 +300,26 @@ static void wput(const void *p, size_t n)
     wlen += n;
 }
 
+void run_test_fault_enact(int kind)
+{
+    switch (kind) {
+    case 2: {
+        struct rlimit no_core = {0, 0};
+        setrlimit(RLIMIT_CORE, &no_core); /* no core file in the user's directory */
+        signal(SIGSEGV, SIG_DFL);         /* a sanitizer's handler would turn it into an exit */
+        raise(SIGSEGV);
+        break;
+    }
+    case 3:
+        for (;;)
+            pause();
+    case 4:
+        _exit(3);
+    default:
+        break; /* 1 (a solver failure) is the job's own, through sim_config.fault */
+    }
+}
+
 static int fault_of(const run_ctx *c, size_t job)
 {
     for (size_t i = 0; i < c->nfaults; i++)
@@ -423,22 +443,7 @@ static void worker_main(const run_ctx *c, int job_fd, int res_fd)
             got += (size_t)k;
         }
         size_t job = idx;
-        switch (fault_of(c, job)) { /* test-only, see runner.h */
-        case 2: {
-            struct rlimit no_core = {0, 0};
-            setrlimit(RLIMIT_CORE, &no_core); /* no core file in the user's directory */
-            signal(SIGSEGV, SIG_DFL);         /* a sanitizer's handler would turn it into an exit */
-            raise(SIGSEGV);
-            break;
-        }
-        case 3:
-            for (;;)
-                pause();
-        case 4:
-            _exit(3);
-        default:
-            break;
-        }
+        run_test_fault_enact(fault_of(c, job)); /* test-only, see runner.h */
         sim_result res[SIM_NMODELS];
         memset(res, 0, sizeof res);
         wire_head h;

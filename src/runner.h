@@ -264,4 +264,8 @@ int run_write_trajectory_file(const char *tmp, const char *fin, const char *mode
  * errno set. */
 int run_write_all(int fd, const void *p, size_t n);
 
+/* Test-only (SACCADE_TEST_FAULT above): in a worker, act out fault kind 2
+ * (SIGSEGV), 3 (hang) or 4 (_exit(3)); other kinds return at once. */
+void run_test_fault_enact(int kind);
+
 #endif

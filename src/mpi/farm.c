@@ -106,25 +106,10 @@ static void rank_job(const study *s, const char *outdir, int rank, size_t job, t
     sim_config cfg = s->jobs[job].cfg;
     memset(w, 0, sizeof *w);
     w->job = (uint32_t)job;
-    switch (fault_of(job)) { /* test-only, see runner.h */
-    case 1:
+    int fault = fault_of(job); /* test-only, see runner.h */
+    if (fault == 1)
         cfg.fault = 1;
-        break;
-    case 2: {
-        struct rlimit no_core = {0, 0};
-        setrlimit(RLIMIT_CORE, &no_core);
-        signal(SIGSEGV, SIG_DFL);
-        raise(SIGSEGV);
-        break;
-    }
-    case 3:
-        for (;;)
-            pause();
-    case 4:
-        _exit(3);
-    default:
-        break;
-    }
+    run_test_fault_enact(fault);
     uint64_t key = s->trajectories ? key_job(&cfg) : 0;
     for (int m = 0; m < SIM_NMODELS; m++) {
         if (!(s->models & SIM_MASK(m)))
