@@ -819,32 +819,27 @@ static int draw_runs(rctx *r, const study_figure *f, const fig_spec *sp)
     char buf[256];
     switch (sp->kind) {
     case K_TRAJECTORY:
-        rnd_panel_set_xlabel(p, col_labels[TRJ_T]);
-        rnd_panel_set_ylabel(p, col_labels[TRJ_THETA]);
-        overlay_lines(r, sp, idx, n, p, TRJ_T, TRJ_THETA, RND_DASH_SOLID, NULL, 1);
-        if (!title) title = "Eye position";
-        break;
     case K_VELOCITY:
-        rnd_panel_set_xlabel(p, col_labels[TRJ_T]);
-        rnd_panel_set_ylabel(p, col_labels[TRJ_DTHETA]);
-        overlay_lines(r, sp, idx, n, p, TRJ_T, TRJ_DTHETA, RND_DASH_SOLID, NULL, 1);
-        if (!title) title = "Eye velocity";
-        break;
     case K_PHASE:
-        rnd_panel_set_xlabel(p, col_labels[TRJ_THETA]);
-        rnd_panel_set_ylabel(p, col_labels[TRJ_DTHETA]);
-        overlay_lines(r, sp, idx, n, p, TRJ_THETA, TRJ_DTHETA, RND_DASH_SOLID, NULL, 1);
-        if (!title) title = "Phase portrait";
-        break;
-    case K_OVERLAY:
-        rnd_panel_set_xlabel(p, col_labels[TRJ_T]);
-        rnd_panel_set_ylabel(p, col_labels[sp->ycol]);
-        overlay_lines(r, sp, idx, n, p, TRJ_T, sp->ycol, RND_DASH_SOLID, NULL, 1);
+    case K_OVERLAY: {
+        /* one quantity against another, every selected run overlaid */
+        int xc = sp->kind == K_PHASE ? TRJ_THETA : TRJ_T;
+        int yc = sp->kind == K_TRAJECTORY ? TRJ_THETA
+                 : sp->kind == K_OVERLAY  ? sp->ycol
+                                          : TRJ_DTHETA;
+        rnd_panel_set_xlabel(p, col_labels[xc]);
+        rnd_panel_set_ylabel(p, col_labels[yc]);
+        overlay_lines(r, sp, idx, n, p, xc, yc, RND_DASH_SOLID, NULL, 1);
         if (!title) {
-            snprintf(buf, sizeof buf, "%s", col_labels[sp->ycol]);
+            snprintf(buf, sizeof buf, "%s",
+                     sp->kind == K_TRAJECTORY ? "Eye position"
+                     : sp->kind == K_VELOCITY ? "Eye velocity"
+                     : sp->kind == K_PHASE    ? "Phase portrait"
+                                              : col_labels[yc]);
             title = buf;
         }
         break;
+    }
     case K_FORCE:
     case K_ACTIVATION: {
         int force = sp->kind == K_FORCE;
