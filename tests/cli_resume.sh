@@ -83,8 +83,11 @@ off=$((recsize * 2 + recsize / 2))
 b=$(od -An -tu1 -j "$off" -N1 "$D/.results" | tr -d ' ')
 printf "$(printf '\\%03o' $(( (b + 1) % 256 )))" | dd of="$D/.results" bs=1 seek="$off" conv=notrunc 2>/dev/null
 check "damage: the byte was changed" [ "$(od -An -tu1 -j "$off" -N1 "$D/.results" | tr -d ' ')" != "$b" ]
-# cut a trajectory short (the cache's copy and the final file are one inode)
-t=$(ls "$D/.cache" | sed -n 10p)
+# cut a trajectory short (the cache's copy and the final file are one inode),
+# of another job than record 3's: records come in completion order, so pick
+# by key (bytes 32-39 of a record), not by position, or both may hit one job
+k3=$(od -An -tx8 -j $((recsize * 2 + 32)) -N8 "$D/.results" | tr -d ' ')
+t=$(ls "$D/.cache" | grep -v "^$k3" | sed -n 10p)
 head -c 1000 "$D/.cache/$t" > "$tmp/cut" && cat "$tmp/cut" > "$D/.cache/$t"
 $SACCADE run $S/run-many.yaml -j 2 --out "$tmp/d" --resume 2>"$tmp/d.err"; rc=$?
 set -- $(reused "$tmp/d.err")
