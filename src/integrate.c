@@ -16,12 +16,12 @@ struct itg_work {
     SUNContext sun;
     /* one solver of each kind, created on first use, sized MDL_MAXN */
     void *cvode;
-    N_Vector cv_y, cv_tmp;
+    N_Vector cv_y, cv_tmp, cv_ip; /* ip: interpolation for the step observer */
     SUNMatrix cv_A;
     SUNLinearSolver cv_LS;
     int cv_n;
     void *ida;
-    N_Vector ida_y, ida_yp, ida_tmp, ida_id, ida_atol;
+    N_Vector ida_y, ida_yp, ida_tmp, ida_id, ida_atol, ida_ip;
     SUNMatrix ida_A;
     SUNLinearSolver ida_LS;
     int ida_n;
@@ -71,7 +71,9 @@ static void free_cvode(itg_work *w)
         N_VDestroy(w->cv_y);
     if (w->cv_tmp)
         N_VDestroy(w->cv_tmp);
-    w->cvode = NULL, w->cv_LS = NULL, w->cv_A = NULL, w->cv_y = w->cv_tmp = NULL;
+    if (w->cv_ip)
+        N_VDestroy(w->cv_ip);
+    w->cvode = NULL, w->cv_LS = NULL, w->cv_A = NULL, w->cv_y = w->cv_tmp = w->cv_ip = NULL;
 }
 
 static void free_ida(itg_work *w)
@@ -82,7 +84,7 @@ static void free_ida(itg_work *w)
         SUNLinSolFree(w->ida_LS);
     if (w->ida_A)
         SUNMatDestroy(w->ida_A);
-    N_Vector *v[] = {&w->ida_y, &w->ida_yp, &w->ida_tmp, &w->ida_id, &w->ida_atol};
+    N_Vector *v[] = {&w->ida_y, &w->ida_yp, &w->ida_tmp, &w->ida_id, &w->ida_atol, &w->ida_ip};
     for (size_t i = 0; i < sizeof v / sizeof v[0]; i++)
         if (*v[i]) {
             N_VDestroy(*v[i]);
@@ -101,13 +103,61 @@ void itg_work_free(itg_work *w)
     free(w);
 }
 
-/* Grid bookkeeping shared by both drivers. */
+/* Output bookkeeping shared by both drivers: the grid (kmax < 0 when none
+ * is sampled) and the step observer. */
 typedef struct grid {
     double dt;
     long k, kmax;
     itg_sink sink;
+    itg_step step;
     void *data;
 } grid;
+
+/* The step observer's view of the last step: the solver's interpolant. */
+typedef struct interp_data {
+    void *mem;
+    N_Vector v;
+    int n;
+} interp_data;
+
+static int cv_interp(void *idata, double t, double *y)
+{
+    interp_data *d = idata;
+    if (CVodeGetDky(d->mem, t, 0, d->v) < 0)
+        return -1;
+    memcpy(y, N_VGetArrayPointer(d->v), (size_t)d->n * sizeof(double));
+    return 0;
+}
+
+static int ida_interp(void *idata, double t, double *y)
+{
+    interp_data *d = idata;
+    if (IDAGetDky(d->mem, t, 0, d->v) < 0)
+        return -1;
+    memcpy(y, N_VGetArrayPointer(d->v), (size_t)d->n * sizeof(double));
+    return 0;
+}
+
+/* The explicit start's substeps: linear between their ends. */
+typedef struct linear_data {
+    const double *y0, *y1;
+    double t0, h;
+    int n;
+} linear_data;
+
+static int linear_interp(void *idata, double t, double *y)
+{
+    const linear_data *d = idata;
+    double wgt = (t - d->t0) / d->h;
+    for (int i = 0; i < d->n; i++)
+        y[i] = d->y0[i] + wgt * (d->y1[i] - d->y0[i]);
+    return 0;
+}
+
+static int observe(grid *g, double t, const double *y, itg_interp f, void *idata)
+{
+    return g->step ? g->step(g->data, t, y, f, idata) : 0;
+}
 
 static double grid_t(const grid *g, long k) { return (double)k * g->dt; }
 
@@ -134,7 +184,8 @@ static int run_cvode(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double
         free_cvode(w);
         w->cv_y = N_VNew_Serial(n, w->sun);
         w->cv_tmp = N_VNew_Serial(n, w->sun);
-        if (!w->cv_y || !w->cv_tmp)
+        w->cv_ip = N_VNew_Serial(n, w->sun);
+        if (!w->cv_y || !w->cv_tmp || !w->cv_ip)
             return ITG_ENOMEM;
         /* Fused vector operations: without them CVodeGetDky's linear
          * combination of the Nordsieck columns runs as a chain of
@@ -142,6 +193,7 @@ static int run_cvode(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double
          * of the run (callgrind). CVODE clones its work vectors from y. */
         N_VEnableFusedOps_Serial(w->cv_y, SUNTRUE);
         N_VEnableFusedOps_Serial(w->cv_tmp, SUNTRUE);
+        N_VEnableFusedOps_Serial(w->cv_ip, SUNTRUE);
         w->cvode = CVodeCreate(CV_BDF, w->sun);
         w->cv_A = SUNDenseMatrix(n, n, w->sun);
         w->cv_LS = SUNLinSol_Dense(w->cv_y, w->cv_A, w->sun);
@@ -163,10 +215,16 @@ static int run_cvode(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double
         ends[np++] = edges[i];
     ends[np++] = o->t_end;
 
+    interp_data ip = {cv, w->cv_ip, n};
     double t0 = 0.0;
     for (int piece = 0; piece < np; piece++) {
         double tb = ends[piece];
         ctx->tin = 0.5 * (t0 + tb);
+        if (observe(g, t0, y, NULL, NULL) != 0) {
+            snprintf(err, errlen, "output sink failed");
+            rc = ITG_ENOMEM;
+            goto fail;
+        }
         TRY(CVodeReInit(cv, t0, w->cv_y));
         TRY(CVodeSStolerances(cv, o->rtol, o->atol));
         TRY(CVodeSetUserData(cv, ctx));
@@ -198,6 +256,11 @@ static int run_cvode(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double
                 }
                 g->k++;
             }
+            if (observe(g, tcur, y, cv_interp, &ip) != 0) {
+                snprintf(err, errlen, "output sink failed");
+                rc = ITG_ENOMEM;
+                goto fail;
+            }
             if (flag == CV_TSTOP_RETURN || tcur >= tb)
                 break;
         }
@@ -213,7 +276,6 @@ static int run_cvode(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double
         t0 = tb;
     }
 fail:
-    (void)y;
     return rc;
 }
 
@@ -225,7 +287,7 @@ static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *
     int n = m->n;
     if (!w->ida || w->ida_n != n) {
         free_ida(w);
-        N_Vector *v[] = {&w->ida_y, &w->ida_yp, &w->ida_tmp, &w->ida_id, &w->ida_atol};
+        N_Vector *v[] = {&w->ida_y, &w->ida_yp, &w->ida_tmp, &w->ida_id, &w->ida_atol, &w->ida_ip};
         for (size_t i = 0; i < sizeof v / sizeof v[0]; i++)
             if (!(*v[i] = N_VNew_Serial(n, w->sun)))
                 return ITG_ENOMEM;
@@ -275,6 +337,7 @@ static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *
     if (m->init_branches)
         m->init_branches(ctx, 0.0, y);
 
+    interp_data ip = {ida, w->ida_ip, n};
     double t0 = 0.0;
     int piece = 0;
     while (piece < np) {
@@ -283,6 +346,11 @@ static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *
         if (m->consistent(ctx, t0, y, yp) != 0) {
             snprintf(err, errlen, "no consistent state at t = %.6g s", t0);
             rc = ITG_FAIL;
+            goto fail;
+        }
+        if (observe(g, t0, y, NULL, NULL) != 0) {
+            snprintf(err, errlen, "output sink failed");
+            rc = ITG_ENOMEM;
             goto fail;
         }
         /* Grid points at t0 itself (the first one) come from the state. */
@@ -314,6 +382,12 @@ static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *
                     goto fail;
                 }
                 g->k++;
+            }
+            linear_data ld = {prev, y, t0, h, n};
+            if (observe(g, t0 + h, y, linear_interp, &ld) != 0) {
+                snprintf(err, errlen, "output sink failed");
+                rc = ITG_ENOMEM;
+                goto fail;
             }
             t0 += h;
             st->rhs_calls += 4;
@@ -350,6 +424,11 @@ static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *
                 }
                 g->k++;
             }
+            if (observe(g, tcur, y, ida_interp, &ip) != 0) {
+                snprintf(err, errlen, "output sink failed");
+                rc = ITG_ENOMEM;
+                goto fail;
+            }
             if (flag == IDA_ROOT_RETURN || flag == IDA_TSTOP_RETURN || tcur >= tb)
                 break;
         }
@@ -377,10 +456,10 @@ fail:
 }
 
 int itg_run(itg_work *w, const mdl_model *model, mdl_ctx *ctx, const double *y0,
-            const itg_opts *o, itg_sink sink, void *sink_data, itg_stats *st, char *err,
-            size_t errlen)
+            const itg_opts *o, const itg_output *out, itg_stats *st, char *err, size_t errlen)
 {
-    grid g = {o->dt, 0, (long)floor(o->t_end / o->dt * (1.0 + 1e-12)), sink, sink_data};
+    grid g = {o->dt, 0, out->grid ? (long)floor(o->t_end / o->dt * (1.0 + 1e-12)) : -1,
+              out->grid, out->step, out->data};
     memset(st, 0, sizeof *st);
     err[0] = '\0';
     if (model->n > MDL_MAXN) {

@@ -11,7 +11,9 @@
  *
  * Output is sampled on the fixed grid t_k = k dt, k = 0 .. floor(t_end/dt),
  * from the solver's interpolating polynomial (CVodeGetDky / IDAGetDky) while
- * the solver takes its own steps; the step size is never capped by dt.
+ * the solver takes its own steps; the step size is never capped by dt.  Every
+ * step end goes to an observer as well, with that polynomial (the metrics
+ * read the solution there, metrics.h).
  *
  * An itg_work holds the SUNDIALS objects and is reused across runs of the
  * same process (creating them costs about as much as a run).  It is not
@@ -45,14 +47,30 @@ typedef struct itg_work itg_work;
 itg_work *itg_work_new(void);
 void itg_work_free(itg_work *w);
 
-/* Integrate model from y0 (model->n values; for a DAE only the differential
- * part is read, the rest is made consistent).  Every grid row is passed to
- * the sink: row is the model state there (model->n values). */
-typedef int (*itg_sink)(void *sink_data, double t, const double *y);
+/* What the run reports, through callbacks that return 0 to go on (nonzero
+ * ends the run as out of memory).
+ *
+ * grid: every row of the output grid, row being the model state there
+ * (model->n values); NULL samples no grid at all.
+ * step: every step end, in time order: y is the state at t (complete and
+ * consistent), and interp(idata, t', y') evaluates the solver's
+ * interpolating polynomial of the step just taken at any t' in it (0 ok).
+ * interp is NULL at the start of each piece, where no step leads to t (the
+ * first call is at t = 0). */
+typedef int (*itg_sink)(void *data, double t, const double *y);
+typedef int (*itg_interp)(void *idata, double t, double *y);
+typedef int (*itg_step)(void *data, double t, const double *y, itg_interp interp, void *idata);
 
+typedef struct itg_output {
+    itg_sink grid;
+    itg_step step;
+    void *data; /* passed to both */
+} itg_output;
+
+/* Integrate model from y0 (model->n values; for a DAE only the differential
+ * part is read, the rest is made consistent). */
 int itg_run(itg_work *w, const mdl_model *model, mdl_ctx *ctx, const double *y0,
-            const itg_opts *o, itg_sink sink, void *sink_data, itg_stats *st, char *err,
-            size_t errlen);
+            const itg_opts *o, const itg_output *out, itg_stats *st, char *err, size_t errlen);
 
 const char *itg_strerror(int code);
 

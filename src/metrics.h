@@ -1,31 +1,69 @@
-/* metrics.h - saccade metrics of a sampled trajectory (spec section 8).
+/* metrics.h - saccade metrics of the continuous solution (spec section 8).
  *
- * onset: first time |dtheta| > 20 deg/s; end: first time after the velocity
- * peak that |dtheta| < 20 deg/s; both found by linear interpolation between
- * grid samples.  The peak velocity and its time are refined by a parabola
- * through the largest sample and its neighbours (the grid alone would bias
- * the peak by up to v'' dt^2 / 8).  A trajectory whose speed never exceeds
- * the threshold has no onset: duration, skewness and glissade are NaN and
- * amplitude is the final position minus the initial one. */
+ * The metrics are read off the solver's own solution, not off the output
+ * grid: the integrator hands every step end to a met_acc, with a way to
+ * evaluate the solution anywhere inside the step just taken (the solver's
+ * interpolating polynomial).  Where a quantity the metrics need changes sign
+ * within a step, its root is found on that polynomial (GSL Brent, to 1e-10 s):
+ *
+ *   dtheta -/+ 20 deg/s   onset (|dtheta| rises through 20) and end (falls)
+ *   d(dtheta)/dt          velocity extrema: peak_velocity, t_peak
+ *   dtheta                position extrema: overshoot
+ *   dFt1/dt, dFt2/dt      force extrema: peak_force_ag/ant, min_force_ant
+ *
+ * and every step end is a candidate for the extrema too.  So the metrics do
+ * not depend on the output grid dt, and a run that writes no trajectory
+ * samples no grid at all (which used to be a third of a complete-model run).
+ * Two sign changes of one quantity inside a single step cancel and go unseen;
+ * the solver's error control keeps such a step from existing where the
+ * quantity matters (a step is far shorter than the half-period of any mode
+ * it resolves).
+ *
+ * Definitions: onset is the first time |dtheta| > 20 deg/s; end the first
+ * time after the velocity peak that |dtheta| < 20 deg/s.  A solution whose
+ * speed never exceeds the threshold has no onset: duration, skewness and
+ * glissade are NaN and amplitude is the final position minus the initial
+ * one; a movement still going at t_end has no end (the same NaNs). */
 #ifndef MET_METRICS_H
 #define MET_METRICS_H
 
-#include <stddef.h>
-
 #define MET_THRESHOLD 20.0 /* deg/s */
 
-typedef struct met_series {
-    size_t n;
-    const double *t, *theta, *dtheta, *ft1, *ft2;
-    size_t stride; /* in doubles, for all five */
-} met_series;
+/* What the metrics read at a point of the solution; the model computes it
+ * from its state (model.h, probe).  DF1 and DF2 need only have the sign of
+ * dFt1/dt and dFt2/dt. */
+enum { MET_TH, MET_W, MET_DW, MET_F1, MET_F2, MET_DF1, MET_DF2, MET_NQ };
+
+/* The quantities at time t inside the current step; 0 ok, nonzero failure. */
+typedef int (*met_eval)(void *data, double t, double q[MET_NQ]);
 
 typedef struct met_values {
     double onset, end, peak_velocity, t_peak, duration, amplitude, theta_end, final_position,
         overshoot, glissade, skewness, peak_force_ag, peak_force_ant, min_force_ant;
 } met_values;
 
-/* Returns 0, or -1 for an empty series. */
-int met_compute(const met_series *s, met_values *out);
+/* The running state; plain data, no ownership. */
+typedef struct met_acc {
+    long points;          /* points taken so far */
+    double t, q[MET_NQ];  /* the last point */
+    double theta0;        /* the first point's theta */
+    double vmax, t_peak;  /* largest |dtheta| so far and where */
+    double onset;         /* NaN until |dtheta| first exceeds the threshold */
+    double end, theta_end; /* first fall below it after the current peak, or NaN */
+    double thmax, f1max, f2max, f2min;
+} met_acc;
+
+void met_init(met_acc *a);
+
+/* Take the solution point q at time t.  With eval, the step from the last
+ * point to t is searched for the events above (eval gives q inside it; it
+ * must agree with q at t).  With eval NULL the point starts a new piece:
+ * nothing before it is searched (the input edges and the reduced model's
+ * branch switches may make the derivatives jump there).  Returns 0, or -1
+ * when eval failed. */
+int met_point(met_acc *a, double t, const double q[MET_NQ], met_eval eval, void *data);
+
+/* The metrics of everything taken; -1 when no point was taken. */
+int met_finish(const met_acc *a, met_values *out);
 
 #endif

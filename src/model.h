@@ -69,6 +69,10 @@ typedef struct mdl_model {
      * directions (IDAGetRootInfo's rootsfound). */
     void (*init_branches)(mdl_ctx *ctx, double t, const double *y);
     void (*switch_branch)(mdl_ctx *ctx, const int *rootsfound);
+    /* What the metrics read at the state y: MET_NQ values in the order of
+     * metrics.h (theta, dtheta, its derivative, Ft1, Ft2, and two values with
+     * the signs of dFt1/dt and dFt2/dt). */
+    void (*probe)(const mdl_ctx *ctx, const double *y, double *q);
     /* Trajectory row (traj.h columns) of the state y at time t. */
     void (*outputs)(const mdl_ctx *ctx, double t, const double *y, double *row);
 } mdl_model;

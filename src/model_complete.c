@@ -4,6 +4,7 @@
  * x = [theta, dtheta, lm1, dlm1, lm2, dlm2, Ft1, Ft2, a1, a2]
  * Units: deg, deg/s, cm, cm/s, gt; M in g, so 980/M turns gt into cm/s^2. */
 #include "curves.h"
+#include "metrics.h"
 #include "model.h"
 #include "traj.h"
 
@@ -85,6 +86,18 @@ static int jac(double t, N_Vector yv, N_Vector fy, SUNMatrix J, void *user_data,
     return 0;
 }
 
+static void probe(const mdl_ctx *ctx, const double *y, double *q)
+{
+    const prm_values *p = ctx->p;
+    q[MET_TH] = y[TH];
+    q[MET_W] = y[W];
+    q[MET_DW] = (y[F1] - y[F2] - p->Bg * y[W] - p->Kg * y[TH]) / p->Jg;
+    q[MET_F1] = y[F1];
+    q[MET_F2] = y[F2];
+    q[MET_DF1] = -y[W] - p->G * y[V1]; /* dFt/dt over Kt(Ft) > 0 */
+    q[MET_DF2] = y[W] - p->G * y[V2];
+}
+
 static void outputs(const mdl_ctx *ctx, double t, const double *y, double *row)
 {
     const prm_values *p = ctx->p;
@@ -117,5 +130,6 @@ const mdl_model mdl_complete = {
     .initial = initial,
     .rhs = rhs,
     .jac = jac,
+    .probe = probe,
     .outputs = outputs,
 };

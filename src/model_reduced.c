@@ -43,6 +43,7 @@
  *
  * Unknowns y = [theta, dtheta, Ft1, Ft2, a1, a2, u1, u2]. */
 #include "curves.h"
+#include "metrics.h"
 #include "model.h"
 #include "traj.h"
 
@@ -216,6 +217,18 @@ static void switch_branch(mdl_ctx *ctx, const int *found)
     }
 }
 
+static void probe(const mdl_ctx *ctx, const double *y, double *q)
+{
+    const prm_values *p = ctx->p;
+    q[MET_TH] = y[TH];
+    q[MET_W] = y[W];
+    q[MET_DW] = (y[F1] - y[F2] - p->Bg_red_eff * y[W] - p->Kg * y[TH]) / p->Jg;
+    q[MET_F1] = y[F1];
+    q[MET_F2] = y[F2];
+    q[MET_DF1] = -y[W] - p->Vmax * y[U1]; /* dFt/dt over Kt(Ft) > 0 */
+    q[MET_DF2] = y[W] - p->Vmax * y[U2];
+}
+
 static void outputs(const mdl_ctx *ctx, double t, const double *y, double *row)
 {
     const prm_values *p = ctx->p;
@@ -255,5 +268,6 @@ const mdl_model mdl_reduced = {
     .init_branches = init_branches,
     .roots = roots,
     .switch_branch = switch_branch,
+    .probe = probe,
     .outputs = outputs,
 };

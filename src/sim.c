@@ -14,17 +14,19 @@
 
 static const mdl_model *const models[SIM_NMODELS] = {&mdl_complete, &mdl_reduced};
 
-/* Solver objects and the metric buffer are kept for the life of the process:
- * creating them costs about as much as a whole complete-model run.  Workers
- * are single-threaded processes, so one cache per process is enough. */
+/* Solver objects are kept for the life of the process: creating them costs
+ * about as much as a whole complete-model run.  Workers are single-threaded
+ * processes, so one cache per process is enough. */
 static itg_work *cache_work;
-static trj_traj *cache_buf;
 
 typedef struct sink_state {
     const mdl_model *m;
     const mdl_ctx *ctx;
-    trj_traj *out; /* rows go here */
-    int full;      /* every column, or only those the metrics read */
+    trj_traj *out; /* grid rows go here, when a trajectory is asked for */
+    met_acc acc;   /* every step end goes here */
+    double y[MDL_MAXN];
+    itg_interp interp; /* of the step being searched */
+    void *idata;
 } sink_state;
 
 static int sink(void *data, double t, const double *y)
@@ -33,16 +35,28 @@ static int sink(void *data, double t, const double *y)
     double *row = trj_push(s->out);
     if (!row)
         return -1;
-    if (s->full) {
-        s->m->outputs(s->ctx, t, y, row);
-    } else {
-        row[TRJ_T] = t;
-        row[TRJ_THETA] = y[0];
-        row[TRJ_DTHETA] = y[1];
-        row[TRJ_FT1] = y[s->m->ift[0]];
-        row[TRJ_FT2] = y[s->m->ift[1]];
-    }
+    s->m->outputs(s->ctx, t, y, row);
     return 0;
+}
+
+/* The metric quantities inside the last step, from the solver's interpolant. */
+static int probe_at(void *data, double t, double q[MET_NQ])
+{
+    sink_state *s = data;
+    if (s->interp(s->idata, t, s->y) != 0)
+        return -1;
+    s->m->probe(s->ctx, s->y, q);
+    return 0;
+}
+
+static int step(void *data, double t, const double *y, itg_interp interp, void *idata)
+{
+    sink_state *s = data;
+    double q[MET_NQ];
+    s->m->probe(s->ctx, y, q);
+    s->interp = interp;
+    s->idata = idata;
+    return met_point(&s->acc, t, q, interp ? probe_at : NULL, s);
 }
 
 typedef struct run_state {
@@ -57,27 +71,24 @@ typedef struct run_state {
     char err[160];
 } run_state;
 
-/* Integrate with pulse width width into out and compute the metrics. */
-static int integrate(run_state *r, double width, trj_traj *out, int full)
+/* Integrate with pulse width width and compute the metrics; the trajectory
+ * goes to out when it is not NULL. */
+static int integrate(run_state *r, double width, trj_traj *out)
 {
     mdl_ctx ctx = {&r->p, &r->u, 0.0, {1, 1}, {0, 0}, {1, 1}};
     itg_opts o = {r->c->t_end, r->c->dt, r->c->rtol, r->c->atol, 0};
     if (r->c->fault == 1)
         o.max_steps = 5; /* test-only: a genuine solver failure */
     r->u.t2 = r->u.t1 + width;
-    out->n = 0;
-    sink_state s = {r->m, &ctx, out, full};
-    r->rc = itg_run(cache_work, r->m, &ctx, r->y0, &o, sink, &s, &r->st, r->err, sizeof r->err);
+    if (out)
+        out->n = 0;
+    sink_state s = {r->m, &ctx, out, {0}, {0}, NULL, NULL};
+    met_init(&s.acc);
+    itg_output io = {out ? sink : NULL, step, &s};
+    r->rc = itg_run(cache_work, r->m, &ctx, r->y0, &o, &io, &r->st, r->err, sizeof r->err);
     if (r->rc != ITG_OK)
         return r->rc;
-    met_series ms = {out->n,
-                     out->data + TRJ_T,
-                     out->data + TRJ_THETA,
-                     out->data + TRJ_DTHETA,
-                     out->data + TRJ_FT1,
-                     out->data + TRJ_FT2,
-                     TRJ_NCOL};
-    met_compute(&ms, &r->met);
+    met_finish(&s.acc, &r->met);
     return 0;
 }
 
@@ -85,7 +96,7 @@ static int integrate(run_state *r, double width, trj_traj *out, int full)
 static double landing_error(double width, void *data)
 {
     run_state *r = data;
-    if (integrate(r, width, cache_buf, 0) != 0)
+    if (integrate(r, width, NULL) != 0)
         return NAN;
     double land = isnan(r->met.theta_end) ? r->met.final_position : r->met.theta_end;
     return land - r->c->input.amplitude;
@@ -146,8 +157,6 @@ int sim_run(const sim_config *c, int model, sim_result *res, trj_traj *traj)
     res->m.amplitude_target = c->input.amplitude;
     res->m.pulse_width = c->input.matched ? (double)NAN : c->input.pulse_width;
     if (!cache_work && !(cache_work = itg_work_new()))
-        goto nomem;
-    if (!cache_buf && !(cache_buf = trj_new(4096)))
         goto nomem;
 
     r.c = c;
@@ -222,8 +231,7 @@ int sim_run(const sim_config *c, int model, sim_result *res, trj_traj *traj)
                  in->width_error);
         goto done;
     }
-    trj_traj *out = traj ? traj : cache_buf;
-    if (integrate(&r, width, out, traj != NULL) != 0) {
+    if (integrate(&r, width, traj) != 0) {
         res->status = SIM_FAILSOLVER;
         snprintf(res->message, sizeof res->message, "%s", r.err);
         goto done;
