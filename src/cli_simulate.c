@@ -156,7 +156,7 @@ static const char simulate_help[] =
     "  --t-end S          end of the run in s (default 0.2)\n"
     "  --dt S             output grid in s (default 0.0001)\n"
     "  --initial I        thesis (eq 4.15/5.27, default) or equilibrium (rest)\n"
-    "  --rtol R, --atol A solver tolerances (default 1e-6, 1e-8)\n"
+    "  --rtol R, --atol A solver tolerances (default 1e-5, 1e-7)\n"
     "  --trajectory FILE  also write the sampled trajectories to FILE, columns\n"
     "                     model,t,theta,dtheta,lm1,dlm1,lm2,dlm2,Ft1,Ft2,a1,a2,\n"
     "                     n1,n2,Fact1,Fact2,Fpe1,Fpe2\n"

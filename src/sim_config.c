@@ -17,10 +17,13 @@ void sim_config_defaults(sim_config *c)
     inp_config_defaults(&c->input);
     c->t_end = 0.2;
     c->dt = 1e-4;
-    /* Tight enough that halving both changes peak velocity by < 0.01 %
-     * (tests/unit_model.c checks it). */
-    c->rtol = 1e-6;
-    c->atol = 1e-8;
+    /* Halving both moves the 10 deg peak velocity by 5e-6 (complete) and
+     * 1.2e-6 (reduced) relative, against the 1e-4 issue 2 allows, and every
+     * metric is within 3e-6 relative, 1e-5 deg, 3e-5 gt and 1.1e-6 s (t_peak;
+     * the duration 1e-7 s) of a run at rtol 1e-10 (tests/unit_model.c).  1e-6 and 1e-8 took 40 % and
+     * 65 % more steps for digits no metric shows. */
+    c->rtol = 1e-5;
+    c->atol = 1e-7;
     c->models = SIM_MASK(SIM_COMPLETE) | SIM_MASK(SIM_REDUCED);
 }
 

@@ -159,25 +159,46 @@ static void test_equilibrium(void)
     }
 }
 
-static double peak(sim_config *c, int m, double rtol, double atol)
+static sim_metrics metrics_at(sim_config *c, int m, double rtol, double atol)
 {
     sim_result r;
     c->rtol = rtol, c->atol = atol;
-    sim_run(c, m, &r, NULL);
-    return r.status == SIM_OK ? r.m.peak_velocity : (double)NAN;
+    if (sim_run(c, m, &r, NULL) != SIM_OK)
+        r.m.peak_velocity = NAN;
+    return r.m;
 }
 
+/* The default tolerances against the issue's criterion (halving them moves
+ * peak velocity by < 0.01 %) and every metric against a run at rtol 1e-10,
+ * atol 1e-12.  Measured at the defaults (rtol 1e-5, atol 1e-7), 10 deg:
+ * halving moves the peak by 5e-6 (complete) and 1.2e-6 (reduced) relative;
+ * against the tight run, peak velocity 2.7e-6 / 3.6e-7 relative, t_peak
+ * 9e-8 / 1.1e-6 s (the peak is flat), duration < 1e-7 s, positions < 8e-6
+ * deg, forces < 3e-5 gt.  The bounds below leave a factor of 3-10. */
 static void test_convergence(void)
 {
     sim_config c = defaults();
+    double rtol = c.rtol, atol = c.atol;
     for (int m = 0; m < SIM_NMODELS; m++) {
-        double d = peak(&c, m, 1e-6, 1e-8), h = peak(&c, m, 0.5e-6, 0.5e-8);
-        double tight = peak(&c, m, 1e-9, 1e-11);
-        /* issue 2: halving the default tolerances changes peak velocity by < 0.01 % */
-        CHECK(fabs(d - h) / h < 1e-4, "%s: halving tolerances moves peak velocity by %.2g %%",
-              sim_model_names[m], 100 * fabs(d - h) / h);
-        CHECK(fabs(d - tight) / tight < 1e-5, "%s: default vs rtol 1e-9: %.2g relative",
-              sim_model_names[m], fabs(d - tight) / tight);
+        const char *name = sim_model_names[m];
+        sim_metrics d = metrics_at(&c, m, rtol, atol), h = metrics_at(&c, m, rtol / 2, atol / 2);
+        sim_metrics x = metrics_at(&c, m, 1e-10, 1e-12);
+        CHECK(fabs(d.peak_velocity - h.peak_velocity) / h.peak_velocity < 1e-4,
+              "%s: halving tolerances moves peak velocity by %.2g %%", name,
+              100 * fabs(d.peak_velocity - h.peak_velocity) / h.peak_velocity);
+        CHECK(fabs(d.peak_velocity - x.peak_velocity) / x.peak_velocity < 1e-5,
+              "%s: peak velocity %.10g vs %.10g at rtol 1e-10", name, d.peak_velocity,
+              x.peak_velocity);
+        CHECK_NEAR(d.t_peak, x.t_peak, 5e-6, "t_peak vs rtol 1e-10");
+        CHECK_NEAR(d.duration, x.duration, 1e-6, "duration vs rtol 1e-10");
+        CHECK_NEAR(d.skewness, x.skewness, 1e-4, "skewness vs rtol 1e-10");
+        CHECK_NEAR(d.amplitude, x.amplitude, 5e-5, "amplitude vs rtol 1e-10");
+        CHECK_NEAR(d.final_position, x.final_position, 5e-5, "final position vs rtol 1e-10");
+        CHECK_NEAR(d.glissade, x.glissade, 5e-5, "glissade vs rtol 1e-10");
+        CHECK_NEAR(d.overshoot, x.overshoot, 5e-5, "overshoot vs rtol 1e-10");
+        CHECK_NEAR(d.peak_force_ag, x.peak_force_ag, 3e-4, "peak_force_ag vs rtol 1e-10");
+        CHECK_NEAR(d.peak_force_ant, x.peak_force_ant, 3e-4, "peak_force_ant vs rtol 1e-10");
+        CHECK_NEAR(d.min_force_ant, x.min_force_ant, 3e-4, "min_force_ant vs rtol 1e-10");
     }
 }
 
