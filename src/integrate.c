@@ -16,12 +16,12 @@ struct itg_work {
     SUNContext sun;
     /* one solver of each kind, created on first use, sized MDL_MAXN */
     void *cvode;
-    N_Vector cv_y, cv_tmp, cv_ip; /* ip: interpolation for the step observer */
+    N_Vector cv_y, cv_tmp, cv_ip, cv_ipd; /* ip, ipd: interpolation for the step observer */
     SUNMatrix cv_A;
     SUNLinearSolver cv_LS;
     int cv_n;
     void *ida;
-    N_Vector ida_y, ida_yp, ida_tmp, ida_id, ida_atol, ida_ip;
+    N_Vector ida_y, ida_yp, ida_tmp, ida_id, ida_atol, ida_ip, ida_ipd;
     SUNMatrix ida_A;
     SUNLinearSolver ida_LS;
     int ida_n;
@@ -73,7 +73,10 @@ static void free_cvode(itg_work *w)
         N_VDestroy(w->cv_tmp);
     if (w->cv_ip)
         N_VDestroy(w->cv_ip);
-    w->cvode = NULL, w->cv_LS = NULL, w->cv_A = NULL, w->cv_y = w->cv_tmp = w->cv_ip = NULL;
+    if (w->cv_ipd)
+        N_VDestroy(w->cv_ipd);
+    w->cvode = NULL, w->cv_LS = NULL, w->cv_A = NULL;
+    w->cv_y = w->cv_tmp = w->cv_ip = w->cv_ipd = NULL;
 }
 
 static void free_ida(itg_work *w)
@@ -84,7 +87,8 @@ static void free_ida(itg_work *w)
         SUNLinSolFree(w->ida_LS);
     if (w->ida_A)
         SUNMatDestroy(w->ida_A);
-    N_Vector *v[] = {&w->ida_y, &w->ida_yp, &w->ida_tmp, &w->ida_id, &w->ida_atol, &w->ida_ip};
+    N_Vector *v[] = {&w->ida_y, &w->ida_yp, &w->ida_tmp, &w->ida_id, &w->ida_atol, &w->ida_ip,
+                     &w->ida_ipd};
     for (size_t i = 0; i < sizeof v / sizeof v[0]; i++)
         if (*v[i]) {
             N_VDestroy(*v[i]);
@@ -113,28 +117,25 @@ typedef struct grid {
     void *data;
 } grid;
 
-/* The step observer's view of the last step: the solver's interpolant. */
+/* The step observer's view of the last step: the solver's interpolant and
+ * its derivative (for the DAE, the derivative of the differential states'
+ * polynomials: the algebraic ones are outside the error test, so a rate
+ * formed from them inside a step is not the rate of the states). */
 typedef struct interp_data {
     void *mem;
-    N_Vector v;
+    int is_dae;
+    N_Vector v, vd;
     int n;
 } interp_data;
 
-static int cv_interp(void *idata, double t, double *y)
+static int interp(void *idata, double t, double *y, double *yp)
 {
     interp_data *d = idata;
-    if (CVodeGetDky(d->mem, t, 0, d->v) < 0)
+    int (*dky)(void *, double, int, N_Vector) = d->is_dae ? IDAGetDky : CVodeGetDky;
+    if (dky(d->mem, t, 0, d->v) < 0 || dky(d->mem, t, 1, d->vd) < 0)
         return -1;
     memcpy(y, N_VGetArrayPointer(d->v), (size_t)d->n * sizeof(double));
-    return 0;
-}
-
-static int ida_interp(void *idata, double t, double *y)
-{
-    interp_data *d = idata;
-    if (IDAGetDky(d->mem, t, 0, d->v) < 0)
-        return -1;
-    memcpy(y, N_VGetArrayPointer(d->v), (size_t)d->n * sizeof(double));
+    memcpy(yp, N_VGetArrayPointer(d->vd), (size_t)d->n * sizeof(double));
     return 0;
 }
 
@@ -145,18 +146,25 @@ typedef struct linear_data {
     int n;
 } linear_data;
 
-static int linear_interp(void *idata, double t, double *y)
+static int linear_interp(void *idata, double t, double *y, double *yp)
 {
     const linear_data *d = idata;
     double wgt = (t - d->t0) / d->h;
-    for (int i = 0; i < d->n; i++)
+    for (int i = 0; i < d->n; i++) {
         y[i] = d->y0[i] + wgt * (d->y1[i] - d->y0[i]);
+        yp[i] = (d->y1[i] - d->y0[i]) / d->h;
+    }
     return 0;
 }
 
-static int observe(grid *g, double t, const double *y, itg_interp f, void *idata)
+/* The observer's failure is the interpolant's (met_point), not memory. */
+static int observe(grid *g, double t, const double *y, const double *yp, itg_interp f,
+                   void *idata, char *err, size_t errlen)
 {
-    return g->step ? g->step(g->data, t, y, f, idata) : 0;
+    if (!g->step || g->step(g->data, t, y, yp, f, idata) == 0)
+        return 0;
+    snprintf(err, errlen, "evaluating the solution for the metrics failed near t = %.6g s", t);
+    return ITG_FAIL;
 }
 
 static double grid_t(const grid *g, long k) { return (double)k * g->dt; }
@@ -185,7 +193,8 @@ static int run_cvode(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double
         w->cv_y = N_VNew_Serial(n, w->sun);
         w->cv_tmp = N_VNew_Serial(n, w->sun);
         w->cv_ip = N_VNew_Serial(n, w->sun);
-        if (!w->cv_y || !w->cv_tmp || !w->cv_ip)
+        w->cv_ipd = N_VNew_Serial(n, w->sun);
+        if (!w->cv_y || !w->cv_tmp || !w->cv_ip || !w->cv_ipd)
             return ITG_ENOMEM;
         /* Fused vector operations: without them CVodeGetDky's linear
          * combination of the Nordsieck columns runs as a chain of
@@ -194,6 +203,7 @@ static int run_cvode(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double
         N_VEnableFusedOps_Serial(w->cv_y, SUNTRUE);
         N_VEnableFusedOps_Serial(w->cv_tmp, SUNTRUE);
         N_VEnableFusedOps_Serial(w->cv_ip, SUNTRUE);
+        N_VEnableFusedOps_Serial(w->cv_ipd, SUNTRUE);
         w->cvode = CVodeCreate(CV_BDF, w->sun);
         w->cv_A = SUNDenseMatrix(n, n, w->sun);
         w->cv_LS = SUNLinSol_Dense(w->cv_y, w->cv_A, w->sun);
@@ -215,16 +225,13 @@ static int run_cvode(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double
         ends[np++] = edges[i];
     ends[np++] = o->t_end;
 
-    interp_data ip = {cv, w->cv_ip, n};
+    interp_data ip = {cv, 0, w->cv_ip, w->cv_ipd, n};
     double t0 = 0.0;
     for (int piece = 0; piece < np; piece++) {
         double tb = ends[piece];
         ctx->tin = 0.5 * (t0 + tb);
-        if (observe(g, t0, y, NULL, NULL) != 0) {
-            snprintf(err, errlen, "output sink failed");
-            rc = ITG_ENOMEM;
+        if ((rc = observe(g, t0, y, NULL, NULL, NULL, err, errlen)) != 0)
             goto fail;
-        }
         TRY(CVodeReInit(cv, t0, w->cv_y));
         TRY(CVodeSStolerances(cv, o->rtol, o->atol));
         TRY(CVodeSetUserData(cv, ctx));
@@ -256,11 +263,9 @@ static int run_cvode(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double
                 }
                 g->k++;
             }
-            if (observe(g, tcur, y, cv_interp, &ip) != 0) {
-                snprintf(err, errlen, "output sink failed");
-                rc = ITG_ENOMEM;
+            /* no derivative at the step end: the model's rates from y */
+            if ((rc = observe(g, tcur, y, NULL, interp, &ip, err, errlen)) != 0)
                 goto fail;
-            }
             if (flag == CV_TSTOP_RETURN || tcur >= tb)
                 break;
         }
@@ -287,7 +292,8 @@ static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *
     int n = m->n;
     if (!w->ida || w->ida_n != n) {
         free_ida(w);
-        N_Vector *v[] = {&w->ida_y, &w->ida_yp, &w->ida_tmp, &w->ida_id, &w->ida_atol, &w->ida_ip};
+        N_Vector *v[] = {&w->ida_y, &w->ida_yp, &w->ida_tmp, &w->ida_id, &w->ida_atol, &w->ida_ip,
+                     &w->ida_ipd};
         for (size_t i = 0; i < sizeof v / sizeof v[0]; i++)
             if (!(*v[i] = N_VNew_Serial(n, w->sun)))
                 return ITG_ENOMEM;
@@ -337,9 +343,9 @@ static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *
     if (m->init_branches)
         m->init_branches(ctx, 0.0, y);
 
-    interp_data ip = {ida, w->ida_ip, n};
+    interp_data ip = {ida, 1, w->ida_ip, w->ida_ipd, n};
     double t0 = 0.0;
-    int piece = 0;
+    int piece = 0, bridges = 0;
     while (piece < np) {
         double tb = ends[piece];
         ctx->tin = 0.5 * (t0 + tb);
@@ -348,11 +354,8 @@ static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *
             rc = ITG_FAIL;
             goto fail;
         }
-        if (observe(g, t0, y, NULL, NULL) != 0) {
-            snprintf(err, errlen, "output sink failed");
-            rc = ITG_ENOMEM;
+        if ((rc = observe(g, t0, y, yp, NULL, NULL, err, errlen)) != 0)
             goto fail;
-        }
         /* Grid points at t0 itself (the first one) come from the state. */
         while (grid_due(g, t0)) {
             if (g->sink(g->data, grid_t(g, g->k), y) != 0) {
@@ -384,11 +387,8 @@ static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *
                 g->k++;
             }
             linear_data ld = {prev, y, t0, h, n};
-            if (observe(g, t0 + h, y, linear_interp, &ld) != 0) {
-                snprintf(err, errlen, "output sink failed");
-                rc = ITG_ENOMEM;
+            if ((rc = observe(g, t0 + h, y, NULL, linear_interp, &ld, err, errlen)) != 0)
                 goto fail;
-            }
             t0 += h;
             st->rhs_calls += 4;
         }
@@ -398,7 +398,7 @@ static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *
         TRY(IDASetUserData(ida, ctx));
         TRY(IDASetStopTime(ida, tb));
         double tcur = t0;
-        int flag;
+        int flag, refix = 0;
         for (;;) {
             flag = IDASolve(ida, tb, &tcur, w->ida_y, w->ida_yp, IDA_ONE_STEP);
             if (++budget->used > budget->max) {
@@ -406,6 +406,17 @@ static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *
                          tcur);
                 rc = ITG_FAIL;
                 goto fail;
+            }
+            /* A muscle velocity u crossing zero fast: u ~ cbrt(t - t0) has an
+             * infinite slope there, and at tight tolerances IDA's corrector
+             * cannot step across (measured: IDA_CONV_FAIL at rtol 1e-8, 1 deg,
+             * a 0.2 ms pulse).  IDA returns the last good state; when some
+             * active |u| is that small, the model's explicit start carries the
+             * states across the crossing and IDA restarts behind it. */
+            if ((flag == IDA_CONV_FAIL || flag == IDA_ERR_FAIL) && m->needs_start &&
+                m->needs_start(ctx, y) && bridges < 1000 && tcur > t0) {
+                bridges++;
+                break;
             }
             if (flag < 0) {
                 char *name = IDAGetReturnFlagName(flag); /* malloc'd in SUNDIALS 6 */
@@ -424,13 +435,15 @@ static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *
                 }
                 g->k++;
             }
-            if (observe(g, tcur, y, ida_interp, &ip) != 0) {
-                snprintf(err, errlen, "output sink failed");
-                rc = ITG_ENOMEM;
+            /* y' from IDA: the polynomial's derivative at tcur */
+            if ((rc = observe(g, tcur, y, yp, interp, &ip, err, errlen)) != 0)
                 goto fail;
-            }
             if (flag == IDA_ROOT_RETURN || flag == IDA_TSTOP_RETURN || tcur >= tb)
                 break;
+            if (m->fix_branches && m->fix_branches(ctx, y) > 0) {
+                refix = 1; /* a crossing no root reported (model_reduced.c) */
+                break;
+            }
         }
         long nst = 0, nre = 0, nje = 0, nreLS = 0;
         IDAGetNumSteps(ida, &nst);
@@ -446,6 +459,10 @@ static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *
             TRY(IDAGetRootInfo(ida, found));
             m->switch_branch(ctx, found);
             t0 = tcur; /* restart the same piece from the root */
+            continue;
+        }
+        if (flag < 0 || refix) {
+            t0 = tcur; /* bridge the crossing, or restart on the right branch */
             continue;
         }
         t0 = tb;

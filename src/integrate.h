@@ -47,19 +47,21 @@ typedef struct itg_work itg_work;
 itg_work *itg_work_new(void);
 void itg_work_free(itg_work *w);
 
-/* What the run reports, through callbacks that return 0 to go on (nonzero
- * ends the run as out of memory).
+/* What the run reports, through callbacks that return 0 to go on.
  *
  * grid: every row of the output grid, row being the model state there
- * (model->n values); NULL samples no grid at all.
+ * (model->n values); NULL samples no grid at all.  Nonzero: out of memory.
  * step: every step end, in time order: y is the state at t (complete and
- * consistent), and interp(idata, t', y') evaluates the solver's
- * interpolating polynomial of the step just taken at any t' in it (0 ok).
- * interp is NULL at the start of each piece, where no step leads to t (the
- * first call is at t = 0). */
+ * consistent) and yp, when not NULL, its derivative from the solver (else
+ * the model's rates from y serve); interp(idata, t', y', yp') evaluates the
+ * solver's interpolating polynomial of the step just taken and its
+ * derivative at any t' in it (0 ok).  interp is NULL at the start of each
+ * piece, where no step leads to t (the first call is at t = 0).  Nonzero:
+ * the run fails with a message. */
 typedef int (*itg_sink)(void *data, double t, const double *y);
-typedef int (*itg_interp)(void *idata, double t, double *y);
-typedef int (*itg_step)(void *data, double t, const double *y, itg_interp interp, void *idata);
+typedef int (*itg_interp)(void *idata, double t, double *y, double *yp);
+typedef int (*itg_step)(void *data, double t, const double *y, const double *yp,
+                        itg_interp interp, void *idata);
 
 typedef struct itg_output {
     itg_sink grid;

@@ -60,7 +60,8 @@ typedef struct mdl_model {
     /* Optional: does a piece starting from y need an explicit start, and one
      * explicit substep of length h from t (y complete and consistent on
      * return).  See model_reduced.c: from rest the DAE's Newton iteration
-     * cannot leave u = 0. */
+     * cannot leave u = 0.  The integrator uses the same substeps to bridge a
+     * fast zero crossing of u where IDA's corrector fails (integrate.c). */
     int (*needs_start)(const mdl_ctx *ctx, const double *y);
     int (*start_step)(const mdl_ctx *ctx, double t, double *y, double h);
     int nroots;
@@ -69,10 +70,13 @@ typedef struct mdl_model {
      * directions (IDAGetRootInfo's rootsfound). */
     void (*init_branches)(mdl_ctx *ctx, double t, const double *y);
     void (*switch_branch)(mdl_ctx *ctx, const int *rootsfound);
+    /* Optional: put right any branch the state has clearly left (a crossing
+     * the root finder could not see); returns how many it changed. */
+    int (*fix_branches)(mdl_ctx *ctx, const double *y);
     /* What the metrics read at the state y: MET_NQ values in the order of
-     * metrics.h (theta, dtheta, its derivative, Ft1, Ft2, and two values with
-     * the signs of dFt1/dt and dFt2/dt). */
-    void (*probe)(const mdl_ctx *ctx, const double *y, double *q);
+     * metrics.h (theta, dtheta and its rate, Ft1, Ft2 and their rates); the
+     * rates from yp when it is not NULL (the solver's), else from the model. */
+    void (*probe)(const mdl_ctx *ctx, const double *y, const double *yp, double *q);
     /* Trajectory row (traj.h columns) of the state y at time t. */
     void (*outputs)(const mdl_ctx *ctx, double t, const double *y, double *row);
 } mdl_model;

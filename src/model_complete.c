@@ -86,16 +86,22 @@ static int jac(double t, N_Vector yv, N_Vector fy, SUNMatrix J, void *user_data,
     return 0;
 }
 
-static void probe(const mdl_ctx *ctx, const double *y, double *q)
+static void probe(const mdl_ctx *ctx, const double *y, const double *yp, double *q)
 {
     const prm_values *p = ctx->p;
     q[MET_TH] = y[TH];
     q[MET_W] = y[W];
-    q[MET_DW] = (y[F1] - y[F2] - p->Bg * y[W] - p->Kg * y[TH]) / p->Jg;
     q[MET_F1] = y[F1];
     q[MET_F2] = y[F2];
-    q[MET_DF1] = -y[W] - p->G * y[V1]; /* dFt/dt over Kt(Ft) > 0 */
-    q[MET_DF2] = y[W] - p->G * y[V2];
+    if (yp) {
+        q[MET_DW] = yp[W];
+        q[MET_DF1] = yp[F1];
+        q[MET_DF2] = yp[F2];
+    } else { /* as rhs() */
+        q[MET_DW] = (y[F1] - y[F2] - p->Bg * y[W] - p->Kg * y[TH]) / p->Jg;
+        q[MET_DF1] = crv_kt(p, y[F1]) * (-y[W] - p->G * y[V1]);
+        q[MET_DF2] = crv_kt(p, y[F2]) * (y[W] - p->G * y[V2]);
+    }
 }
 
 static void outputs(const mdl_ctx *ctx, double t, const double *y, double *row)

@@ -184,7 +184,24 @@ static int res(double t, N_Vector yv, N_Vector ypv, N_Vector rv, void *user_data
 }
 
 /* Roots: a - c, Ft - Ftc, lm - lms, lm - lmc for each muscle, in that order
- * (index 4 m + k). */
+ * (index 4 m + k).
+ *
+ * The knees of the curves switch with a small hysteresis: a branch is left
+ * HYST (relative) beyond its knee, not at it.  With Table 4.1 as printed
+ * the tendon curve jumps by 8e-6 cm at Ftc and Fpe by 0.02 gt at lmc, and
+ * since u is a cube root of a force residual near zero such a jump can
+ * reverse the force's rate: below Ftc the force rises, above it it falls
+ * (measured: 19 deg, 15.5 ms pulse, 34.41 ms).  The exact solution then
+ * slides along the knee (for about 15 us there); switching at the knee
+ * itself, IDA restarted there thousands of times at tight tolerances (or
+ * lost a crossing and stayed on the wrong branch: 0.008 deg at 0.3 s).
+ * With the band, the force oscillates within +/- 3e-3 gt of Ftc a few times
+ * while it slides, and the result no longer depends on the tolerance.  On a
+ * branch extended 1e-4 beyond its knee the curves differ from the other
+ * branch by the printed jump and the second-order term: nothing a metric
+ * shows (tests/unit_model.c). */
+#define HYST 1e-4
+
 static int roots(double t, N_Vector yv, N_Vector ypv, double *g, void *user_data)
 {
     (void)t, (void)ypv;
@@ -193,10 +210,13 @@ static int roots(double t, N_Vector yv, N_Vector ypv, double *g, void *user_data
     const double *y = N_VGetArrayPointer(yv);
     for (int m = 0; m < 2; m++) {
         double lm = muscle_length(ctx, m, y);
-        g[4 * m + 0] = y[A1 + m] - p->c;
-        g[4 * m + 1] = y[F1 + m] - p->Ftc;
-        g[4 * m + 2] = lm - p->lms;
-        g[4 * m + 3] = lm - p->lmc;
+        double sf = ctx->tlin[m] ? -1.0 : 1.0;   /* leave the linear branch below Ftc */
+        double ss = ctx->preg[m] >= 1 ? -1.0 : 1.0; /* the lms knee */
+        double sc = ctx->preg[m] == 2 ? -1.0 : 1.0; /* the lmc knee */
+        g[4 * m + 0] = y[A1 + m] - p->c; /* a is smooth whatever the branch */
+        g[4 * m + 1] = y[F1 + m] - p->Ftc * (1.0 + sf * HYST);
+        g[4 * m + 2] = lm - p->lms * (1.0 + ss * HYST);
+        g[4 * m + 3] = lm - p->lmc * (1.0 + sc * HYST);
     }
     return 0;
 }
@@ -217,16 +237,55 @@ static void switch_branch(mdl_ctx *ctx, const int *found)
     }
 }
 
-static void probe(const mdl_ctx *ctx, const double *y, double *q)
+static void probe(const mdl_ctx *ctx, const double *y, const double *yp, double *q)
 {
-    const prm_values *p = ctx->p;
     q[MET_TH] = y[TH];
     q[MET_W] = y[W];
-    q[MET_DW] = (y[F1] - y[F2] - p->Bg_red_eff * y[W] - p->Kg * y[TH]) / p->Jg;
     q[MET_F1] = y[F1];
     q[MET_F2] = y[F2];
-    q[MET_DF1] = -y[W] - p->Vmax * y[U1]; /* dFt/dt over Kt(Ft) > 0 */
-    q[MET_DF2] = y[W] - p->Vmax * y[U2];
+    if (yp) {
+        q[MET_DW] = yp[W];
+        q[MET_DF1] = yp[F1];
+        q[MET_DF2] = yp[F2];
+    } else {
+        double d[8];
+        derivatives(ctx, 0.0, y, d);
+        q[MET_DW] = d[W];
+        q[MET_DF1] = d[F1];
+        q[MET_DF2] = d[F2];
+    }
+}
+
+/* IDA does not report a root whose function is zero where a piece starts,
+ * and after a switch the state sits at the root itself; a crossing can go
+ * unseen (measured before the hysteresis above: Ft1 fell through Ftc, rose
+ * through it at the same instant, then fell unseen and stayed on the linear
+ * branch for the rest of the run).  So after every step a branch whose
+ * variable is clearly beyond its band on the wrong side is put right and the
+ * piece restarts there. */
+static int fix_branches(mdl_ctx *ctx, const double *y)
+{
+    const prm_values *p = ctx->p;
+    const double band = 2.0 * HYST;
+    int fixed = 0;
+    for (int m = 0; m < 2; m++) {
+        double a = y[A1 + m], ft = y[F1 + m], ea = 1e-9 * fmax(p->c, 1e-3);
+        if (ctx->active[m] ? a < p->c - ea : a > p->c + ea) {
+            ctx->active[m] = !ctx->active[m];
+            fixed++;
+        }
+        if (ctx->tlin[m] ? ft < p->Ftc * (1 - band) : ft > p->Ftc * (1 + band)) {
+            ctx->tlin[m] = !ctx->tlin[m];
+            fixed++;
+        }
+        double lm = muscle_length(ctx, m, y);
+        int lo = crv_fpe_region(p, lm - band * p->lmc), hi = crv_fpe_region(p, lm + band * p->lmc);
+        if (ctx->preg[m] < lo || ctx->preg[m] > hi) {
+            ctx->preg[m] = crv_fpe_region(p, lm);
+            fixed++;
+        }
+    }
+    return fixed;
 }
 
 static void outputs(const mdl_ctx *ctx, double t, const double *y, double *row)
@@ -268,6 +327,7 @@ const mdl_model mdl_reduced = {
     .init_branches = init_branches,
     .roots = roots,
     .switch_branch = switch_branch,
+    .fix_branches = fix_branches,
     .probe = probe,
     .outputs = outputs,
 };

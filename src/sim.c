@@ -24,7 +24,7 @@ typedef struct sink_state {
     const mdl_ctx *ctx;
     trj_traj *out; /* grid rows go here, when a trajectory is asked for */
     met_acc acc;   /* every step end goes here */
-    double y[MDL_MAXN];
+    double y[MDL_MAXN], yp[MDL_MAXN];
     itg_interp interp; /* of the step being searched */
     void *idata;
 } sink_state;
@@ -43,17 +43,18 @@ static int sink(void *data, double t, const double *y)
 static int probe_at(void *data, double t, double q[MET_NQ])
 {
     sink_state *s = data;
-    if (s->interp(s->idata, t, s->y) != 0)
+    if (s->interp(s->idata, t, s->y, s->yp) != 0)
         return -1;
-    s->m->probe(s->ctx, s->y, q);
+    s->m->probe(s->ctx, s->y, s->yp, q);
     return 0;
 }
 
-static int step(void *data, double t, const double *y, itg_interp interp, void *idata)
+static int step(void *data, double t, const double *y, const double *yp, itg_interp interp,
+                void *idata)
 {
     sink_state *s = data;
     double q[MET_NQ];
-    s->m->probe(s->ctx, y, q);
+    s->m->probe(s->ctx, y, yp, q);
     s->interp = interp;
     s->idata = idata;
     return met_point(&s->acc, t, q, interp ? probe_at : NULL, s);
@@ -82,7 +83,7 @@ static int integrate(run_state *r, double width, trj_traj *out)
     r->u.t2 = r->u.t1 + width;
     if (out)
         out->n = 0;
-    sink_state s = {r->m, &ctx, out, {0}, {0}, NULL, NULL};
+    sink_state s = {r->m, &ctx, out, {0}, {0}, {0}, NULL, NULL};
     met_init(&s.acc);
     itg_output io = {out ? sink : NULL, step, &s};
     r->rc = itg_run(cache_work, r->m, &ctx, r->y0, &o, &io, &r->st, r->err, sizeof r->err);

@@ -126,6 +126,42 @@ static void test_later_peak(void)
     CHECK_NEAR(m.amplitude, th2(end), 1e-9, "amplitude");
 }
 
+/* 1 mirrored: a leftward saccade.  |dtheta| crosses 20 where dtheta crosses
+ * -20; the spec's overshoot, max(theta) - final, is then theta(0) - final. */
+static void f1m(double t, double *q)
+{
+    f1(t, q);
+    q[MET_TH] = -q[MET_TH];
+    q[MET_W] = -q[MET_W];
+    q[MET_DW] = -q[MET_DW];
+}
+
+static void test_leftward(void)
+{
+    met_values m;
+    feed(f1m, 0.2, &m);
+    double tp = atan(B_ / A_) / B_;
+    double on = bisect(w1_up, 0.0, tp), end = bisect(w1_up, tp, M_PI / B_);
+    CHECK_NEAR(m.peak_velocity, w1(tp), 1e-9, "leftward: peak |velocity|");
+    CHECK_NEAR(m.t_peak, tp, 1e-9, "leftward: t_peak");
+    CHECK_NEAR(m.onset, on, 1e-9, "leftward: onset where dtheta falls through -20");
+    CHECK_NEAR(m.duration, end - on, 1e-9, "leftward: end where dtheta rises through -20");
+    CHECK_NEAR(m.amplitude, -th1(end), 1e-9, "leftward: amplitude");
+    CHECK_NEAR(m.glissade, th1(end) - th1(0.2), 1e-9, "leftward: glissade");
+    CHECK_NEAR(m.overshoot, th1(0.2), 1e-9, "leftward: overshoot = theta(0) - final (spec 8)");
+}
+
+/* Moving faster than the threshold from the first point: onset there. */
+static void f1s(double t, double *q) { f1(t + 0.002, q); }
+
+static void test_moving_at_start(void)
+{
+    met_values m;
+    feed(f1s, 0.2, &m);
+    CHECK(w1(0.002) > MET_THRESHOLD, "the shifted case starts above the threshold");
+    CHECK_NEAR(m.onset, 0.0, 0.0, "onset at the first point");
+}
+
 /* 3: no movement: no onset, NaN duration, amplitude = final - initial. */
 static void f3(double t, double *q)
 {
@@ -163,10 +199,16 @@ static void test_edges(void)
  * equal to what a 1 us grid shows. */
 static void test_solvers(void)
 {
-    for (int m = 0; m < SIM_NMODELS; m++) {
+    for (int k = 0; k < 2 * SIM_NMODELS; k++) {
+        int m = k % SIM_NMODELS;
         sim_config c;
         char err[256];
         sim_config_defaults(&c);
+        /* review finding: with a 50 % higher pulse the reduced model's agonist
+         * force peaked inside a step where a rate formed from the algebraic u
+         * (outside the error test) put the peak 36 us early, 5e-5 gt low */
+        if (k >= SIM_NMODELS)
+            c.input.height_error = 0.5;
         CHECK(sim_config_finalize(&c, err, sizeof err) == SIM_OK, "finalize: %s", err);
         sim_result r0, r1, r2;
         sim_run(&c, m, &r0, NULL);
@@ -193,18 +235,18 @@ static void test_solvers(void)
             {"peak Ft2", TRJ_FT2, 1, s->peak_force_ant},
             {"min Ft2", TRJ_FT2, -1, -s->min_force_ant},
         };
-        for (size_t k = 0; k < sizeof ex / sizeof ex[0]; k++) {
+        for (size_t e = 0; e < sizeof ex / sizeof ex[0]; e++) {
             size_t ib = 0;
             for (size_t i = 1; i < t->n; i++)
-                if (ex[k].sign * trj_row(t, i)[ex[k].col] > ex[k].sign * trj_row(t, ib)[ex[k].col])
+                if (ex[e].sign * trj_row(t, i)[ex[e].col] > ex[e].sign * trj_row(t, ib)[ex[e].col])
                     ib = i;
-            double g = ex[k].sign * trj_row(t, ib)[ex[k].col], slope = 0;
+            double g = ex[e].sign * trj_row(t, ib)[ex[e].col], slope = 0;
             if (ib > 0 && ib + 1 < t->n)
-                slope = fmax(fabs(trj_row(t, ib)[ex[k].col] - trj_row(t, ib - 1)[ex[k].col]),
-                             fabs(trj_row(t, ib + 1)[ex[k].col] - trj_row(t, ib)[ex[k].col]));
-            CHECK(ex[k].cont >= g - 1e-9 && ex[k].cont - g <= slope + 1e-9,
+                slope = fmax(fabs(trj_row(t, ib)[ex[e].col] - trj_row(t, ib - 1)[ex[e].col]),
+                             fabs(trj_row(t, ib + 1)[ex[e].col] - trj_row(t, ib)[ex[e].col]));
+            CHECK(ex[e].cont >= g - 1e-9 && ex[e].cont - g <= slope + 1e-9,
                   "%s: %s %.10g vs 1 us grid %.10g (local change per sample %.3g)",
-                  sim_model_names[m], ex[k].what, ex[k].cont, g, slope);
+                  sim_model_names[m], ex[e].what, ex[e].cont, g, slope);
         }
         double on = NAN;
         for (size_t i = 1; i < t->n && isnan(on); i++) {
@@ -224,6 +266,8 @@ int main(void)
 {
     test_damped();
     test_later_peak();
+    test_leftward();
+    test_moving_at_start();
     test_edges();
     test_solvers();
     return check_done("metrics");

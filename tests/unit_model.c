@@ -369,6 +369,46 @@ static void test_robustness(void)
     }
 }
 
+/* Review findings on the reduced model at tolerances other than the
+ * defaults.  (1) A muscle velocity u crossing zero fast stopped IDA at tight
+ * tolerances (IDA_CONV_FAIL at 0.5 ms: 1 deg, a 0.2 ms pulse, or the 1 deg
+ * matched width at rtol 1e-8); the explicit bridge carries it across.
+ * (2) With the tendon curve's printed jump at Ftc the agonist force slides
+ * along the knee for about 15 us (19 deg, 15.5 ms pulse, 34.4 ms); switching
+ * at the knee itself made the final position depend on the tolerance by
+ * 0.008 deg, or cost 40,000 steps at rtol 1e-8; the hysteresis band makes it
+ * agree to 2e-5 deg from rtol 1e-4 to 1e-9. */
+static void test_tight_tolerances(void)
+{
+    static const double tols[][2] = {{1e-8, 1e-10}, {1e-9, 1e-11}};
+    for (int k = 0; k < 2; k++) {
+        sim_config c = defaults();
+        c.t_end = 0.3;
+        c.input.amplitude = 1;
+        c.rtol = tols[k][0], c.atol = tols[k][1];
+        sim_result r;
+        c.input.pulse_width = 2e-4;
+        CHECK(sim_run(&c, SIM_REDUCED, &r, NULL) == SIM_OK, "reduced, 0.2 ms pulse, rtol %g: %s",
+              c.rtol, r.message);
+        c.input.matched = 1;
+        CHECK(sim_run(&c, SIM_REDUCED, &r, NULL) == SIM_OK, "reduced, 1 deg matched, rtol %g: %s",
+              c.rtol, r.message);
+    }
+    sim_config c = defaults();
+    c.t_end = 0.3;
+    c.input.amplitude = 19;
+    c.input.pulse_width = 0.0155;
+    sim_result d, x;
+    CHECK(sim_run(&c, SIM_REDUCED, &d, NULL) == SIM_OK, "19 deg, default tolerances: %s",
+          d.message);
+    c.rtol = 1e-9, c.atol = 1e-11;
+    CHECK(sim_run(&c, SIM_REDUCED, &x, NULL) == SIM_OK, "19 deg, rtol 1e-9: %s", x.message);
+    CHECK_NEAR(d.m.final_position, x.m.final_position, 1e-4,
+               "19 deg final position through the tendon knee, default vs rtol 1e-9");
+    CHECK(x.m.steps < 5000, "19 deg at rtol 1e-9 in %ld steps (no chattering at the knee)",
+          x.m.steps);
+}
+
 /* Pieces that start from rest: the equilibrium initial state, and a pulse
  * onset after the muscles have relaxed (review finding: the reduced model's
  * DAE could not leave u = 0). */
@@ -401,5 +441,6 @@ int main(void)
     test_plausibility();
     test_robustness();
     test_start_from_rest();
+    test_tight_tolerances();
     return check_done("model");
 }
