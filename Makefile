@@ -134,6 +134,10 @@ $(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(BUILD)/libsaccade.a
 
 # ---- tests and benchmarks --------------------------------------------------
 test: $(SACCADE) $(TEST_BIN)
+	@# an MPI build left from older sources would fail tests/cli_mpi.sh's
+	@# comparison with the local binary: bring it up to date first
+	@if [ -z "$(MPI)" ] && [ -x build/mpi/saccade ] && command -v $(MPICC) >/dev/null 2>&1; then \
+	    $(MAKE) --no-print-directory -s MPI=1 SANITIZE= build/mpi/saccade; fi
 	@BUILD=$(BUILD) SACCADE=$(SACCADE) sh tests/run $(TEST_BIN)
 
 bench: $(SACCADE) $(BENCH_BIN)
