@@ -345,7 +345,10 @@ static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *
 
     interp_data ip = {ida, 1, w->ida_ip, w->ida_ipd, n};
     double t0 = 0.0;
-    int piece = 0, bridges = 0;
+    /* bridge: this restart follows an IDA failure (below); streak: how many
+     * bridges in a row IDA got less than 2 us past, which doubles the
+     * explicit span each time (up to 64 us: a muscle held near isometric). */
+    int piece = 0, bridges = 0, bridge = 0, streak = 0;
     while (piece < np) {
         double tb = ends[piece];
         ctx->tin = 0.5 * (t0 + tb);
@@ -365,9 +368,19 @@ static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *
             }
             g->k++;
         }
-        /* An explicit start where the DAE cannot leave rest (model_reduced.c);
-         * grid points inside it are linear between substeps 0.1 us apart. */
-        for (int sub = 0; m->needs_start && sub < 20 && m->needs_start(ctx, y) && t0 < tb; sub++) {
+        /* An explicit start where the DAE cannot leave rest, or a bridge
+         * (model.h); grid points inside are linear between substeps 0.1 us
+         * apart.  Substeps count against the step budget. */
+        double umin = bridge ? m->bridge_u : m->start_u;
+        int maxsub = bridge ? 20 << streak : 20;
+        for (int sub = 0; m->slowest && sub < maxsub && m->slowest(ctx, y) < umin && t0 < tb;
+             sub++) {
+            if (++budget->used > budget->max) {
+                snprintf(err, errlen, "more than %ld steps (stalled at t = %.6g s)", budget->max,
+                         t0);
+                rc = ITG_FAIL;
+                goto fail;
+            }
             double h = fmin(1e-7, tb - t0), prev[MDL_MAXN];
             memcpy(prev, y, (size_t)n * sizeof(double));
             if (m->start_step(ctx, t0, y, h) != 0) {
@@ -390,7 +403,12 @@ static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *
             if ((rc = observe(g, t0 + h, y, NULL, linear_interp, &ld, err, errlen)) != 0)
                 goto fail;
             t0 += h;
-            st->rhs_calls += 4;
+            st->rhs_calls += 5; /* four stages and the consistent end */
+        }
+        bridge = 0;
+        if (t0 >= tb) { /* the substeps reached the piece's end */
+            piece++;
+            continue;
         }
         m->consistent(ctx, t0, y, yp);
         TRY(IDAReInit(ida, t0, w->ida_y, w->ida_yp));
@@ -410,12 +428,15 @@ static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *
             /* A muscle velocity u crossing zero fast: u ~ cbrt(t - t0) has an
              * infinite slope there, and at tight tolerances IDA's corrector
              * cannot step across (measured: IDA_CONV_FAIL at rtol 1e-8, 1 deg,
-             * a 0.2 ms pulse).  IDA returns the last good state; when some
-             * active |u| is that small, the model's explicit start carries the
-             * states across the crossing and IDA restarts behind it. */
-            if ((flag == IDA_CONV_FAIL || flag == IDA_ERR_FAIL) && m->needs_start &&
-                m->needs_start(ctx, y) && bridges < 1000 && tcur > t0) {
+             * a 0.2 ms pulse; at 5 deg and rtol 1e-8 with |u| = 0.012).  IDA
+             * returns the last good state; when some active |u| is below the
+             * model's bridge_u there, explicit substeps carry the states on
+             * until it is above (at most 2 us, doubled while IDA keeps failing
+             * within 2 us) and IDA restarts behind them. */
+            if ((flag == IDA_CONV_FAIL || flag == IDA_ERR_FAIL) && m->slowest &&
+                m->slowest(ctx, y) < m->bridge_u && bridges < 1000 && tcur > t0) {
                 bridges++;
+                bridge = 1;
                 break;
             }
             if (flag < 0) {
@@ -462,6 +483,8 @@ static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *
             continue;
         }
         if (flag < 0 || refix) {
+            if (flag < 0) /* IDA got less than 2 us past the last bridge */
+                streak = tcur - t0 < 2e-6 ? (streak < 5 ? streak + 1 : 5) : 0;
             t0 = tcur; /* bridge the crossing, or restart on the right branch */
             continue;
         }

@@ -57,12 +57,16 @@ typedef struct mdl_model {
      * given differential state, and the branch roots. */
     int (*res)(double t, N_Vector y, N_Vector yp, N_Vector r, void *user_data);
     int (*consistent)(const mdl_ctx *ctx, double t, double *y, double *yp);
-    /* Optional: does a piece starting from y need an explicit start, and one
-     * explicit substep of length h from t (y complete and consistent on
-     * return).  See model_reduced.c: from rest the DAE's Newton iteration
-     * cannot leave u = 0.  The integrator uses the same substeps to bridge a
-     * fast zero crossing of u where IDA's corrector fails (integrate.c). */
-    int (*needs_start)(const mdl_ctx *ctx, const double *y);
+    /* Optional (DAE): explicit substeps where IDA's Newton iteration cannot
+     * work.  slowest() is the smallest |u| of an active muscle; a piece whose
+     * state has it below start_u begins with explicit substeps of start_step
+     * (length h from t; y complete and consistent on return) until it is
+     * above (model_reduced.c: from rest the DAE cannot leave u = 0).  Where
+     * IDA's corrector fails with it below bridge_u (a fast zero crossing of
+     * u), the same substeps carry the state on and IDA restarts behind them
+     * (integrate.c). */
+    double (*slowest)(const mdl_ctx *ctx, const double *y);
+    double start_u, bridge_u;
     int (*start_step)(const mdl_ctx *ctx, double t, double *y, double h);
     int nroots;
     int (*roots)(double t, N_Vector y, N_Vector yp, double *g, void *user_data);

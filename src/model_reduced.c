@@ -117,14 +117,15 @@ static int consistent(const mdl_ctx *ctx, double t, double *y, double *yp)
     return 0;
 }
 
-#define START_U 1e-2 /* |u| from which IDA's Newton iteration is safe */
-
-static int needs_start(const mdl_ctx *ctx, const double *y)
+/* The smallest |u| of an active muscle (the integrator starts or bridges
+ * with explicit substeps below its thresholds, model.h). */
+static double slowest(const mdl_ctx *ctx, const double *y)
 {
+    double v = INFINITY;
     for (int m = 0; m < 2; m++)
-        if (ctx->active[m] && fabs(y[U1 + m]) < START_U)
-            return 1;
-    return 0;
+        if (ctx->active[m])
+            v = fmin(v, fabs(y[U1 + m]));
+    return v;
 }
 
 /* One classical Runge-Kutta step of the differential states, with u solved
@@ -321,7 +322,9 @@ const mdl_model mdl_reduced = {
     .initial = initial,
     .res = res,
     .consistent = consistent,
-    .needs_start = needs_start,
+    .slowest = slowest,
+    .start_u = 1e-2,  /* |u| from which IDA's Newton iteration is safe */
+    .bridge_u = 5e-2, /* measured: below it IDA failed at rtol 1e-8 (review) */
     .start_step = start_step,
     .nroots = 8,
     .init_branches = init_branches,

@@ -16,6 +16,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+enum { F1_INDEX = 2, A1_INDEX = 4 }; /* the reduced model's unknowns (model_reduced.c) */
+
 static sim_config defaults(void)
 {
     sim_config c;
@@ -394,6 +396,39 @@ static void test_tight_tolerances(void)
         CHECK(sim_run(&c, SIM_REDUCED, &r, NULL) == SIM_OK, "reduced, 1 deg matched, rtol %g: %s",
               c.rtol, r.message);
     }
+    /* (3) second review: IDA failed with |u| = 0.012 at the last good state
+     * (5 deg, rtol 1e-8); a muscle held near isometric for 2 ms made IDA fail
+     * after every bridge (12.9 deg, a 27.22 ms pulse, rtol 1e-9: 1,000
+     * bridges, then failure); the explicit start reached the end of a piece
+     * and IDA was asked for a zero-length one (IDA_ILL_INPUT). */
+    struct { double amp, width, t_end, rtol, atol; int init; double onset; } cs[] = {
+        {5, 0.022, 0.2, 1e-8, 1e-10, INP_INITIAL_THESIS, 0},
+        {12.9, 0.02722, 0.3, 1e-9, 1e-11, INP_INITIAL_THESIS, 0},
+        {10, 0.022, 0.0322011, 1e-5, 1e-7, INP_INITIAL_THESIS, 0},
+        {0.5, 1e-7, 0.2, 1e-5, 1e-7, INP_INITIAL_EQUILIBRIUM, 0.03},
+    };
+    double ref129 = NAN;
+    for (size_t i = 0; i < sizeof cs / sizeof cs[0]; i++) {
+        sim_config c = defaults();
+        c.input.amplitude = cs[i].amp, c.input.pulse_width = cs[i].width;
+        c.t_end = cs[i].t_end, c.rtol = cs[i].rtol, c.atol = cs[i].atol;
+        c.input.initial = cs[i].init, c.input.pulse_onset = cs[i].onset;
+        sim_result r;
+        CHECK(sim_run(&c, SIM_REDUCED, &r, NULL) == SIM_OK, "reduced %g deg, width %g, rtol %g: %s",
+              cs[i].amp, cs[i].width, cs[i].rtol, r.message);
+        if (i == 1) {
+            ref129 = r.m.final_position;
+            CHECK(r.m.steps < 10000, "12.9 deg at rtol 1e-9 in %ld steps", r.m.steps);
+        }
+    }
+    {
+        sim_config c = defaults();
+        c.input.amplitude = 12.9, c.input.pulse_width = 0.02722, c.t_end = 0.3;
+        sim_result r;
+        sim_run(&c, SIM_REDUCED, &r, NULL);
+        CHECK_NEAR(r.m.final_position, ref129, 1e-5, "12.9 deg: default vs rtol 1e-9 (bridged)");
+    }
+
     sim_config c = defaults();
     c.t_end = 0.3;
     c.input.amplitude = 19;
@@ -407,6 +442,30 @@ static void test_tight_tolerances(void)
                "19 deg final position through the tendon knee, default vs rtol 1e-9");
     CHECK(x.m.steps < 5000, "19 deg at rtol 1e-9 in %ld steps (no chattering at the knee)",
           x.m.steps);
+}
+
+/* The reduced model's safety net for a crossing no root reported: a branch
+ * the state is clearly beyond is put right, one inside the band is not. */
+static void test_fix_branches(void)
+{
+    sim_config c = defaults();
+    const prm_values *p = &c.prm[SIM_REDUCED];
+    inp_pulse u = {0};
+    mdl_ctx ctx = {p, &u, 0.0, {1, 1}, {1, 1}, {1, 1}};
+    double y[8] = {0, 0, p->Ftc * 0.99, p->Ftc * 1.01, 0.5, 0.5, 0, 0};
+    mdl_reduced.init_branches(&ctx, 0.0, y);
+    CHECK(mdl_reduced.fix_branches(&ctx, y) == 0, "consistent branches: nothing to fix");
+    ctx.tlin[0] = 1; /* linear tendon at 0.99 Ftc: beyond the band */
+    CHECK(mdl_reduced.fix_branches(&ctx, y) == 1 && ctx.tlin[0] == 0,
+          "a tendon left on the linear branch below the band is put right");
+    y[F1_INDEX] = p->Ftc * (1 - 1e-4); /* inside the band */
+    ctx.tlin[0] = 1;
+    CHECK(mdl_reduced.fix_branches(&ctx, y) == 0 && ctx.tlin[0] == 1,
+          "inside the hysteresis band the branch stays");
+    y[A1_INDEX] = p->c * 0.5;
+    ctx.active[0] = 1;
+    CHECK(mdl_reduced.fix_branches(&ctx, y) >= 1 && ctx.active[0] == 0,
+          "an active branch below c is put right");
 }
 
 /* Pieces that start from rest: the equilibrium initial state, and a pulse
@@ -442,5 +501,6 @@ int main(void)
     test_robustness();
     test_start_from_rest();
     test_tight_tolerances();
+    test_fix_branches();
     return check_done("model");
 }
