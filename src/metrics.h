@@ -30,7 +30,7 @@
 #define MET_THRESHOLD 20.0 /* deg/s */
 
 /* What the metrics read at a point of the solution: theta, dtheta and its
- * rate, Ft1, Ft2 and their rates (the model computes them, model.h probe).
+ * rate, Ft1, Ft2 and their rates (sim.c reads them off the state).
  * Inside a step the rates are the derivatives of the solver's polynomials,
  * so that a root of a rate is the extremum of that polynomial. */
 enum { MET_TH, MET_W, MET_DW, MET_F1, MET_F2, MET_DF1, MET_DF2, MET_NQ };

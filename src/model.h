@@ -77,10 +77,9 @@ typedef struct mdl_model {
     /* Optional: put right any branch the state has clearly left (a crossing
      * the root finder could not see); returns how many it changed. */
     int (*fix_branches)(mdl_ctx *ctx, const double *y);
-    /* What the metrics read at the state y: MET_NQ values in the order of
-     * metrics.h (theta, dtheta and its rate, Ft1, Ft2 and their rates); the
-     * rates from yp when it is not NULL (the solver's), else from the model. */
-    void (*probe)(const mdl_ctx *ctx, const double *y, const double *yp, double *q);
+    /* d(dtheta)/dt, dFt1/dt and dFt2/dt at the state y, from the model: the
+     * metrics' rates where the solver gives none (sim.c). */
+    void (*rates)(const mdl_ctx *ctx, const double *y, double r[3]);
     /* Trajectory row (traj.h columns) of the state y at time t. */
     void (*outputs)(const mdl_ctx *ctx, double t, const double *y, double *row);
 } mdl_model;

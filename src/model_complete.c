@@ -4,7 +4,6 @@
  * x = [theta, dtheta, lm1, dlm1, lm2, dlm2, Ft1, Ft2, a1, a2]
  * Units: deg, deg/s, cm, cm/s, gt; M in g, so 980/M turns gt into cm/s^2. */
 #include "curves.h"
-#include "metrics.h"
 #include "model.h"
 #include "traj.h"
 
@@ -86,22 +85,13 @@ static int jac(double t, N_Vector yv, N_Vector fy, SUNMatrix J, void *user_data,
     return 0;
 }
 
-static void probe(const mdl_ctx *ctx, const double *y, const double *yp, double *q)
+/* d(dtheta)/dt, dFt1/dt, dFt2/dt at y, as rhs() (for the metrics). */
+static void rates(const mdl_ctx *ctx, const double *y, double r[3])
 {
     const prm_values *p = ctx->p;
-    q[MET_TH] = y[TH];
-    q[MET_W] = y[W];
-    q[MET_F1] = y[F1];
-    q[MET_F2] = y[F2];
-    if (yp) {
-        q[MET_DW] = yp[W];
-        q[MET_DF1] = yp[F1];
-        q[MET_DF2] = yp[F2];
-    } else { /* as rhs() */
-        q[MET_DW] = (y[F1] - y[F2] - p->Bg * y[W] - p->Kg * y[TH]) / p->Jg;
-        q[MET_DF1] = crv_kt(p, y[F1]) * (-y[W] - p->G * y[V1]);
-        q[MET_DF2] = crv_kt(p, y[F2]) * (y[W] - p->G * y[V2]);
-    }
+    r[0] = (y[F1] - y[F2] - p->Bg * y[W] - p->Kg * y[TH]) / p->Jg;
+    r[1] = crv_kt(p, y[F1]) * (-y[W] - p->G * y[V1]);
+    r[2] = crv_kt(p, y[F2]) * (y[W] - p->G * y[V2]);
 }
 
 static void outputs(const mdl_ctx *ctx, double t, const double *y, double *row)
@@ -136,6 +126,6 @@ const mdl_model mdl_complete = {
     .initial = initial,
     .rhs = rhs,
     .jac = jac,
-    .probe = probe,
+    .rates = rates,
     .outputs = outputs,
 };

@@ -43,7 +43,6 @@
  *
  * Unknowns y = [theta, dtheta, Ft1, Ft2, a1, a2, u1, u2]. */
 #include "curves.h"
-#include "metrics.h"
 #include "model.h"
 #include "traj.h"
 
@@ -238,23 +237,12 @@ static void switch_branch(mdl_ctx *ctx, const int *found)
     }
 }
 
-static void probe(const mdl_ctx *ctx, const double *y, const double *yp, double *q)
+/* d(dtheta)/dt, dFt1/dt, dFt2/dt at y (for the metrics). */
+static void rates(const mdl_ctx *ctx, const double *y, double r[3])
 {
-    q[MET_TH] = y[TH];
-    q[MET_W] = y[W];
-    q[MET_F1] = y[F1];
-    q[MET_F2] = y[F2];
-    if (yp) {
-        q[MET_DW] = yp[W];
-        q[MET_DF1] = yp[F1];
-        q[MET_DF2] = yp[F2];
-    } else {
-        double d[8];
-        derivatives(ctx, 0.0, y, d);
-        q[MET_DW] = d[W];
-        q[MET_DF1] = d[F1];
-        q[MET_DF2] = d[F2];
-    }
+    double d[8];
+    derivatives(ctx, 0.0, y, d);
+    r[0] = d[W], r[1] = d[F1], r[2] = d[F2];
 }
 
 /* IDA does not report a root whose function is zero where a piece starts,
@@ -331,6 +319,6 @@ const mdl_model mdl_reduced = {
     .roots = roots,
     .switch_branch = switch_branch,
     .fix_branches = fix_branches,
-    .probe = probe,
+    .rates = rates,
     .outputs = outputs,
 };

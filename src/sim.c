@@ -39,13 +39,33 @@ static int sink(void *data, double t, const double *y)
     return 0;
 }
 
+/* The metric quantities at the state y: theta and dtheta are y[0], y[1]
+ * (model.h); the rates are the solver's (yp) when it gives them, else the
+ * model's. */
+static void probe(const mdl_model *m, const mdl_ctx *ctx, const double *y, const double *yp,
+                  double q[MET_NQ])
+{
+    int f1 = m->ift[0], f2 = m->ift[1];
+    q[MET_TH] = y[0];
+    q[MET_W] = y[1];
+    q[MET_F1] = y[f1];
+    q[MET_F2] = y[f2];
+    if (yp) {
+        q[MET_DW] = yp[1], q[MET_DF1] = yp[f1], q[MET_DF2] = yp[f2];
+    } else {
+        double r[3];
+        m->rates(ctx, y, r);
+        q[MET_DW] = r[0], q[MET_DF1] = r[1], q[MET_DF2] = r[2];
+    }
+}
+
 /* The metric quantities inside the last step, from the solver's interpolant. */
 static int probe_at(void *data, double t, double q[MET_NQ])
 {
     sink_state *s = data;
     if (s->interp(s->idata, t, s->y, s->yp) != 0)
         return -1;
-    s->m->probe(s->ctx, s->y, s->yp, q);
+    probe(s->m, s->ctx, s->y, s->yp, q);
     return 0;
 }
 
@@ -54,7 +74,7 @@ static int step(void *data, double t, const double *y, const double *yp, itg_int
 {
     sink_state *s = data;
     double q[MET_NQ];
-    s->m->probe(s->ctx, y, yp, q);
+    probe(s->m, s->ctx, y, yp, q);
     s->interp = interp;
     s->idata = idata;
     return met_point(&s->acc, t, q, interp ? probe_at : NULL, s);
