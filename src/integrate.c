@@ -17,9 +17,11 @@ struct itg_work {
     /* one solver of each kind, created on first use, sized MDL_MAXN */
     void *cvode;
     N_Vector cv_y, cv_tmp, cv_ip, cv_ipd; /* ip, ipd: interpolation for the step observer */
-    SUNMatrix cv_A;
-    SUNLinearSolver cv_LS;
+    SUNMatrix cv_A, cv_sA;          /* dense; structured (lin_mat below) */
+    SUNLinearSolver cv_LS, cv_sLS;
     int cv_n;
+    const mdl_model *cv_model; /* whose Jacobian and linear solver are attached */
+    int cv_structured;
     void *ida;
     N_Vector ida_y, ida_yp, ida_tmp, ida_id, ida_atol, ida_ip, ida_ipd;
     SUNMatrix ida_A;
@@ -67,6 +69,10 @@ static void free_cvode(itg_work *w)
         SUNLinSolFree(w->cv_LS);
     if (w->cv_A)
         SUNMatDestroy(w->cv_A);
+    if (w->cv_sLS)
+        SUNLinSolFree(w->cv_sLS);
+    if (w->cv_sA)
+        SUNMatDestroy(w->cv_sA);
     if (w->cv_y)
         N_VDestroy(w->cv_y);
     if (w->cv_tmp)
@@ -75,8 +81,9 @@ static void free_cvode(itg_work *w)
         N_VDestroy(w->cv_ip);
     if (w->cv_ipd)
         N_VDestroy(w->cv_ipd);
-    w->cvode = NULL, w->cv_LS = NULL, w->cv_A = NULL;
+    w->cvode = NULL, w->cv_LS = NULL, w->cv_A = NULL, w->cv_sLS = NULL, w->cv_sA = NULL;
     w->cv_y = w->cv_tmp = w->cv_ip = w->cv_ipd = NULL;
+    w->cv_model = NULL;
 }
 
 static void free_ida(itg_work *w)
@@ -105,6 +112,108 @@ void itg_work_free(itg_work *w)
     free_ida(w);
     SUNContext_Free(&w->sun);
     free(w);
+}
+
+/* The structured Newton solve (model.h lin_*) as a SUNDIALS custom matrix
+ * and direct linear solver.  CVODE keeps its own logic for when to
+ * re-evaluate J (jok) and rescales the solution when gamma has moved since
+ * the factorization, exactly as with its dense solver; only the storage and
+ * the elimination are the model's.  The matrix holds J's nonzeros and the
+ * factorization; the linear system function fills them, the solver reads
+ * them. */
+typedef struct lin_mat {
+    const mdl_model *m;
+    double jz[MDL_MAXLIN], f[MDL_MAXLIN];
+} lin_mat;
+
+static SUNMatrix_ID lin_mat_id(SUNMatrix A)
+{
+    (void)A;
+    return SUNMATRIX_CUSTOM;
+}
+
+static void lin_mat_destroy(SUNMatrix A)
+{
+    free(A->content);
+    A->content = NULL;
+    SUNMatFreeEmpty(A);
+}
+
+static SUNMatrix lin_mat_new(SUNContext sun)
+{
+    SUNMatrix A = SUNMatNewEmpty(sun);
+    if (!A)
+        return NULL;
+    if (!(A->content = calloc(1, sizeof(lin_mat)))) {
+        SUNMatFreeEmpty(A);
+        return NULL;
+    }
+    A->ops->getid = lin_mat_id;
+    A->ops->destroy = lin_mat_destroy;
+    return A;
+}
+
+/* CVLsLinSysFn: A = I - gamma J, as the model's factorization. */
+static int lin_sys(double t, N_Vector y, N_Vector fy, SUNMatrix A, sunbooleantype jok,
+                   sunbooleantype *jcur, double gamma, void *user_data, N_Vector t1, N_Vector t2,
+                   N_Vector t3)
+{
+    (void)t, (void)fy, (void)t1, (void)t2, (void)t3;
+    lin_mat *c = A->content;
+    *jcur = !jok;
+    if (!jok) {
+        int rc = c->m->lin_jac(user_data, N_VGetArrayPointer(y), c->jz);
+        if (rc != 0)
+            return rc;
+    }
+    return c->m->lin_factor(c->jz, gamma, c->f);
+}
+
+static SUNLinearSolver_Type lin_ls_type(SUNLinearSolver S)
+{
+    (void)S;
+    return SUNLINEARSOLVER_DIRECT;
+}
+
+static SUNLinearSolver_ID lin_ls_id(SUNLinearSolver S)
+{
+    (void)S;
+    return SUNLINEARSOLVER_CUSTOM;
+}
+
+static int lin_ls_setup(SUNLinearSolver S, SUNMatrix A)
+{
+    (void)S, (void)A; /* lin_sys() has factored already */
+    return 0;
+}
+
+static int lin_ls_solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, double tol)
+{
+    (void)S, (void)tol;
+    lin_mat *c = A->content;
+    if (x != b)
+        N_VScale(1.0, b, x);
+    c->m->lin_solve(c->f, N_VGetArrayPointer(x));
+    return 0;
+}
+
+static int lin_ls_free(SUNLinearSolver S)
+{
+    SUNLinSolFreeEmpty(S);
+    return 0;
+}
+
+static SUNLinearSolver lin_ls_new(SUNContext sun)
+{
+    SUNLinearSolver S = SUNLinSolNewEmpty(sun);
+    if (!S)
+        return NULL;
+    S->ops->gettype = lin_ls_type;
+    S->ops->getid = lin_ls_id;
+    S->ops->setup = lin_ls_setup;
+    S->ops->solve = lin_ls_solve;
+    S->ops->free = lin_ls_free;
+    return S;
 }
 
 /* Output bookkeeping shared by both drivers: the grid (kmax < 0 when none
@@ -207,15 +316,32 @@ static int run_cvode(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double
         w->cvode = CVodeCreate(CV_BDF, w->sun);
         w->cv_A = SUNDenseMatrix(n, n, w->sun);
         w->cv_LS = SUNLinSol_Dense(w->cv_y, w->cv_A, w->sun);
-        if (!w->cvode || !w->cv_A || !w->cv_LS)
+        w->cv_sA = lin_mat_new(w->sun);
+        w->cv_sLS = lin_ls_new(w->sun);
+        if (!w->cvode || !w->cv_A || !w->cv_LS || !w->cv_sA || !w->cv_sLS)
             return ITG_ENOMEM;
         memcpy(N_VGetArrayPointer(w->cv_y), y0, (size_t)n * sizeof(double));
         TRY(CVodeInit(w->cvode, m->rhs, 0.0, w->cv_y));
-        TRY(CVodeSetLinearSolver(w->cvode, w->cv_LS, w->cv_A));
         TRY(CVodeSetErrHandlerFn(w->cvode, quiet_errors, NULL));
         w->cv_n = n;
     }
     void *cv = w->cvode;
+    /* Attaching a linear solver allocates CVODE's interface memory anew, so
+     * it happens only when the model or the choice changes. */
+    int structured = m->lin_jac && m->lin_factor && m->lin_solve && !o->dense_lin;
+    if (w->cv_model != m || w->cv_structured != structured) {
+        w->cv_model = NULL;
+        if (structured) {
+            ((lin_mat *)w->cv_sA->content)->m = m;
+            TRY(CVodeSetLinearSolver(cv, w->cv_sLS, w->cv_sA));
+            TRY(CVodeSetLinSysFn(cv, lin_sys));
+        } else {
+            TRY(CVodeSetLinearSolver(cv, w->cv_LS, w->cv_A));
+            TRY(CVodeSetJacFn(cv, m->jac));
+        }
+        w->cv_model = m;
+        w->cv_structured = structured;
+    }
     double *y = N_VGetArrayPointer(w->cv_y), *tmp = N_VGetArrayPointer(w->cv_tmp);
     memcpy(y, y0, (size_t)n * sizeof(double));
 
@@ -235,7 +361,6 @@ static int run_cvode(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double
         TRY(CVodeReInit(cv, t0, w->cv_y));
         TRY(CVodeSStolerances(cv, o->rtol, o->atol));
         TRY(CVodeSetUserData(cv, ctx));
-        TRY(CVodeSetJacFn(cv, m->jac));
         TRY(CVodeSetStopTime(cv, tb));
         for (;;) {
             double tcur = t0;

@@ -1,7 +1,10 @@
 /* integrate.h - integrate a model over [0, t_end] with SUNDIALS.
  *
- * The complete model (an ODE) goes to CVODE: BDF with Newton iteration, a
- * dense linear solver and the model's analytic Jacobian.  The reduced model
+ * The complete model (an ODE) goes to CVODE: BDF with Newton iteration and
+ * the model's analytic Jacobian; the Newton matrix I - gamma J is solved by
+ * the model's structured elimination (model.h lin_*) through a SUNDIALS
+ * custom matrix and linear solver, or by SUNDIALS's dense LU for a model
+ * without one.  The reduced model
  * (a DAE) goes to IDA with the same linear algebra and a difference-quotient
  * Jacobian.  The neural input is discontinuous at t1 and t2: each piece
  * between edges is a separate initial-value problem (the solver stops at the
@@ -36,6 +39,8 @@ typedef struct itg_opts {
     double t_end, dt;
     double rtol, atol;
     long max_steps; /* for the whole run, all pieces; 0: default 50000 */
+    int dense_lin;  /* 1: SUNDIALS's dense LU even where the model has a
+                     * structured Newton solve (tests and bench compare them) */
 } itg_opts;
 
 typedef struct itg_stats {

@@ -22,6 +22,7 @@
 
 #define MDL_MAXN 10
 #define MDL_MAXROOTS 10
+#define MDL_MAXLIN 32 /* doubles of a structured Newton solve's data (lin_* below) */
 
 typedef struct mdl_ctx {
     const prm_values *p;
@@ -53,6 +54,16 @@ typedef struct mdl_model {
     int (*rhs)(double t, N_Vector y, N_Vector ydot, void *user_data);
     int (*jac)(double t, N_Vector y, N_Vector fy, SUNMatrix J, void *user_data, N_Vector t1,
                N_Vector t2, N_Vector t3);
+    /* Optional (ODE): CVODE's Newton matrix I - gamma J solved along the
+     * model's structure instead of by dense LU (integrate.c).  lin_jac()
+     * stores the nonzeros of J at y in jz (MDL_MAXLIN doubles, the model's
+     * own layout); lin_factor() prepares the elimination for gamma in f
+     * (> 0: a pivot too small to trust, and CVODE retries with a smaller
+     * step); lin_solve() overwrites b with the solution x.  jac() stays the
+     * reference: the tests check the two against each other. */
+    int (*lin_jac)(const mdl_ctx *ctx, const double *y, double *jz);
+    int (*lin_factor)(const double *jz, double gamma, double *f);
+    void (*lin_solve)(const double *f, double *b);
     /* DAE form: residual, consistent y' (and algebraic part of y) for a
      * given differential state, and the branch roots. */
     int (*res)(double t, N_Vector y, N_Vector yp, N_Vector r, void *user_data);

@@ -1,6 +1,8 @@
 /* bench_engine.c - CPU time per job of each model at default settings
  * (10 deg, 22 ms pulse, 0-0.2 s, dt 0.1 ms, default tolerances), measured
- * side by side in one run, with the solver counts beside the times.
+ * side by side in one run, with the solver counts beside the times, and
+ * the complete model once more with SUNDIALS's dense LU in place of its
+ * structured Newton solve.
  * Goals (issue 2): complete <= 0.3 ms, reduced <= 2 ms CPU per job. */
 #include "sim.h"
 
@@ -31,30 +33,45 @@ int main(int argc, char **argv)
         fprintf(stderr, "%s\n", err);
         return 1;
     }
-    double *t[SIM_NMODELS];
-    sim_result r[SIM_NMODELS];
-    for (int m = 0; m < SIM_NMODELS; m++) {
-        t[m] = malloc((size_t)reps * sizeof(double));
-        sim_run(&c, m, &r[m], NULL); /* warm: solver objects are created once */
+    /* the complete model twice: with its structured Newton solve (the
+     * default) and with SUNDIALS's dense LU, for the ratio */
+    static const struct {
+        int model, dense;
+        const char *name;
+        double goal;
+    } cases[] = {{SIM_COMPLETE, 0, "complete", 0.3e-3},
+                 {SIM_REDUCED, 0, "reduced", 2e-3},
+                 {SIM_COMPLETE, 1, "complete, dense LU", 0}};
+    enum { NCASES = sizeof cases / sizeof cases[0] };
+    double *t[NCASES];
+    sim_result r[NCASES];
+    for (int k = 0; k < NCASES; k++) {
+        t[k] = malloc((size_t)reps * sizeof(double));
+        c.dense_lin = cases[k].dense;
+        sim_run(&c, cases[k].model, &r[k], NULL); /* warm: solver objects are created once */
     }
-    /* interleaved so that both models see the same machine load */
+    /* interleaved so that all cases see the same machine load */
     for (int i = 0; i < reps; i++)
-        for (int m = 0; m < SIM_NMODELS; m++) {
+        for (int k = 0; k < NCASES; k++) {
+            c.dense_lin = cases[k].dense;
             double t0 = cpu();
-            sim_run(&c, m, &r[m], NULL);
-            t[m][i] = cpu() - t0;
+            sim_run(&c, cases[k].model, &r[k], NULL);
+            t[k][i] = cpu() - t0;
         }
-    printf("bench_engine: %d jobs per model, default settings (rtol %g, atol %g)\n", reps, c.rtol,
+    printf("bench_engine: %d jobs per case, default settings (rtol %g, atol %g)\n", reps, c.rtol,
            c.atol);
-    double goal[] = {0.3e-3, 2e-3};
-    for (int m = 0; m < SIM_NMODELS; m++) {
-        qsort(t[m], (size_t)reps, sizeof(double), cmp);
-        printf("  %-8s median %.3f ms  (p10 %.3f, p90 %.3f)  goal <= %.1f ms  steps %ld  rhs %ld  "
-               "jac %ld  status %d\n",
-               sim_model_names[m], 1e3 * t[m][reps / 2], 1e3 * t[m][reps / 10],
-               1e3 * t[m][reps * 9 / 10], 1e3 * goal[m], r[m].m.steps, r[m].m.rhs_calls,
-               r[m].m.jac_evals, r[m].status);
-        free(t[m]);
+    double med[NCASES];
+    for (int k = 0; k < NCASES; k++) {
+        qsort(t[k], (size_t)reps, sizeof(double), cmp);
+        med[k] = t[k][reps / 2];
+        printf("  %-18s median %.3f ms  (p10 %.3f, p90 %.3f)  ", cases[k].name, 1e3 * med[k],
+               1e3 * t[k][reps / 10], 1e3 * t[k][reps * 9 / 10]);
+        if (cases[k].goal > 0)
+            printf("goal <= %.1f ms  ", 1e3 * cases[k].goal);
+        printf("steps %ld  rhs %ld  jac %ld  status %d\n", r[k].m.steps, r[k].m.rhs_calls,
+               r[k].m.jac_evals, r[k].status);
+        free(t[k]);
     }
+    printf("  complete: structured / dense LU time ratio %.2f\n", med[0] / med[2]);
     return 0;
 }

@@ -1,7 +1,8 @@
 /* unit_model.c - the plant engine against independent evidence:
  * curves against values worked by hand, continuity and inverses, the static
  * equilibrium, rest without input, convergence in tolerance, CVODE against
- * a fixed-step Runge-Kutta written here, the M -> 0 limit, plausibility of a
+ * a fixed-step Runge-Kutta written here, the structured Newton solve against
+ * the dense LU, the M -> 0 limit, plausibility of a
  * 10 deg saccade, and robustness of both models over amplitudes 0.5-40 deg. */
 #include "check.h"
 #include "curves.h"
@@ -12,6 +13,7 @@
 
 #include <math.h>
 #include <nvector/nvector_serial.h>
+#include <sundials/sundials_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 #include <stdlib.h>
 #include <string.h>
@@ -281,6 +283,131 @@ static void test_against_rk4(void)
     trj_free(t);
 }
 
+/* M x = b with M = I - gamma J by dense LU with partial pivoting (SUNDIALS's
+ * own routines), the reference for the structured solve. */
+static void dense_solve(SUNMatrix J, double gamma, const double *b, double *x)
+{
+    double a[10][10], *cols[10];
+    sunindextype piv[10];
+    for (int j = 0; j < 10; j++) {
+        cols[j] = a[j];
+        for (int i = 0; i < 10; i++)
+            a[j][i] = (i == j) - gamma * SM_ELEMENT_D(J, i, j);
+    }
+    memcpy(x, b, 10 * sizeof(double));
+    SUNDlsMat_denseGETRF(cols, 10, 10, piv);
+    SUNDlsMat_denseGETRS(cols, 10, piv, x);
+}
+
+/* The complete model's structured Newton solve (model.h lin_*) against the
+ * dense LU, and by its residual, over states that take every branch of the
+ * curves (slack, exponential and linear muscle; both tendon regions; both
+ * signs of the velocities) and steps from 1 ns to 10 ms; then the pivot
+ * check at a gamma where a muscle's pivot vanishes; then whole runs with
+ * either solver. */
+static void test_structured_solve(void)
+{
+    sim_config c = defaults();
+    const prm_values *p = &c.prm[0];
+    inp_pulse u = {0, 0.022, p->a0, 1.0, 0.0, 0.3, 0.05, p->tau_act, p->tau_deact};
+    mdl_ctx ctx = {p, &u, 0.01, {1, 1}, {0, 0}, {1, 1}};
+    SUNContext sun;
+    SUNContext_Create(NULL, &sun);
+    N_Vector yv = N_VNew_Serial(10, sun);
+    SUNMatrix J = SUNDenseMatrix(10, 10, sun);
+    double *y = N_VGetArrayPointer(yv);
+    const double states[][10] = {
+        {0, 0, 4, 0, 4, 0, 20, 20, 0.17, 0.17},
+        {3, 200, 4.1, -5, 4.3, 3, 35, 15, 0.6, 0.05},
+        {-8, -450, 3.6, 12, 5.2, -9, 55, 2, 1.0, 0.0},
+        {12, 30, 4.9, -60, 3.65, 80, 28, 31, 0.02, 0.9},
+        {0.5, -5, 5.6, 1, 4.7, -1, 90, 29.9, 0.3, 0.3},
+    };
+    const double gammas[] = {1e-9, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2};
+    double worst = 0, worst_res = 0;
+    int fails = 0;
+    srand(7);
+    for (size_t s = 0; s < sizeof states / sizeof states[0]; s++)
+        for (size_t g = 0; g < sizeof gammas / sizeof gammas[0]; g++) {
+            memcpy(y, states[s], sizeof states[s]);
+            double jz[MDL_MAXLIN], f[MDL_MAXLIN], b[10], x[10], xd[10];
+            mdl_complete.jac(0, yv, NULL, J, &ctx, NULL, NULL, NULL);
+            mdl_complete.lin_jac(&ctx, y, jz);
+            if (mdl_complete.lin_factor(jz, gammas[g], f) != 0) {
+                fails++;
+                continue;
+            }
+            for (int i = 0; i < 10; i++)
+                b[i] = (double)rand() / RAND_MAX - 0.5;
+            memcpy(x, b, sizeof b);
+            mdl_complete.lin_solve(f, x);
+            dense_solve(J, gammas[g], b, xd);
+            double xn = 0, dn = 0, rn = 0, mn = 0;
+            for (int i = 0; i < 10; i++) {
+                double r = b[i] - x[i], row = 1.0;
+                for (int j = 0; j < 10; j++) {
+                    r += gammas[g] * SM_ELEMENT_D(J, i, j) * x[j];
+                    row += fabs(gammas[g] * SM_ELEMENT_D(J, i, j));
+                }
+                xn = fmax(xn, fabs(xd[i]));
+                dn = fmax(dn, fabs(x[i] - xd[i]));
+                rn = fmax(rn, fabs(r));
+                mn = fmax(mn, row);
+            }
+            worst = fmax(worst, dn / xn);
+            worst_res = fmax(worst_res, rn / (mn * xn));
+        }
+    CHECK(fails == 0, "structured solve: %d of the factorizations refused", fails);
+    CHECK(worst < 1e-11, "structured vs dense LU: worst relative difference %g", worst);
+    CHECK(worst_res < 1e-14, "structured solve: worst scaled residual %g", worst_res);
+
+    /* Bpm = 0 and a fully active muscle far down the descending
+     * force-length limb (6.5 cm: the active stiffness -69 gt/cm outweighs
+     * the passive +42), not moving: d(dlm')/dlm > 0 and d(dlm')/d(dlm) = 0,
+     * so the muscle's pivot 1 - gamma^2 J_VL vanishes at 1/sqrt(J_VL). */
+    prm_values q = *p;
+    q.Bpm = 0;
+    mdl_ctx qctx = ctx;
+    qctx.p = &q;
+    const double rest[10] = {0, 0, 6.5, 0, 4, 0, 60, 20, 1.0, 0.17};
+    memcpy(y, rest, sizeof rest);
+    mdl_complete.jac(0, yv, NULL, J, &qctx, NULL, NULL, NULL);
+    double jvl = SM_ELEMENT_D(J, 3, 2);
+    CHECK(jvl > 0, "descending limb: J_VL %g > 0", jvl);
+    if (jvl > 0) {
+        double jz[MDL_MAXLIN], f[MDL_MAXLIN];
+        mdl_complete.lin_jac(&qctx, y, jz);
+        CHECK(mdl_complete.lin_factor(jz, 1.0 / sqrt(jvl), f) > 0,
+              "a vanishing pivot is refused (recoverable)");
+        CHECK(mdl_complete.lin_factor(jz, 0.5 / sqrt(jvl), f) == 0,
+              "at half that gamma the pivot is 0.75 and accepted");
+    }
+    SUNMatDestroy(J);
+    N_VDestroy(yv);
+    SUNContext_Free(&sun);
+
+    /* whole runs: the two solvers give the same solution to well within
+     * the tolerance (the factorizations differ only by rounding) */
+    for (int dense = 0; dense < 2; dense++) {
+        sim_config d = defaults();
+        d.dense_lin = dense;
+        sim_result r;
+        CHECK(sim_run(&d, SIM_COMPLETE, &r, NULL) == SIM_OK, "complete, %s solve",
+              dense ? "dense" : "structured");
+        static sim_metrics first;
+        if (!dense) {
+            first = r.m;
+            continue;
+        }
+        CHECK(fabs(r.m.peak_velocity - first.peak_velocity) < 1e-7 * first.peak_velocity,
+              "peak velocity, structured vs dense: %.12g vs %.12g", first.peak_velocity,
+              r.m.peak_velocity);
+        CHECK_NEAR(r.m.amplitude, first.amplitude, 1e-8, "amplitude, structured vs dense");
+        CHECK_NEAR(r.m.glissade, first.glissade, 1e-8, "glissade, structured vs dense");
+        CHECK_NEAR(r.m.peak_force_ag, first.peak_force_ag, 1e-7, "peak force, structured vs dense");
+    }
+}
+
 /* The complete model with M -> 0 and Bpm = 0 approaches the reduced model
  * with the same globe viscosity.  The approach is slow (about sqrt(M)): the
  * massless limit leaves a fast muscle oscillation at sqrt(980 Kt G / M)
@@ -496,6 +623,7 @@ int main(void)
     test_equilibrium();
     test_convergence();
     test_against_rk4();
+    test_structured_solve();
     test_mass_limit();
     test_plausibility();
     test_robustness();
