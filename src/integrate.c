@@ -1,5 +1,6 @@
 /* integrate.c - CVODE and IDA drivers with grid output from the interpolant. */
 #include "integrate.h"
+#include "vec.h"
 
 #include <cvode/cvode.h>
 #include <ida/ida.h>
@@ -22,11 +23,13 @@ struct itg_work {
     int cv_n;
     const mdl_model *cv_model; /* whose Jacobian and linear solver are attached */
     int cv_structured;
+    int cv_plain; /* the library's own vector kernels (itg_opts.plain_vec) */
     void *ida;
     N_Vector ida_y, ida_yp, ida_tmp, ida_id, ida_atol, ida_ip, ida_ipd;
     SUNMatrix ida_A;
     SUNLinearSolver ida_LS;
     int ida_n;
+    int ida_plain;
 };
 
 /* Checks a SUNDIALS call; on failure names it and jumps to the cleanup. */
@@ -297,7 +300,7 @@ static int run_cvode(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double
 {
     int rc = ITG_OK;
     int n = m->n;
-    if (!w->cvode || w->cv_n != n) {
+    if (!w->cvode || w->cv_n != n || w->cv_plain != o->plain_vec) {
         free_cvode(w);
         w->cv_y = N_VNew_Serial(n, w->sun);
         w->cv_tmp = N_VNew_Serial(n, w->sun);
@@ -309,10 +312,12 @@ static int run_cvode(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double
          * combination of the Nordsieck columns runs as a chain of
          * N_VLinearSum calls, and sampling the 2001 grid points cost a third
          * of the run (callgrind). CVODE clones its work vectors from y. */
-        N_VEnableFusedOps_Serial(w->cv_y, SUNTRUE);
-        N_VEnableFusedOps_Serial(w->cv_tmp, SUNTRUE);
-        N_VEnableFusedOps_Serial(w->cv_ip, SUNTRUE);
-        N_VEnableFusedOps_Serial(w->cv_ipd, SUNTRUE);
+        N_Vector vs[] = {w->cv_y, w->cv_tmp, w->cv_ip, w->cv_ipd};
+        for (size_t i = 0; i < sizeof vs / sizeof vs[0]; i++) {
+            N_VEnableFusedOps_Serial(vs[i], SUNTRUE);
+            if (!o->plain_vec)
+                vec_tune(vs[i]); /* vec.h: the library's kernels are -O0 */
+        }
         w->cvode = CVodeCreate(CV_BDF, w->sun);
         w->cv_A = SUNDenseMatrix(n, n, w->sun);
         w->cv_LS = SUNLinSol_Dense(w->cv_y, w->cv_A, w->sun);
@@ -324,6 +329,7 @@ static int run_cvode(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double
         TRY(CVodeInit(w->cvode, m->rhs, 0.0, w->cv_y));
         TRY(CVodeSetErrHandlerFn(w->cvode, quiet_errors, NULL));
         w->cv_n = n;
+        w->cv_plain = o->plain_vec;
     }
     void *cv = w->cvode;
     /* Attaching a linear solver allocates CVODE's interface memory anew, so
@@ -415,15 +421,17 @@ static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *
 {
     int rc = ITG_OK;
     int n = m->n;
-    if (!w->ida || w->ida_n != n) {
+    if (!w->ida || w->ida_n != n || w->ida_plain != o->plain_vec) {
         free_ida(w);
         N_Vector *v[] = {&w->ida_y, &w->ida_yp, &w->ida_tmp, &w->ida_id, &w->ida_atol, &w->ida_ip,
                      &w->ida_ipd};
-        for (size_t i = 0; i < sizeof v / sizeof v[0]; i++)
+        for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) {
             if (!(*v[i] = N_VNew_Serial(n, w->sun)))
                 return ITG_ENOMEM;
-            else
-                N_VEnableFusedOps_Serial(*v[i], SUNTRUE); /* as for CVODE above */
+            N_VEnableFusedOps_Serial(*v[i], SUNTRUE); /* as for CVODE above */
+            if (!o->plain_vec)
+                vec_tune(*v[i]);
+        }
         w->ida = IDACreate(w->sun);
         w->ida_A = SUNDenseMatrix(n, n, w->sun);
         w->ida_LS = SUNLinSol_Dense(w->ida_y, w->ida_A, w->sun);
@@ -448,6 +456,7 @@ static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *
          * 10 at none, 30 at none (and fewer steps); see tests/unit_model.c. */
         TRY(IDASetMaxNonlinIters(w->ida, 30));
         w->ida_n = n;
+        w->ida_plain = o->plain_vec;
     }
     void *ida = w->ida;
     double *y = N_VGetArrayPointer(w->ida_y), *yp = N_VGetArrayPointer(w->ida_yp);

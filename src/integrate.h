@@ -41,6 +41,8 @@ typedef struct itg_opts {
     long max_steps; /* for the whole run, all pieces; 0: default 50000 */
     int dense_lin;  /* 1: SUNDIALS's dense LU even where the model has a
                      * structured Newton solve (tests and bench compare them) */
+    int plain_vec;  /* 1: the library's own serial vector kernels, not vec.h's
+                     * (bit-identical results; tests and bench compare them) */
 } itg_opts;
 
 typedef struct itg_stats {

@@ -97,7 +97,8 @@ typedef struct run_state {
 static int integrate(run_state *r, double width, trj_traj *out)
 {
     mdl_ctx ctx = {&r->p, &r->u, 0.0, {1, 1}, {0, 0}, {1, 1}};
-    itg_opts o = {r->c->t_end, r->c->dt, r->c->rtol, r->c->atol, 0, r->c->dense_lin};
+    itg_opts o = {r->c->t_end, r->c->dt, r->c->rtol, r->c->atol, 0, r->c->dense_lin,
+                  r->c->plain_vec};
     if (r->c->fault == 1)
         o.max_steps = 5; /* test-only: a genuine solver failure */
     r->u.t2 = r->u.t1 + width;

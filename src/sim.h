@@ -51,6 +51,7 @@ typedef struct sim_config {
     unsigned models; /* SIM_MASK(SIM_COMPLETE) | SIM_MASK(SIM_REDUCED) */
     int fault;       /* test-only fault switch, see sim.c */
     int dense_lin;   /* tests and bench only: SUNDIALS's dense LU (integrate.h) */
+    int plain_vec;   /* tests and bench only: the library's vector kernels (integrate.h) */
 } sim_config;
 
 /* Metric columns, in the order of the simulate CSV (spec section 8). */

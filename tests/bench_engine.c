@@ -1,8 +1,10 @@
 /* bench_engine.c - CPU time per job of each model at default settings
  * (10 deg, 22 ms pulse, 0-0.2 s, dt 0.1 ms, default tolerances), measured
  * side by side in one run, with the solver counts beside the times, and
- * the complete model once more with SUNDIALS's dense LU in place of its
- * structured Newton solve.
+ * each model again without the engine's speed-ups: SUNDIALS's dense LU in
+ * place of the complete model's structured Newton solve, and the library's
+ * own (unoptimized, vec.h) vector kernels.  Switching costs a solver
+ * re-creation per job when the kernels change, a few microseconds.
  * Goals (issue 2): complete <= 0.3 ms, reduced <= 2 ms CPU per job. */
 #include "sim.h"
 
@@ -33,27 +35,32 @@ int main(int argc, char **argv)
         fprintf(stderr, "%s\n", err);
         return 1;
     }
-    /* the complete model twice: with its structured Newton solve (the
-     * default) and with SUNDIALS's dense LU, for the ratio */
+    /* the defaults, then each model again without the engine's two speed-ups
+     * (the complete model's structured Newton solve; the vector kernels
+     * compiled here, vec.h), for the ratios */
     static const struct {
-        int model, dense;
+        int model, dense, plain;
         const char *name;
         double goal;
-    } cases[] = {{SIM_COMPLETE, 0, "complete", 0.3e-3},
-                 {SIM_REDUCED, 0, "reduced", 2e-3},
-                 {SIM_COMPLETE, 1, "complete, dense LU", 0}};
+    } cases[] = {{SIM_COMPLETE, 0, 0, "complete", 0.3e-3},
+                 {SIM_REDUCED, 0, 0, "reduced", 2e-3},
+                 {SIM_COMPLETE, 1, 0, "complete, dense LU", 0},
+                 {SIM_COMPLETE, 1, 1, "complete, neither", 0},
+                 {SIM_REDUCED, 0, 1, "reduced, lib. vec.", 0}};
     enum { NCASES = sizeof cases / sizeof cases[0] };
     double *t[NCASES];
     sim_result r[NCASES];
     for (int k = 0; k < NCASES; k++) {
         t[k] = malloc((size_t)reps * sizeof(double));
         c.dense_lin = cases[k].dense;
+        c.plain_vec = cases[k].plain;
         sim_run(&c, cases[k].model, &r[k], NULL); /* warm: solver objects are created once */
     }
     /* interleaved so that all cases see the same machine load */
     for (int i = 0; i < reps; i++)
         for (int k = 0; k < NCASES; k++) {
             c.dense_lin = cases[k].dense;
+            c.plain_vec = cases[k].plain;
             double t0 = cpu();
             sim_run(&c, cases[k].model, &r[k], NULL);
             t[k][i] = cpu() - t0;
@@ -72,6 +79,8 @@ int main(int argc, char **argv)
                r[k].m.jac_evals, r[k].status);
         free(t[k]);
     }
-    printf("  complete: structured / dense LU time ratio %.2f\n", med[0] / med[2]);
+    printf("  time ratios: complete %.2f of dense LU, %.2f of neither (library vector kernels "
+           "and dense LU); reduced %.2f of library vector kernels\n",
+           med[0] / med[2], med[0] / med[3], med[1] / med[4]);
     return 0;
 }
