@@ -90,16 +90,18 @@ $(BUILD)/config.mk: $(BUILD)/.deps-ok
 
 # Objects rebuild when the flags change: the flags live in a file that is
 # rewritten only when its content differs.
-FLAGS_LINE := $(CC) $(CPPFLAGS) $(CFLAGS_ALL)
+# vec.c holds the solvers' inner loops (vec.h): -O3 vectorizes them (12 %
+# off a complete-model job, bench side by side); no contraction into FMAs,
+# whatever the compiler's default, keeps them bit-identical to the library's
+# (tests/unit_vec.c).
+VEC_CFLAGS := -O3 -ffp-contract=off
+FLAGS_LINE := $(CC) $(CPPFLAGS) $(CFLAGS_ALL) vec: $(VEC_CFLAGS)
 $(BUILD)/.flags: FORCE $(BUILD)/config.mk
 	@mkdir -p $(BUILD)
 	@echo '$(FLAGS_LINE)' | cmp -s - $@ || echo '$(FLAGS_LINE)' > $@
 FORCE:
 
-# vec.c holds the solvers' inner loops (vec.h); -O3 vectorizes them, 12 %
-# off a complete-model job (bench, side by side), results bit-identical
-# (tests/unit_vec.c).
-$(BUILD)/obj/src/vec.o: CFLAGS_ALL += -O3
+$(BUILD)/obj/src/vec.o: CFLAGS_ALL += $(VEC_CFLAGS)
 
 $(BUILD)/obj/%.o: %.c $(BUILD)/.flags
 	@mkdir -p $(dir $@)

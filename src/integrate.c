@@ -87,6 +87,7 @@ static void free_cvode(itg_work *w)
     w->cvode = NULL, w->cv_LS = NULL, w->cv_A = NULL, w->cv_sLS = NULL, w->cv_sA = NULL;
     w->cv_y = w->cv_tmp = w->cv_ip = w->cv_ipd = NULL;
     w->cv_model = NULL;
+    w->cv_n = 0; /* a creation that failed half-way is not reused */
 }
 
 static void free_ida(itg_work *w)
@@ -105,6 +106,7 @@ static void free_ida(itg_work *w)
             *v[i] = NULL;
         }
     w->ida = NULL, w->ida_LS = NULL, w->ida_A = NULL;
+    w->ida_n = 0;
 }
 
 void itg_work_free(itg_work *w)
@@ -142,6 +144,15 @@ static void lin_mat_destroy(SUNMatrix A)
     SUNMatFreeEmpty(A);
 }
 
+/* CVODE clones the matrix only for its own linear system function (a saved
+ * J), which CVodeSetJacFn would bring back: this makes that a reported
+ * memory failure instead of a call through a NULL op. */
+static SUNMatrix lin_mat_clone(SUNMatrix A)
+{
+    (void)A;
+    return NULL;
+}
+
 static SUNMatrix lin_mat_new(SUNContext sun)
 {
     SUNMatrix A = SUNMatNewEmpty(sun);
@@ -152,6 +163,7 @@ static SUNMatrix lin_mat_new(SUNContext sun)
         return NULL;
     }
     A->ops->getid = lin_mat_id;
+    A->ops->clone = lin_mat_clone;
     A->ops->destroy = lin_mat_destroy;
     return A;
 }
@@ -333,7 +345,9 @@ static int run_cvode(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double
     }
     void *cv = w->cvode;
     /* Attaching a linear solver allocates CVODE's interface memory anew, so
-     * it happens only when the model or the choice changes. */
+     * it happens only when the model or the choice changes.  Never call
+     * CVodeSetJacFn with the structured solver attached: it replaces the
+     * linear system function with CVODE's own, which needs a dense matrix. */
     int structured = m->lin_jac && m->lin_factor && m->lin_solve && !o->dense_lin;
     if (w->cv_model != m || w->cv_structured != structured) {
         w->cv_model = NULL;

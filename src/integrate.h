@@ -4,9 +4,9 @@
  * the model's analytic Jacobian; the Newton matrix I - gamma J is solved by
  * the model's structured elimination (model.h lin_*) through a SUNDIALS
  * custom matrix and linear solver, or by SUNDIALS's dense LU for a model
- * without one.  The reduced model
- * (a DAE) goes to IDA with the same linear algebra and a difference-quotient
- * Jacobian.  The neural input is discontinuous at t1 and t2: each piece
+ * without one.  The reduced model (a DAE) goes to IDA with the dense LU and
+ * a difference-quotient Jacobian.  Both solvers' vectors carry the kernels
+ * of vec.h.  The neural input is discontinuous at t1 and t2: each piece
  * between edges is a separate initial-value problem (the solver stops at the
  * edge and is re-initialized there).  For the DAE, the model's branch roots
  * (a = c, Ft = Ftc, lm = lms, lm = lmc) end a piece too, and a piece that

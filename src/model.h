@@ -59,8 +59,9 @@ typedef struct mdl_model {
      * stores the nonzeros of J at y in jz (MDL_MAXLIN doubles, the model's
      * own layout); lin_factor() prepares the elimination for gamma in f
      * (> 0: a pivot too small to trust, and CVODE retries with a smaller
-     * step); lin_solve() overwrites b with the solution x.  jac() stays the
-     * reference: the tests check the two against each other. */
+     * step); lin_solve() overwrites b with the solution x.  jac() puts
+     * lin_jac()'s entries in a dense matrix (the dense path, and the tests'
+     * reference for the elimination). */
     int (*lin_jac)(const mdl_ctx *ctx, const double *y, double *jz);
     int (*lin_factor)(const double *jz, double gamma, double *f);
     void (*lin_solve)(const double *f, double *b);

@@ -117,16 +117,20 @@ static int jac(double t, N_Vector yv, N_Vector fy, SUNMatrix J, void *user_data,
  * x_F = beta + alpha x_W; the globe's rows leave one equation in x_W.  So a
  * solve is some 60 flops and no division, where SUNDIALS's dense LU of the
  * 10 x 10 matrix (mostly zeros) was a fifth of a run (perf).  The order is
- * fixed, without pivoting, so every pivot is checked: for the parameters
- * of the studies they are >= 1 (the viscous and elastic terms all add to
- * the diagonal), but a descending force-length limb or Bpm = 0 can make a
- * muscle's pivot cancel, and then the step is retried smaller (as gamma ->
- * 0 every pivot -> 1). */
+ * fixed, without pivoting, so every pivot is checked.  Over the shipped
+ * studies the smallest was 0.995 (the viscous and elastic terms add to the
+ * diagonal; only the tendon's dKt/dFt term has either sign), but a
+ * descending force-length limb with Bpm = 0 can make a muscle's pivot
+ * cancel at one gamma; there the step is retried smaller (as gamma -> 0
+ * every pivot -> 1). */
 enum { LF_G, LF_GWTH, LF_GWF, LF_IW, LF_M };
 enum { LF_IA, LF_GVL, LF_GVA, LF_GK, LF_IV, LF_GFV, LF_IF, LF_AL, LF_PER };
 
-/* A pivot d = sum of terms is trusted unless the terms cancel to below
- * 1e-8 of their size: then the elimination would lose all digits. */
+/* A pivot d = sum of terms is refused when the terms cancel to below 1e-8
+ * of their size.  Close to that the solve loses about as many digits as the
+ * cancellation (review, against a pivoted solve in long double: 7-8 digits
+ * at 1e-8), which Newton's corrections tolerate; a refusal costs a step cut
+ * and a fresh Jacobian. */
 static int pivot_ok(double d, double size) { return isfinite(d) && fabs(d) > 1e-8 * size; }
 
 static int lin_factor(const double *jz, double g, double *f)

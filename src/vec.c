@@ -4,7 +4,8 @@
  * including its special cases: the cases are not only shortcuts, some round
  * differently (c (x + y) is not c x + c y), and bit-identical results are
  * the point.  No kernel may be reassociated: the build has no -ffast-math,
- * and -std=c11 keeps GCC from contracting a * b + c into an FMA. */
+ * and -ffp-contract=off (Makefile) keeps a * b + c from becoming an FMA,
+ * which clang would do by default on a machine that has them. */
 #include "vec.h"
 
 #include <math.h>

@@ -254,25 +254,33 @@ static void test_against_rk4(void)
     }
     CHECK(worst_th < 1e-6, "CVODE (rtol 1e-10) vs RK4 (h 1 us): theta within %g deg", worst_th);
     CHECK(worst_w < 1e-4, "CVODE vs RK4: velocity within %g deg/s", worst_w);
-    /* and the analytic Jacobian against differences of the right-hand side */
+    /* and the analytic Jacobian against differences of the right-hand side,
+     * at states on every branch of the curves (none within a difference
+     * step of a knee) */
     SUNMatrix J = SUNDenseMatrix(10, 10, sun);
     double *yy = N_VGetArrayPointer(yv);
-    double ys[10] = {3, 200, 4.1, -5, 4.3, 3, 35, 15, 0.6, 0.05};
-    for (int i = 0; i < 10; i++) yy[i] = ys[i];
-    mdl_complete.jac(0.01, yv, NULL, J, &ctx, NULL, NULL, NULL);
+    const double states[][10] = {{3, 200, 4.1, -5, 4.3, 3, 35, 15, 0.6, 0.05},
+                                 {-8, -450, 3.6, 12, 5.2, -9, 55, 2, 1.0, 0.0},
+                                 {12, 30, 4.9, -60, 3.65, 80, 28, 31, 0.02, 0.9},
+                                 {0.5, -5, 5.6, 1, 4.7, -1, 90, 29.9, 0.3, 0.3}};
     double worst = 0;
-    for (int j = 0; j < 10; j++) {
-        double f1[10], f0[10], hj = 1e-6 * fmax(1.0, fabs(ys[j]));
+    for (size_t st = 0; st < sizeof states / sizeof states[0]; st++) {
+        const double *ys = states[st];
         for (int i = 0; i < 10; i++) yy[i] = ys[i];
-        yy[j] = ys[j] + hj;
-        mdl_complete.rhs(0.01, yv, kv, &ctx);
-        memcpy(f1, N_VGetArrayPointer(kv), sizeof f1);
-        yy[j] = ys[j] - hj;
-        mdl_complete.rhs(0.01, yv, kv, &ctx);
-        memcpy(f0, N_VGetArrayPointer(kv), sizeof f0);
-        for (int i = 0; i < 10; i++) {
-            double fd = (f1[i] - f0[i]) / (2 * hj), an = SM_ELEMENT_D(J, i, j);
-            worst = fmax(worst, fabs(fd - an) / fmax(1.0, fabs(an)));
+        mdl_complete.jac(0.01, yv, NULL, J, &ctx, NULL, NULL, NULL);
+        for (int j = 0; j < 10; j++) {
+            double f1[10], f0[10], hj = 1e-6 * fmax(1.0, fabs(ys[j]));
+            for (int i = 0; i < 10; i++) yy[i] = ys[i];
+            yy[j] = ys[j] + hj;
+            mdl_complete.rhs(0.01, yv, kv, &ctx);
+            memcpy(f1, N_VGetArrayPointer(kv), sizeof f1);
+            yy[j] = ys[j] - hj;
+            mdl_complete.rhs(0.01, yv, kv, &ctx);
+            memcpy(f0, N_VGetArrayPointer(kv), sizeof f0);
+            for (int i = 0; i < 10; i++) {
+                double fd = (f1[i] - f0[i]) / (2 * hj), an = SM_ELEMENT_D(J, i, j);
+                worst = fmax(worst, fabs(fd - an) / fmax(1.0, fabs(an)));
+            }
         }
     }
     CHECK(worst < 1e-5, "analytic Jacobian vs differences: worst relative %g", worst);
@@ -406,6 +414,76 @@ static void test_structured_solve(void)
         CHECK_NEAR(r.m.glissade, first.glissade, 1e-8, "glissade, structured vs dense");
         CHECK_NEAR(r.m.peak_force_ag, first.peak_force_ag, 1e-7, "peak force, structured vs dense");
     }
+}
+
+/* The engine's fast paths are the ones that run: the integrator calls the
+ * complete model's structured solve (and not with dense_lin), and the
+ * solvers' own vectors, the ones they pass to the model, carry the kernels
+ * of vec.h (and not with plain_vec).  Through copies of the models whose
+ * callbacks count. */
+static long lin_solves, tuned_calls, plain_calls;
+
+static void counting_solve(const double *f, double *b)
+{
+    lin_solves++;
+    mdl_complete.lin_solve(f, b);
+}
+
+static void count_ops(N_Vector v)
+{
+    if (v->ops->nvlinearsum == N_VLinearSum_Serial)
+        plain_calls++;
+    else
+        tuned_calls++;
+}
+
+static int counting_rhs(double t, N_Vector y, N_Vector yd, void *ud)
+{
+    count_ops(y), count_ops(yd);
+    return mdl_complete.rhs(t, y, yd, ud);
+}
+
+static int counting_res(double t, N_Vector y, N_Vector yp, N_Vector r, void *ud)
+{
+    count_ops(y), count_ops(yp), count_ops(r);
+    return mdl_reduced.res(t, y, yp, r, ud);
+}
+
+static void test_fast_paths_run(void)
+{
+    sim_config c = defaults();
+    sim_result r;
+    sim_run(&c, SIM_COMPLETE, &r, NULL);
+    const prm_values *p = &c.prm[0];
+    inp_pulse u = {0, 0.022, p->a0, 1.0, 0.0, r.step_ag, r.step_ant, p->tau_act, p->tau_deact};
+    mdl_model cm = mdl_complete, rm = mdl_reduced;
+    cm.lin_solve = counting_solve;
+    cm.rhs = counting_rhs;
+    rm.res = counting_res;
+    itg_work *w = itg_work_new();
+    char err[160];
+    for (int variant = 0; variant < 2; variant++) {
+        itg_opts o = {0.05, 1e-4, c.rtol, c.atol, 0, variant, variant};
+        itg_output out = {NULL, NULL, NULL};
+        itg_stats st;
+        for (int m = 0; m < 2; m++) {
+            const mdl_model *model = m ? &rm : &cm;
+            mdl_ctx ctx = {m ? &c.prm[1] : p, &u, 0.0, {1, 1}, {0, 0}, {1, 1}};
+            double y0[MDL_MAXN];
+            model->initial(&ctx, NULL, y0);
+            lin_solves = tuned_calls = plain_calls = 0;
+            CHECK(itg_run(w, model, &ctx, y0, &o, &out, &st, err, sizeof err) == ITG_OK, "%s: %s",
+                  model->name, err);
+            if (!m)
+                CHECK(variant ? lin_solves == 0 : lin_solves > st.steps,
+                      "%s solve: %ld structured solves in %ld steps", variant ? "dense" : "structured",
+                      lin_solves, st.steps);
+            CHECK(variant ? tuned_calls == 0 && plain_calls > 0 : plain_calls == 0 && tuned_calls > 0,
+                  "%s, %s kernels: the solver's vectors had tuned ops %ld times, library ops %ld",
+                  model->name, variant ? "library" : "tuned", tuned_calls, plain_calls);
+        }
+    }
+    itg_work_free(w);
 }
 
 /* The complete model with M -> 0 and Bpm = 0 approaches the reduced model
@@ -624,6 +702,7 @@ int main(void)
     test_convergence();
     test_against_rk4();
     test_structured_solve();
+    test_fast_paths_run();
     test_mass_limit();
     test_plausibility();
     test_robustness();

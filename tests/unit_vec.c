@@ -184,6 +184,17 @@ int main(void)
         N_VEnableFusedOps_Serial(tv[k], SUNTRUE);
         CHECK(vec_tune(tv[k]) == 0, "a serial vector is tuned");
     }
+    /* the table holds this file's kernels, and a clone (the solvers' work
+     * vectors) inherits them */
+    N_Vector clone = N_VClone(tv[0]);
+    CHECK(tv[0]->ops->nvlinearsum != N_VLinearSum_Serial &&
+              tv[0]->ops->nvwrmsnorm != N_VWrmsNorm_Serial &&
+              tv[0]->ops->nvlinearcombination != N_VLinearCombination_Serial,
+          "vec_tune replaces the library's kernels");
+    CHECK(clone && clone->ops->nvlinearsum == tv[0]->ops->nvlinearsum &&
+              clone->ops->nvscaleaddmulti == tv[0]->ops->nvscaleaddmulti,
+          "a clone carries the tuned kernels");
+    N_VDestroy(clone);
     test_kernels();
     CHECK(fails == 0, "%d kernel comparisons differ", fails);
     test_runs();
