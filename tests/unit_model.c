@@ -396,24 +396,22 @@ static void test_structured_solve(void)
 
     /* whole runs: the two solvers give the same solution to well within
      * the tolerance (the factorizations differ only by rounding) */
+    sim_metrics run[2];
     for (int dense = 0; dense < 2; dense++) {
         sim_config d = defaults();
         d.dense_lin = dense;
         sim_result r;
         CHECK(sim_run(&d, SIM_COMPLETE, &r, NULL) == SIM_OK, "complete, %s solve",
               dense ? "dense" : "structured");
-        static sim_metrics first;
-        if (!dense) {
-            first = r.m;
-            continue;
-        }
-        CHECK(fabs(r.m.peak_velocity - first.peak_velocity) < 1e-7 * first.peak_velocity,
-              "peak velocity, structured vs dense: %.12g vs %.12g", first.peak_velocity,
-              r.m.peak_velocity);
-        CHECK_NEAR(r.m.amplitude, first.amplitude, 1e-8, "amplitude, structured vs dense");
-        CHECK_NEAR(r.m.glissade, first.glissade, 1e-8, "glissade, structured vs dense");
-        CHECK_NEAR(r.m.peak_force_ag, first.peak_force_ag, 1e-7, "peak force, structured vs dense");
+        run[dense] = r.m;
     }
+    const sim_metrics *st = &run[0], *dn = &run[1];
+    CHECK(fabs(dn->peak_velocity - st->peak_velocity) < 1e-7 * st->peak_velocity,
+          "peak velocity, structured vs dense: %.12g vs %.12g", st->peak_velocity,
+          dn->peak_velocity);
+    CHECK_NEAR(dn->amplitude, st->amplitude, 1e-8, "amplitude, structured vs dense");
+    CHECK_NEAR(dn->glissade, st->glissade, 1e-8, "glissade, structured vs dense");
+    CHECK_NEAR(dn->peak_force_ag, st->peak_force_ag, 1e-7, "peak force, structured vs dense");
 }
 
 /* The engine's fast paths are the ones that run: the integrator calls the
