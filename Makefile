@@ -30,22 +30,22 @@ endif
 
 # ---- the optional MPI build (issue 7): make MPI=1 -------------------------
 # Everything goes to build/mpi (build/mpi/asan with SANITIZE=1), so the normal
-# build never sees it.  src/mpi/*.c joins the library; it and cli_study.c are
+# build never sees it.  src/run/mpi/*.c joins the library; it and cli_study.c are
 # compiled with -DSAC_MPI and Open MPI's include flags (from mpicc), and the
 # binaries link Open MPI's libraries: the same $(CC) and warnings as the rest.
 MPI_SRC :=
 ifneq ($(MPI),)
 BUILD := $(patsubst build%,build/mpi%,$(BUILD))
-MPI_SRC := $(wildcard src/mpi/*.c)
+MPI_SRC := $(wildcard src/run/mpi/*.c)
 MPI_CFLAGS := $(shell $(MPICC) --showme:compile 2>/dev/null)
 MPI_LIBS := $(shell $(MPICC) --showme:link 2>/dev/null)
 ifeq ($(MPI_LIBS),)
 $(error MPI=1: '$(MPICC) --showme:link' gave nothing: install Open MPI (apt-get install libopenmpi-dev openmpi-bin))
 endif
-$(MPI_SRC:%.c=$(BUILD)/obj/%.o) $(BUILD)/obj/src/cli_study.o: private CPPFLAGS += -DSAC_MPI $(MPI_CFLAGS)
+$(MPI_SRC:%.c=$(BUILD)/obj/%.o) $(BUILD)/obj/src/cli/cli_study.o: private CPPFLAGS += -DSAC_MPI $(MPI_CFLAGS)
 $(BUILD)/saccade $(BUILD)/tests/%: private LDLIBS_ALL += $(MPI_LIBS)
 .DEFAULT_GOAL := all # the .d below must not become the default goal
--include $(wildcard $(BUILD)/obj/src/mpi/*.d)
+-include $(wildcard $(BUILD)/obj/src/run/mpi/*.d)
 endif
 
 WARN := -Wall -Wextra -Wshadow -Wmissing-prototypes -Wstrict-prototypes \
@@ -60,11 +60,14 @@ SUNDIALS_LIBS := -lsundials_cvode -lsundials_ida -lsundials_nvecserial \
 
 VERSION := 0.1.0
 GIT_COMMIT := $(shell git rev-parse --short=12 HEAD 2>/dev/null || echo unknown)
-CPPFLAGS := -D_GNU_SOURCE -DSAC_VERSION='"$(VERSION)"' -Isrc -Irender
+CPPFLAGS := -D_GNU_SOURCE -DSAC_VERSION='"$(VERSION)"' -Isrc -I.
 CFLAGS_ALL := -std=c11 $(OPT) -g $(WARN) $(SANFLAGS) $(PKG_CFLAGS) -MMD -MP
 LDLIBS_ALL := $(PKG_LIBS) $(SUNDIALS_LIBS) -lm
 
-LIB_SRC := $(filter-out src/main.c,$(wildcard src/*.c)) $(wildcard render/*.c) $(MPI_SRC)
+# Every .c under src/ (but main.c and the optional MPI layer) and render/ is
+# part of the library: a new file needs no Makefile edit.
+LIB_SRC := $(filter-out src/cli/main.c src/run/mpi/%,$(shell find src -name '*.c' | LC_ALL=C sort)) \
+           $(wildcard render/*.c) $(MPI_SRC)
 LIB_OBJ := $(LIB_SRC:%.c=$(BUILD)/obj/%.o)
 TEST_SRC := $(wildcard tests/unit_*.c)
 TEST_BIN := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
@@ -101,7 +104,7 @@ $(BUILD)/.flags: FORCE $(BUILD)/config.mk
 	@echo '$(FLAGS_LINE)' | cmp -s - $@ || echo '$(FLAGS_LINE)' > $@
 FORCE:
 
-$(BUILD)/obj/src/vec.o: CFLAGS_ALL += $(VEC_CFLAGS)
+$(BUILD)/obj/src/solve/vec.o: CFLAGS_ALL += $(VEC_CFLAGS)
 
 $(BUILD)/obj/%.o: %.c $(BUILD)/.flags
 	@mkdir -p $(dir $@)
@@ -114,9 +117,9 @@ $(BUILD)/obj/%.o: %.c $(BUILD)/.flags
 # the job key, the results records and the shard manifest, so that results
 # of different builds never mix on --resume or merge.
 ENGINE_ID := $(VERSION)+$(shell git rev-parse --short=8 HEAD 2>/dev/null || echo unknown)$(shell git diff --quiet HEAD -- 2>/dev/null || echo -dirty)
-ENGINE_OBJ := $(addprefix $(BUILD)/obj/src/,runner.o jobkey.o merge.o shard.o mpi/farm.o)
-$(BUILD)/obj/src/runner.o: $(BUILD)/.commit
-$(BUILD)/obj/src/runner.o: CPPFLAGS += -DSAC_GIT_COMMIT='"$(GIT_COMMIT)"'
+ENGINE_OBJ := $(addprefix $(BUILD)/obj/src/,run/runner.o job/jobkey.o run/merge.o run/shard.o run/mpi/farm.o)
+$(BUILD)/obj/src/run/runner.o: $(BUILD)/.commit
+$(BUILD)/obj/src/run/runner.o: CPPFLAGS += -DSAC_GIT_COMMIT='"$(GIT_COMMIT)"'
 $(ENGINE_OBJ): $(BUILD)/.commit
 $(ENGINE_OBJ): CPPFLAGS += -DSAC_ENGINE_ID='"$(ENGINE_ID)"'
 # FORCE must be phony: under the bare .SECONDARY: above, a missing FORCE
@@ -130,7 +133,7 @@ $(BUILD)/libsaccade.a: $(LIB_OBJ)
 	@rm -f $@
 	@ar rcs $@ $^
 
-$(SACCADE): $(BUILD)/obj/src/main.o $(BUILD)/libsaccade.a
+$(SACCADE): $(BUILD)/obj/src/cli/main.o $(BUILD)/libsaccade.a
 	@echo "LD $@"
 	@$(CC) $(SANFLAGS) -o $@ $^ $(LDLIBS_ALL)
 
@@ -175,10 +178,10 @@ report: studies
 # seeds in tests/fuzz/corpus stay untouched, new inputs go to build/fuzz/corpus,
 # crashes to build/fuzz/crash-*.
 FUZZ_CC ?= clang
-FUZZ_SRC := tests/fuzz/fuzz_study.c src/study.c src/sim_config.c src/params.c src/curves.c src/input.c
-build/fuzz/fuzz_study: $(FUZZ_SRC) $(wildcard src/*.h)
+FUZZ_SRC := tests/fuzz/fuzz_study.c $(wildcard src/study/*.c) src/job/sim_config.c src/plant/params.c src/plant/curves.c src/plant/input.c
+build/fuzz/fuzz_study: $(FUZZ_SRC) $(shell find src -name '*.h')
 	@mkdir -p $(dir $@)
-	$(FUZZ_CC) -std=c11 -g -O1 -D_GNU_SOURCE -DSTUDY_JOBS_HARD_LIMIT=20000L -Isrc \
+	$(FUZZ_CC) -std=c11 -g -O1 -D_GNU_SOURCE -DSTUDY_JOBS_HARD_LIMIT=20000L -Isrc -I. \
 	  -fsanitize=fuzzer,address,undefined \
 	  -fno-sanitize-recover=undefined $$(pkg-config --cflags libfyaml) $(FUZZ_SRC) -o $@ \
 	  $$(pkg-config --libs libfyaml) -lm
@@ -197,4 +200,4 @@ golden: $(BUILD)/tests/unit_render
 clean:
 	rm -rf build
 
--include $(wildcard $(BUILD)/obj/*/*.d)
+-include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)

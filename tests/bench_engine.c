@@ -6,7 +6,7 @@
  * own (unoptimized, vec.h) vector kernels.  Switching costs a solver
  * re-creation per job when the kernels change, a few microseconds.
  * Goals (issue 2): complete <= 0.3 ms, reduced <= 2 ms CPU per job. */
-#include "sim.h"
+#include "job/sim.h"
 
 #include <stdio.h>
 #include <stdlib.h>

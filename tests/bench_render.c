@@ -17,9 +17,9 @@
 #include <time.h>
 #include <zlib.h>
 
-#include "canvas.h"
-#include "plot.h"
-#include "png.h"
+#include "render/canvas.h"
+#include "render/plot.h"
+#include "render/png.h"
 
 #define N 2000
 #define FRAMES 20

@@ -6,7 +6,7 @@
 #include <unistd.h>
 
 #include "check.h"
-#include "figures.h"
+#include "out/figures.h"
 
 /* The LeakSanitizer suppression of OSMesa's own state is in gl_osmesa.c. */
 

@@ -3,9 +3,9 @@
  * setting (one ulp of any parameter of either model, any input field, the
  * time and solver settings, the models) gives another; the streaming hash
  * equals the one-shot hash however the bytes are cut. */
-#include "jobkey.h"
-#include "shard.h"
-#include "study.h"
+#include "job/jobkey.h"
+#include "run/shard.h"
+#include "study/study.h"
 
 #include "check.h"
 

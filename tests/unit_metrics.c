@@ -1,11 +1,11 @@
-/* unit_metrics.c - the saccade metrics (src/metrics.c) on solutions known in
+/* unit_metrics.c - the saccade metrics (src/solve/metrics.c) on solutions known in
  * closed form, fed in coarse uneven steps so that every event lies inside a
  * step and must be found on the "interpolant" (here the exact function);
  * then on the real solvers: the metrics do not depend on the output grid or
  * on whether a trajectory is written, and agree with a 1 us grid. */
 #include "check.h"
-#include "metrics.h"
-#include "sim.h"
+#include "solve/metrics.h"
+#include "job/sim.h"
 
 #include <math.h>
 #include <stdlib.h>

@@ -5,11 +5,11 @@
  * the dense LU, the M -> 0 limit, plausibility of a
  * 10 deg saccade, and robustness of both models over amplitudes 0.5-40 deg. */
 #include "check.h"
-#include "curves.h"
-#include "equil.h"
-#include "integrate.h"
-#include "model.h"
-#include "sim.h"
+#include "plant/curves.h"
+#include "plant/equil.h"
+#include "solve/integrate.h"
+#include "plant/model.h"
+#include "job/sim.h"
 
 #include <math.h>
 #include <nvector/nvector_serial.h>

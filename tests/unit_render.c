@@ -16,8 +16,8 @@
 #include <unistd.h>
 
 #include "check.h"
-#include "figure.h"
-#include "text.h"
+#include "render/figure.h"
+#include "render/text.h"
 
 /* NAN and INFINITY are float constants: spelled as doubles, so that
  * clang's -Wdouble-promotion stays quiet too */

@@ -2,7 +2,7 @@
  * the expansion of good files, the job limit, listing, forced allocation
  * failures and the fuzzer's regressions.  Run from the repository root
  * (make test does): the files are read from tests/studies/. */
-#include "study.h"
+#include "study/study.h"
 
 #include "check.h"
 

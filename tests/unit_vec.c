@@ -4,9 +4,9 @@
  * arguments the library distinguishes; then whole runs of both models with
  * and without the tuned kernels (metrics and trajectories identical). */
 #include "check.h"
-#include "sim.h"
-#include "traj.h"
-#include "vec.h"
+#include "job/sim.h"
+#include "plant/traj.h"
+#include "solve/vec.h"
 
 #include <nvector/nvector_serial.h>
 #include <stdlib.h>

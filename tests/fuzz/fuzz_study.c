@@ -8,7 +8,7 @@
  *
  *   make fuzz FUZZ_SECONDS=300       (corpus: tests/fuzz/corpus, seeds only;
  *                                     new inputs go to build/fuzz/corpus) */
-#include "study.h"
+#include "study/study.h"
 
 #include <math.h>
 #include <stdint.h>

@@ -1,0 +1,560 @@
+/* cli_study.c - the run, validate and list subcommands. */
+#include "cli/cli.h"
+
+#include "out/figures.h"
+#include "run/merge.h"
+#include "out/report.h"
+#include "run/runner.h"
+#include "study/study.h"
+#ifdef SAC_MPI
+#include "run/mpi/farm.h"
+#endif
+
+#include <errno.h>
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* Is argv[*i] the option name?  0 no; 1 yes, *v its value ("--opt VALUE",
+ * "--opt=VALUE", or for a short option "-jVALUE"); -1 yes but the value is
+ * missing (reported). */
+static int opt_match(int argc, char **argv, int *i, const char *name, const char **v)
+{
+    size_t len = strlen(name);
+    if (strncmp(argv[*i], name, len) != 0)
+        return 0;
+    if (argv[*i][len] == '=') {
+        *v = argv[*i] + len + 1;
+        return 1;
+    }
+    if (argv[*i][len] != '\0') {
+        if (name[1] == '-')
+            return 0; /* --jobsx is not --jobs */
+        *v = argv[*i] + len;
+        return 1;
+    }
+    if (*i + 1 >= argc) {
+        cli_error("%s needs a value", name);
+        return -1;
+    }
+    *v = argv[++*i];
+    return 1;
+}
+
+static int parse_int(const char *v, long lo, long hi, long *out)
+{
+    char *end;
+    errno = 0;
+    long x = strtol(v, &end, 10);
+    if (end == v || *end || errno || x < lo || x > hi)
+        return -1;
+    *out = x;
+    return 0;
+}
+
+/* run_figure_fn for the figure module: every finished job x model as a
+ * fig_run (failed runs included: the figures leave them out or gap them). */
+static int draw_figures(const study *s, const run_results *r, const char *figdir, void *data,
+                        char *err, size_t errlen)
+{
+    (void)data;
+    if (s->nfigures == 0)
+        return 0;
+    fig_run *runs = calloc(r->njobs * SIM_NMODELS, sizeof *runs);
+    if (!runs) {
+        snprintf(err, errlen, "out of memory");
+        return -1;
+    }
+    size_t n = 0;
+    for (size_t i = 0; i < r->njobs; i++)
+        for (int m = 0; m < SIM_NMODELS; m++)
+            if ((s->models & SIM_MASK(m)) && r->jobs[i].done)
+                runs[n++] = (fig_run){&s->jobs[i], m, &r->jobs[i].res[m], r->jobs[i].traj[m]};
+    int rc = fig_render_study(s, runs, n, figdir, err, errlen);
+    free(runs);
+    return rc < 0 ? -1 : 0;
+}
+
+static const char run_help[] =
+    "usage: saccade run STUDY.yaml [-j N] [--out DIR] [--quiet] [--force]\n"
+    "         [--job-timeout S] [--resume] [--shard I/N | --no-shard] [--mpi]\n"
+    "\n"
+    "Expand the study into jobs and run every model of each job in a pool of\n"
+    "N worker processes, then write into DIR/<name>/:\n"
+    "  summary.csv       one row per job and model, in job order then model\n"
+    "                    order: job,<swept keys>,model,status,message, then the\n"
+    "                    metric columns of 'saccade simulate' without\n"
+    "                    cpu_seconds (so the file is the same whatever N is)\n"
+    "  trajectories/     <job>-<model>.csv for the runs that succeeded, when the\n"
+    "                    study sets outputs.trajectories (simulate's columns)\n"
+    "  study.json        the resolved study: every job's parameters and input,\n"
+    "                    status, message, CPU seconds and step levels per\n"
+    "                    model; engine version, git commit, start time, host,\n"
+    "                    worker count and wall time\n"
+    "  figures/          the study's figures (outputs.figures), <name>.png,\n"
+    "                    drawn after the jobs\n"
+    "Each file is written under a temporary name and renamed into place when\n"
+    "every job is done; until then the previous outputs stay as they were.\n"
+    "\n"
+    "  -j N, --jobs N     worker processes (default: the online cores; never\n"
+    "                     more than the jobs)\n"
+    "  --out DIR          output root (default out); created if missing\n"
+    "  --quiet            no progress and no closing account; errors and failed\n"
+    "                     jobs are still reported\n"
+    "  --force            run a study that expands past its max_jobs\n"
+    "  --job-timeout S    seconds a job (all its models) may take before its\n"
+    "                     worker is killed and the job recorded as 'timeout'\n"
+    "                     (default 60)\n"
+    "\n"
+    "Progress goes to stderr: on a terminal one line redrawn in place (jobs\n"
+    "done, failures, elapsed time, ETA), otherwise a line at 25, 50, 75 and\n"
+    "100 %.  The run ends with an account: jobs, ok, failed, wall time.\n"
+    "\n"
+    "A failed job is a row, never the end of the run.  status column:\n"
+    "  ok, solver-failed, no-equilibrium, no-matched-width (the model failed;\n"
+    "  the message says why), crashed (the worker died of a signal, named in\n"
+    "  the message), timeout (past --job-timeout), exited (the worker exited\n"
+    "  without reporting; the message gives the exit status).\n"
+    "\n"
+    "  --resume           reuse the results of an earlier (interrupted) run of\n"
+    "                     the same study: each finished job is recorded in\n"
+    "                     DIR/<name>/.results with its job key (a hash of its\n"
+    "                     resolved parameters, input, time and solver settings,\n"
+    "                     models and engine build) and checksums; records and\n"
+    "                     trajectory files that verify are reused, the rest is\n"
+    "                     computed, and the outputs are those of an\n"
+    "                     uninterrupted run.  Without --resume a run starts anew.\n"
+    "  --shard I/N        run only the jobs whose 0-based index i has\n"
+    "                     i mod N == I-1, into DIR/<name>/shards/I-of-N/ (with a\n"
+    "                     manifest.txt); 'saccade merge' joins the N shards.\n"
+    "                     Inside a Slurm job array the shard is taken from\n"
+    "                     SLURM_ARRAY_TASK_ID/_MIN/_STEP/_COUNT when --shard is\n"
+    "                     not given; --no-shard runs the whole study anyway.\n"
+    "  --mpi              MPI task farm (build with make MPI=1): under\n"
+    "                     'mpirun -np N build/mpi/saccade run STUDY --mpi' rank 0\n"
+    "                     hands the jobs to ranks 1..N-1 and writes the same\n"
+    "                     outputs as a local run; -j is then the local pool\n"
+    "                     for jobs a lost rank left (see docs-mpi.md).\n"
+    "\n"
+    "SIGINT (Ctrl-C) or SIGTERM stops the workers and removes the temporary\n"
+    "files: the outputs of the interrupted run are not written (the previous\n"
+    "ones stay), but its finished jobs are kept for --resume.\n"
+    "\n"
+    "Exit status: 0 every run ok, 1 some run failed, 2 bad arguments, a study\n"
+    "that does not load (its FILE:LINE:COL message is printed; nothing is\n"
+    "created) or outputs that cannot be written, 130 after SIGINT, 143 after\n"
+    "SIGTERM.\n";
+
+int cli_run(int argc, char **argv)
+{
+    run_options o;
+    const char *path = NULL;
+    int force = 0, status = 2, no_shard = 0, use_mpi = 0;
+    study *s = NULL;
+    run_results *res = NULL;
+    char err[1024];
+    run_options_defaults(&o);
+    for (int i = 1; i < argc; i++) {
+        const char *v = NULL;
+        long n;
+        int k;
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+            fputs(run_help, stdout);
+            return 0;
+        } else if ((k = opt_match(argc, argv, &i, "-j", &v)) ||
+                   (k = opt_match(argc, argv, &i, "--jobs", &v))) {
+            if (k < 0)
+                return 2;
+            if (parse_int(v, 1, 4096, &n) != 0) {
+                cli_error("-j must be an integer in [1, 4096], got '%s'", v);
+                return 2;
+            }
+            o.jobs = (int)n;
+        } else if ((k = opt_match(argc, argv, &i, "--out", &v))) {
+            if (k < 0)
+                return 2;
+            if (!*v) {
+                cli_error("--out needs a directory");
+                return 2;
+            }
+            o.out_dir = v;
+        } else if ((k = opt_match(argc, argv, &i, "--job-timeout", &v))) {
+            char *end;
+            if (k < 0)
+                return 2;
+            double t = strtod(v, &end);
+            if (end == v || *end || !(t > 0) || !isfinite(t)) {
+                cli_error("--job-timeout must be a positive number of seconds, got '%s'", v);
+                return 2;
+            }
+            o.job_timeout = t;
+        } else if (!strcmp(argv[i], "--quiet") || !strcmp(argv[i], "-q")) {
+            o.quiet = 1;
+        } else if (!strcmp(argv[i], "--force")) {
+            force = 1;
+        } else if (!strcmp(argv[i], "--resume")) {
+            o.resume = 1;
+        } else if (!strcmp(argv[i], "--no-shard")) {
+            no_shard = 1;
+        } else if (!strcmp(argv[i], "--mpi")) {
+#ifndef SAC_MPI
+            cli_error("run: this build has no MPI support (make MPI=1)");
+            return 2;
+#endif
+            use_mpi = 1; /* src/mpi/farm.h; under mpirun every rank gets here */
+        } else if ((k = opt_match(argc, argv, &i, "--shard", &v))) {
+            if (k < 0)
+                return 2;
+            if (shard_parse(v, &o.shard, err, sizeof err) != SHARD_OK) {
+                cli_error("%s", err);
+                return 2;
+            }
+        } else if (argv[i][0] == '-' && argv[i][1]) {
+            cli_error("run: unknown option '%s' (see saccade run --help)", argv[i]);
+            return 2;
+        } else if (path) {
+            cli_error("run: one study at a time ('%s' and '%s')", path, argv[i]);
+            return 2;
+        } else {
+            path = argv[i];
+        }
+    }
+    if (!path) {
+        cli_error("run: which study? (see saccade run --help)");
+        return 2;
+    }
+    if (no_shard && o.shard.count) {
+        cli_error("run: --shard and --no-shard together");
+        return 2;
+    }
+    /* a Slurm array task runs its shard without being told (not under
+     * --mpi: the ranks of one mpirun are one run) */
+    if (!no_shard && !use_mpi && !o.shard.count && shard_from_env(&o.shard, err, sizeof err) < 0) {
+        cli_error("run: %s", err);
+        return 2;
+    }
+    /* Load and check everything before anything is created under --out.
+     * The file is hashed before and after: the shard manifest names the
+     * bytes that were parsed, not what the file holds when the run ends. */
+    uint64_t h_before = 0, h_after = 0;
+    int hashed = shard_file_hash(path, &h_before) == 0;
+    if (study_load(path, force, &s, err, sizeof err) != STUDY_OK) {
+        fprintf(stderr, "%s\n", err);
+        return 2;
+    }
+    if (hashed && (shard_file_hash(path, &h_after) != 0 || h_after != h_before)) {
+        cli_error("run: the study file '%s' changed while it was read: run again", path);
+        goto out;
+    }
+    o.study_hash = h_before;
+    o.study_hash_set = hashed;
+    /* Figure options are checked before anything is created, like the
+     * rest of the study.  The figures read the trajectories from memory
+     * when kept (else they simulate again). */
+    if (fig_validate(s, err, sizeof err) != 0) {
+        fprintf(stderr, "%s\n", err);
+        goto out;
+    }
+    o.keep_trajectories = fig_needs_trajectories(s);
+    o.figures = draw_figures;
+
+#ifdef SAC_MPI
+    int rc = use_mpi ? mpi_run_study(s, &o, &res, err, sizeof err)
+                     : run_study(s, &o, &res, err, sizeof err);
+#else
+    int rc = run_study(s, &o, &res, err, sizeof err);
+#endif
+    if (res && o.resume && (!o.quiet || res->nrejected))
+        cli_error("%s: resume: %zu job%s reused, %zu recomputed, %zu record%s rejected (damaged), "
+                  "%zu not of this study", s->name, res->nreused, res->nreused == 1 ? "" : "s",
+                  res->nwant - res->nreused, res->nrejected, res->nrejected == 1 ? "" : "s",
+                  res->nstale);
+    if (rc < 0 && rc != RUN_EINTERRUPTED) {
+        cli_error("run: %s", err);
+        status = 2;
+        goto out;
+    }
+    if (rc == RUN_EINTERRUPTED) {
+        cli_error("%s: %s", s->name, err);
+        status = 128 + (res->signal ? res->signal : SIGINT);
+        goto out;
+    }
+    /* the failed jobs are errors: listed even with --quiet */
+    size_t shown = 0;
+    for (size_t i = 0; i < res->njobs; i++)
+        for (int m = 0; m < SIM_NMODELS; m++) {
+            const sim_result *r = &res->jobs[i].res[m];
+            if (!(s->models & SIM_MASK(m)) || r->status == SIM_OK)
+                continue;
+            if (shown++ < 10)
+                cli_error("job %s %s: %s: %s", s->jobs[i].id, sim_model_names[m],
+                          run_status_name(r->status), r->message);
+        }
+    if (shown > 10)
+        cli_error("... and %zu more failed runs (see %s/summary.csv)", shown - 10, res->outdir);
+    if (!o.quiet && o.shard.count)
+        fprintf(stderr, "saccade: %s: shard %d of %d: %zu of %zu jobs, %zu ok, %zu failed, %.2f s wall (-j %d); %s/\n",
+                s->name, o.shard.index, o.shard.count, res->nwant, res->njobs, res->nok,
+                res->nfailed, res->wall_seconds, res->workers, res->outdir);
+    else if (!o.quiet)
+        fprintf(stderr, "saccade: %s: %zu job%s, %zu ok, %zu failed, %.2f s wall (-j %d); %s/\n",
+                s->name, res->njobs, res->njobs == 1 ? "" : "s", res->nok, res->nfailed, res->wall_seconds, res->workers,
+                res->outdir);
+    status = rc == RUN_OK ? 0 : 1;
+out:
+    run_results_free(res);
+    study_free(s);
+    return status;
+}
+
+static const char merge_help[] =
+    "usage: saccade merge [--out DIR] [--study FILE] [--quiet] SHARD_DIR...\n"
+    "\n"
+    "Join the shards of a study run with 'saccade run STUDY --shard I/N' into\n"
+    "DIR/<name>/ (default DIR: out), as one run on one machine writes it:\n"
+    "summary.csv and the trajectories byte for byte, study.json the same but\n"
+    "for timings, workers and host; the figures drawn.  Each SHARD_DIR is a\n"
+    "shard's directory (DIR/<name>/shards/I-of-N) or a directory holding them\n"
+    "(DIR/<name>/shards).  Every result is verified (record checksums, job keys,\n"
+    "trajectory sizes and checksums) before it is used; nothing is recomputed.\n"
+    "\n"
+    "  --out DIR      output root (default out)\n"
+    "  --study FILE   the study file (default: the path each manifest names);\n"
+    "                 it must be byte for byte the file the shards ran\n"
+    "  --quiet        no closing account\n"
+    "\n"
+    "Refused, naming them: shards of another study, of another version of\n"
+    "the study file or of another engine version; shards of different splits\n"
+    "(N); a shard given twice; missing shards; a result missing or damaged.\n"
+    "\n"
+    "Exit status: 0 merged (every run ok), 1 merged with failed runs, 2 refused\n"
+    "or the outputs cannot be written.\n";
+
+int cli_merge(int argc, char **argv)
+{
+    run_options o;
+    const char *study_path = NULL;
+    const char **dirs = NULL;
+    int ndirs = 0, status = 2;
+    mrg_set *set = NULL;
+    study *s = NULL;
+    run_results *res = NULL;
+    char err[1024];
+    run_options_defaults(&o);
+    o.jobs = 1;
+    o.progress = RUN_PROGRESS_PLAIN;
+    if (!(dirs = calloc((size_t)argc + 1, sizeof *dirs))) {
+        cli_error("merge: out of memory");
+        return 2;
+    }
+    for (int i = 1; i < argc; i++) {
+        const char *v = NULL;
+        int k;
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+            fputs(merge_help, stdout);
+            status = 0;
+            goto out;
+        } else if ((k = opt_match(argc, argv, &i, "--out", &v))) {
+            if (k < 0 || !*v) {
+                if (k > 0)
+                    cli_error("--out needs a directory");
+                goto out;
+            }
+            o.out_dir = v;
+        } else if ((k = opt_match(argc, argv, &i, "--study", &v))) {
+            if (k < 0)
+                goto out;
+            study_path = v;
+        } else if (!strcmp(argv[i], "--quiet") || !strcmp(argv[i], "-q")) {
+            o.quiet = 1;
+        } else if (argv[i][0] == '-' && argv[i][1]) {
+            cli_error("merge: unknown option '%s' (see saccade merge --help)", argv[i]);
+            goto out;
+        } else {
+            dirs[ndirs++] = argv[i];
+        }
+    }
+    if (ndirs == 0) {
+        cli_error("merge: which shard directories? (see saccade merge --help)");
+        goto out;
+    }
+    if (mrg_collect(dirs, ndirs, &set, err, sizeof err) != MRG_OK) {
+        cli_error("merge: %s", err);
+        goto out;
+    }
+    if (!study_path)
+        study_path = set->m[0]->study_file;
+    if (study_load(study_path, 1, &s, err, sizeof err) != STUDY_OK) {
+        fprintf(stderr, "%s\n", err);
+        goto out;
+    }
+    if (mrg_check_study(set, s, study_path, err, sizeof err) != MRG_OK ||
+        fig_validate(s, err, sizeof err) != 0) {
+        cli_error("merge: %s", err);
+        goto out;
+    }
+    o.keep_trajectories = 0; /* the figures simulate again what they draw */
+    o.figures = draw_figures;
+    o.seed_dirs = set->dirs;
+    o.nseed = (int)set->n;
+    int rc = run_study(s, &o, &res, err, sizeof err);
+    if (rc == RUN_EINTERRUPTED) {
+        cli_error("merge: %s: %s", s->name, err);
+        status = 128 + (res->signal ? res->signal : SIGINT);
+        goto out;
+    }
+    if (rc < 0) {
+        cli_error("merge: %s", err);
+        goto out;
+    }
+    if (!o.quiet)
+        fprintf(stderr, "saccade: %s: merged %zu shards: %zu jobs, %zu ok, %zu failed; %s/\n",
+                s->name, set->n, res->njobs, res->nok, res->nfailed, res->outdir);
+    status = rc == RUN_OK ? 0 : 1;
+out:
+    run_results_free(res);
+    study_free(s);
+    mrg_set_free(set);
+    free(dirs);
+    return status;
+}
+
+static const char validate_help[] =
+    "usage: saccade validate STUDY.yaml [--force]\n"
+    "\n"
+    "Load and check a study file (every key, value and job, and the figures'\n"
+    "options) without running it, and print\n"
+    "    STUDY: ok, N jobs (R runs of K models)\n"
+    "or the first error as FILE:LINE:COL: key 'KEY': MESSAGE.\n"
+    "\n"
+    "  --force   accept a study that expands past its max_jobs\n"
+    "\n"
+    "Exit status: 0 valid, 2 not.\n";
+
+int cli_validate(int argc, char **argv)
+{
+    const char *path = NULL;
+    int force = 0;
+    for (int i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+            fputs(validate_help, stdout);
+            return 0;
+        } else if (!strcmp(argv[i], "--force")) {
+            force = 1;
+        } else if (argv[i][0] == '-' && argv[i][1]) {
+            cli_error("validate: unknown option '%s' (see saccade validate --help)", argv[i]);
+            return 2;
+        } else if (path) {
+            cli_error("validate: one study at a time ('%s' and '%s')", path, argv[i]);
+            return 2;
+        } else {
+            path = argv[i];
+        }
+    }
+    if (!path) {
+        cli_error("validate: which study? (see saccade validate --help)");
+        return 2;
+    }
+    study *s = NULL;
+    char err[1024];
+    if (study_load(path, force, &s, err, sizeof err) != STUDY_OK) {
+        fprintf(stderr, "%s\n", err);
+        return 2;
+    }
+    if (fig_validate(s, err, sizeof err) != 0) {
+        fprintf(stderr, "%s\n", err);
+        study_free(s);
+        return 2;
+    }
+    int k = 0;
+    for (int m = 0; m < SIM_NMODELS; m++)
+        k += (s->models & SIM_MASK(m)) != 0;
+    size_t runs = s->njobs * (size_t)k;
+    printf("%s: ok, %zu job%s (%zu run%s of %d model%s)\n", path, s->njobs,
+           s->njobs == 1 ? "" : "s", runs, runs == 1 ? "" : "s", k, k == 1 ? "" : "s");
+    study_free(s);
+    return 0;
+}
+
+static const char list_help[] =
+    "usage: saccade list [DIR]\n"
+    "\n"
+    "List the studies DIR/*.yaml (default DIR: studies), sorted by file name,\n"
+    "one per line: NAME  TITLE.  A file that does not load is listed as\n"
+    "FILE  error: MESSAGE; one that only expands past its max_jobs says so.\n"
+    "\n"
+    "Exit status: 0 every file loads, 1 some do not, 2 DIR cannot be read.\n";
+
+int cli_list(int argc, char **argv)
+{
+    const char *dir = NULL;
+    for (int i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+            fputs(list_help, stdout);
+            return 0;
+        } else if (argv[i][0] == '-' && argv[i][1]) {
+            cli_error("list: unknown option '%s' (see saccade list --help)", argv[i]);
+            return 2;
+        } else if (dir) {
+            cli_error("list: one directory at a time");
+            return 2;
+        } else {
+            dir = argv[i];
+        }
+    }
+    if (!dir)
+        dir = "studies";
+    int rc = study_list(dir, stdout);
+    fflush(stdout);
+    if (rc == STUDY_EIO) {
+        cli_error("list: cannot read '%s': %s", dir, strerror(errno));
+        return 2;
+    }
+    if (rc < 0) {
+        cli_error("list: %s", study_strerror(rc));
+        return 2;
+    }
+    return rc > 0 ? 1 : 0;
+}
+
+static const char report_help[] =
+    "usage: saccade report [--out DIR]\n"
+    "\n"
+    "Write a static HTML report of the studies already run into DIR (default\n"
+    "out): DIR/<study>/report.html for every DIR/<study>/ that holds a\n"
+    "summary.csv, and the index DIR/report.html.  The pages are self-contained\n"
+    "(inline CSS, no scripts, relative links to the figures): the figures, the\n"
+    "summary table, the parameters with the derived-relation residuals,\n"
+    "provenance (engine version, git commit, date, host, CPU time) and notes\n"
+    "where the model departs from the thesis or the empirical main sequence.\n"
+    "\n"
+    "Exit status: 0 ok, 2 bad arguments or nothing to report, 1 a page could\n"
+    "not be written.\n";
+
+int cli_report(int argc, char **argv)
+{
+    const char *out = "out";
+    char err[512];
+    for (int i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
+            fputs(report_help, stdout);
+            return 0;
+        } else if (!strcmp(argv[i], "--out") && i + 1 < argc) {
+            out = argv[++i];
+        } else if (!strncmp(argv[i], "--out=", 6)) {
+            out = argv[i] + 6;
+        } else {
+            cli_error("report: unknown argument '%s' (see saccade report --help)", argv[i]);
+            return 2;
+        }
+    }
+    int rc = rep_write(out, err, sizeof err);
+    if (rc != REP_OK) {
+        cli_error("report: %s", err);
+        return rc == REP_ENONE ? 2 : 1;
+    }
+    printf("report: %s/report.html\n", out);
+    return 0;
+}

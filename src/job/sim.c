@@ -1,0 +1,341 @@
+/* sim.c - run one model of a job: step levels, initial state, matched pulse
+ * width, integration, metrics; and the CSV forms of the results. */
+#include "job/sim.h"
+
+#include "plant/equil.h"
+#include "solve/integrate.h"
+#include "solve/metrics.h"
+#include "plant/model.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+#include <time.h>
+
+static const mdl_model *const models[SIM_NMODELS] = {&mdl_complete, &mdl_reduced};
+
+/* Solver objects are kept for the life of the process: creating them costs
+ * about as much as a whole complete-model run.  Workers are single-threaded
+ * processes, so one cache per process is enough. */
+static itg_work *cache_work;
+
+typedef struct sink_state {
+    const mdl_model *m;
+    const mdl_ctx *ctx;
+    trj_traj *out; /* grid rows go here, when a trajectory is asked for */
+    met_acc acc;   /* every step end goes here */
+    double y[MDL_MAXN], yp[MDL_MAXN];
+    itg_interp interp; /* of the step being searched */
+    void *idata;
+} sink_state;
+
+static int sink(void *data, double t, const double *y)
+{
+    sink_state *s = data;
+    double *row = trj_push(s->out);
+    if (!row)
+        return -1;
+    s->m->outputs(s->ctx, t, y, row);
+    return 0;
+}
+
+/* The metric quantities at the state y: theta and dtheta are y[0], y[1]
+ * (model.h); the rates are the solver's (yp) when it gives them, else the
+ * model's. */
+static void probe(const mdl_model *m, const mdl_ctx *ctx, const double *y, const double *yp,
+                  double q[MET_NQ])
+{
+    int f1 = m->ift[0], f2 = m->ift[1];
+    q[MET_TH] = y[0];
+    q[MET_W] = y[1];
+    q[MET_F1] = y[f1];
+    q[MET_F2] = y[f2];
+    if (yp) {
+        q[MET_DW] = yp[1], q[MET_DF1] = yp[f1], q[MET_DF2] = yp[f2];
+    } else {
+        double r[3];
+        m->rates(ctx, y, r);
+        q[MET_DW] = r[0], q[MET_DF1] = r[1], q[MET_DF2] = r[2];
+    }
+}
+
+/* The metric quantities inside the last step, from the solver's interpolant. */
+static int probe_at(void *data, double t, double q[MET_NQ])
+{
+    sink_state *s = data;
+    if (s->interp(s->idata, t, s->y, s->yp) != 0)
+        return -1;
+    probe(s->m, s->ctx, s->y, s->yp, q);
+    return 0;
+}
+
+static int step(void *data, double t, const double *y, const double *yp, itg_interp interp,
+                void *idata)
+{
+    sink_state *s = data;
+    double q[MET_NQ];
+    probe(s->m, s->ctx, y, yp, q);
+    s->interp = interp;
+    s->idata = idata;
+    return met_point(&s->acc, t, q, interp ? probe_at : NULL, s);
+}
+
+typedef struct run_state {
+    const sim_config *c;
+    const mdl_model *m;
+    prm_values p;
+    inp_pulse u;
+    double y0[MDL_MAXN];
+    itg_stats st;
+    met_values met;
+    int rc;
+    char err[160];
+} run_state;
+
+/* Integrate with pulse width width and compute the metrics; the trajectory
+ * goes to out when it is not NULL. */
+static int integrate(run_state *r, double width, trj_traj *out)
+{
+    mdl_ctx ctx = {&r->p, &r->u, 0.0, {1, 1}, {0, 0}, {1, 1}};
+    itg_opts o = {r->c->t_end, r->c->dt, r->c->rtol, r->c->atol, 0, r->c->dense_lin,
+                  r->c->plain_vec};
+    if (r->c->fault == 1)
+        o.max_steps = 5; /* test-only: a genuine solver failure */
+    r->u.t2 = r->u.t1 + width;
+    if (out)
+        out->n = 0;
+    sink_state s = {r->m, &ctx, out, {0}, {0}, {0}, NULL, NULL};
+    met_init(&s.acc);
+    itg_output io = {out ? sink : NULL, step, &s};
+    r->rc = itg_run(cache_work, r->m, &ctx, r->y0, &o, &io, &r->st, r->err, sizeof r->err);
+    if (r->rc != ITG_OK)
+        return r->rc;
+    met_finish(&s.acc, &r->met);
+    return 0;
+}
+
+/* Landing error of a pulse width: where the movement ends minus the target. */
+static double landing_error(double width, void *data)
+{
+    run_state *r = data;
+    if (integrate(r, width, NULL) != 0)
+        return NAN;
+    double land = isnan(r->met.theta_end) ? r->met.final_position : r->met.theta_end;
+    return land - r->c->input.amplitude;
+}
+
+static int match_width(run_state *r, double *width)
+{
+    const double lo = 1e-4;
+    double hi_max = fmin(r->c->t_end - r->c->input.pulse_onset, 0.25);
+    double flo = landing_error(lo, r);
+    if (!(flo < 0))
+        return SIM_FAILMATCH;
+    /* Widen from a main-sequence guess until the eye overshoots. */
+    double hi = fmin(0.004 + 0.0018 * r->c->input.amplitude, hi_max), fhi;
+    while ((fhi = landing_error(hi, r)) < 0 && hi < hi_max)
+        hi = fmin(hi * 1.4, hi_max);
+    if (!(fhi >= 0))
+        return SIM_FAILMATCH;
+    /* 1e-7 s of width moves the landing point by well under 1e-3 deg. */
+    return eq_brent(landing_error, r, lo, hi, 1e-7, width) == EQ_OK ? SIM_OK : SIM_FAILMATCH;
+}
+
+static double cpu_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static void fill_metrics(sim_metrics *m, const run_state *r, double width)
+{
+    const met_values *v = &r->met;
+    m->amplitude_target = r->c->input.amplitude;
+    m->pulse_width = width;
+    m->peak_velocity = v->peak_velocity;
+    m->t_peak = v->t_peak;
+    m->duration = v->duration;
+    m->amplitude = v->amplitude;
+    m->final_position = v->final_position;
+    m->overshoot = v->overshoot;
+    m->glissade = v->glissade;
+    m->skewness = v->skewness;
+    m->peak_force_ag = v->peak_force_ag;
+    m->peak_force_ant = v->peak_force_ant;
+    m->min_force_ant = v->min_force_ant;
+    m->steps = r->st.steps;
+    m->rhs_calls = r->st.rhs_calls;
+    m->jac_evals = r->st.jac_evals;
+}
+
+int sim_run(const sim_config *c, int model, sim_result *res, trj_traj *traj)
+{
+    double t0 = cpu_now();
+    static run_state r; /* large; one run at a time per process */
+    memset(res, 0, sizeof *res);
+    memset(&r, 0, sizeof r);
+    res->model = model;
+    res->m.amplitude_target = c->input.amplitude;
+    res->m.pulse_width = c->input.matched ? (double)NAN : c->input.pulse_width;
+    if (!cache_work && !(cache_work = itg_work_new()))
+        goto nomem;
+
+    r.c = c;
+    r.m = models[model];
+    r.p = c->prm[model];
+    const prm_values *p = &r.p;
+    const inp_config *in = &c->input;
+    r.u = (inp_pulse){in->pulse_onset, in->pulse_onset + in->pulse_width, p->a0, in->pulse_ag,
+                      in->pulse_ant, in->step_ag, in->step_ant, p->tau_act, p->tau_deact};
+    if (isnan(in->step_ag) && isnan(in->step_ant)) {
+        double ag, ant;
+        if (eq_step_levels(p, in->amplitude, &ag, &ant) != EQ_OK) {
+            res->status = SIM_FAILEQUIL;
+            snprintf(res->message, sizeof res->message,
+                     "no step levels hold %g deg (reciprocal innervation within [0, 1])",
+                     in->amplitude);
+            goto done;
+        }
+        r.u.step_ag = ag;
+        r.u.step_ant = ant;
+    } else if (isnan(in->step_ag) || isnan(in->step_ant)) {
+        /* one level given: the other is the one that holds the target with it */
+        int which = isnan(in->step_ant) ? 0 : 1;
+        double other;
+        if (eq_step_other(p, in->amplitude, which, which ? in->step_ant : in->step_ag, &other)) {
+            res->status = SIM_FAILEQUIL;
+            snprintf(res->message, sizeof res->message,
+                     "no %s step level in [0, 1] holds %g deg with %s = %g",
+                     which ? "agonist" : "antagonist", in->amplitude,
+                     which ? "step_ant" : "step_ag", which ? in->step_ant : in->step_ag);
+            goto done;
+        }
+        if (which)
+            r.u.step_ag = other;
+        else
+            r.u.step_ant = other;
+    }
+    res->step_ag = r.u.step_ag;
+    res->step_ant = r.u.step_ant;
+
+    mdl_ctx ctx = {p, &r.u, 0.0, {1, 1}, {0, 0}, {1, 1}};
+    if (in->initial == INP_INITIAL_EQUILIBRIUM) {
+        double rest[2];
+        if (eq_muscle(p, p->a0, p->ltmp, &rest[0], &rest[1]) != EQ_OK) {
+            res->status = SIM_FAILEQUIL;
+            snprintf(res->message, sizeof res->message, "no resting state at activation a0");
+            goto done;
+        }
+        r.m->initial(&ctx, rest, r.y0);
+    } else {
+        r.m->initial(&ctx, NULL, r.y0);
+    }
+
+    double width = in->pulse_width;
+    if (in->matched && match_width(&r, &width) != SIM_OK) {
+        res->status = SIM_FAILMATCH;
+        if (r.rc)
+            snprintf(res->message, sizeof res->message, "%s", r.err);
+        else
+            snprintf(res->message, sizeof res->message,
+                     "no pulse width in [0.1 ms, %g s] lands on %g deg",
+                     fmin(c->t_end - in->pulse_onset, 0.25), in->amplitude);
+        goto done;
+    }
+    /* deliberate pulse errors (figure 6.4), after matching */
+    width += in->width_error;
+    r.u.pulse_ag = in->pulse_ag * (1.0 + in->height_error);
+    if (!(width > 0.0) || in->pulse_onset + width > c->t_end) {
+        res->status = SIM_FAILMATCH;
+        snprintf(res->message, sizeof res->message,
+                 "pulse width %g s with width_error %g s is outside the run", width - in->width_error,
+                 in->width_error);
+        goto done;
+    }
+    if (integrate(&r, width, traj) != 0) {
+        res->status = SIM_FAILSOLVER;
+        snprintf(res->message, sizeof res->message, "%s", r.err);
+        goto done;
+    }
+    res->status = SIM_OK;
+    fill_metrics(&res->m, &r, width);
+done:
+    res->m.cpu_seconds = cpu_now() - t0;
+    return res->status;
+nomem:
+    res->status = SIM_FAILSOLVER;
+    snprintf(res->message, sizeof res->message, "out of memory");
+    goto done;
+}
+
+/* ---- CSV ---------------------------------------------------------------- */
+
+static const char metric_header[] =
+    "amplitude_target,pulse_width,peak_velocity,t_peak,duration,amplitude,final_position,"
+    "overshoot,glissade,skewness,peak_force_ag,peak_force_ant,min_force_ant,steps,rhs_calls,"
+    "jac_evals";
+
+const char *sim_csv_metrics_header(int with_timing)
+{
+    return with_timing ? "amplitude_target,pulse_width,peak_velocity,t_peak,duration,amplitude,"
+                         "final_position,overshoot,glissade,skewness,peak_force_ag,"
+                         "peak_force_ant,min_force_ant,steps,rhs_calls,jac_evals,cpu_seconds"
+                       : metric_header;
+}
+
+/* Append ",%.*g" (or without the comma for the first column); NaN and
+ * Inf as an empty field. */
+static int put(char *buf, size_t len, size_t *used, int comma, int digits, double v)
+{
+    int k = isfinite(v) ? snprintf(buf + *used, len - *used, "%s%.*g", comma ? "," : "", digits, v)
+                        : snprintf(buf + *used, len - *used, "%s", comma ? "," : "");
+    if (k < 0 || (size_t)k >= len - *used)
+        return -1;
+    *used += (size_t)k;
+    return 0;
+}
+
+int sim_csv_metrics(const sim_result *r, int with_timing, char *buf, size_t len)
+{
+    const sim_metrics *m = &r->m;
+    int ok = r->status == SIM_OK;
+    double v[] = {m->amplitude_target, m->pulse_width, m->peak_velocity, m->t_peak,
+                  m->duration, m->amplitude, m->final_position, m->overshoot, m->glissade,
+                  m->skewness, m->peak_force_ag, m->peak_force_ant, m->min_force_ant};
+    size_t used = 0;
+    if (len)
+        buf[0] = '\0';
+    for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) {
+        /* a failed run keeps only what was asked for */
+        double x = ok || i < 2 ? v[i] : (double)NAN;
+        if (put(buf, len, &used, i > 0, 9, x))
+            return -1;
+    }
+    double counts[] = {(double)m->steps, (double)m->rhs_calls, (double)m->jac_evals};
+    for (int i = 0; i < 3; i++)
+        if (put(buf, len, &used, 1, 15, ok ? counts[i] : (double)NAN))
+            return -1;
+    if (with_timing && put(buf, len, &used, 1, 6, m->cpu_seconds))
+        return -1;
+    return (int)used;
+}
+
+int sim_write_trajectory(FILE *f, const char *model, const trj_traj *t, int header)
+{
+    if (header) {
+        fputs("model", f);
+        for (int j = 0; j < TRJ_NCOL; j++)
+            fprintf(f, ",%s", trj_columns[j]);
+        fputc('\n', f);
+    }
+    for (size_t i = 0; i < t->n; i++) {
+        const double *row = trj_row(t, i);
+        fputs(model, f);
+        fprintf(f, ",%.9g", row[0]);
+        for (int j = 1; j < TRJ_NCOL; j++)
+            fprintf(f, ",%.9g", row[j]);
+        fputc('\n', f);
+    }
+    return ferror(f) ? -1 : 0;
+}

@@ -1,0 +1,111 @@
+/* sim.h - one job: the configuration of a simulation and its results.
+ *
+ * A sim_config is everything a job needs: the parameters of each model (they
+ * start equal; a study may override one model only), the neural input, the
+ * time grid, the solver tolerances and which models to run.  sim_run() runs
+ * one model of it and fills a sim_result (metrics, solver statistics, status)
+ * and, when asked, a trajectory.
+ *
+ * Every setting can be reached by a dotted path (sim_set()), which is how
+ * the command line, the study files and the sweeps name them:
+ *   params.KEY            both models        (KEY of spec section 2)
+ *   params.complete.KEY   complete model only
+ *   params.reduced.KEY    reduced model only
+ *   input.amplitude | input.pulse_width ("matched" allowed) | input.pulse_onset |
+ *   input.pulse_ag | input.pulse_ant | input.step_ag | input.step_ant |
+ *   input.initial ("thesis" | "equilibrium") | input.width_error (s) |
+ *   input.height_error (relative; see input.h)
+ *   time.end | time.dt
+ *   solver.rtol | solver.atol
+ *
+ * Return codes: 0 ok, > 0 a failed run that is reported as a row (SIM_FAIL*),
+ * < 0 a bad configuration (SIM_E*). */
+#ifndef SIM_SIM_H
+#define SIM_SIM_H
+
+#include <stdio.h>
+
+#include "plant/input.h"
+#include "plant/params.h"
+#include "plant/traj.h"
+
+enum { SIM_COMPLETE = 0, SIM_REDUCED = 1, SIM_NMODELS = 2 };
+#define SIM_MASK(m) (1u << (m))
+
+enum {
+    SIM_OK = 0,
+    SIM_FAILSOLVER = 1,  /* the integrator gave up */
+    SIM_FAILEQUIL = 2,   /* no step levels / equilibrium found */
+    SIM_FAILMATCH = 3,   /* no matched pulse width found */
+    SIM_ENOMEM = -1,
+    SIM_EPATH = -2,      /* unknown setting path */
+    SIM_EVALUE = -3      /* bad value for a setting */
+};
+
+typedef struct sim_config {
+    prm_values prm[SIM_NMODELS]; /* finalized by sim_config_finalize() */
+    inp_config input;
+    double t_end; /* s */
+    double dt;    /* output grid, s */
+    double rtol, atol;
+    unsigned models; /* SIM_MASK(SIM_COMPLETE) | SIM_MASK(SIM_REDUCED) */
+    int fault;       /* test-only fault switch, see sim.c */
+    int dense_lin;   /* tests and bench only: SUNDIALS's dense LU (integrate.h) */
+    int plain_vec;   /* tests and bench only: the library's vector kernels (integrate.h) */
+} sim_config;
+
+/* Metric columns, in the order of the simulate CSV (spec section 8). */
+typedef struct sim_metrics {
+    double amplitude_target, pulse_width, peak_velocity, t_peak, duration, amplitude,
+        final_position, overshoot, glissade, skewness, peak_force_ag, peak_force_ant,
+        min_force_ant;
+    long steps, rhs_calls, jac_evals;
+    double cpu_seconds;
+} sim_metrics;
+
+typedef struct sim_result {
+    int model;      /* SIM_COMPLETE or SIM_REDUCED */
+    int status;     /* SIM_OK or SIM_FAIL* */
+    char message[160];
+    sim_metrics m;
+    double step_ag, step_ant; /* the step levels used */
+} sim_result;
+
+extern const char *const sim_model_names[SIM_NMODELS];
+
+/* Defaults: Table 4.1, 10 deg, 22 ms, t_end 0.2 s, dt 0.1 ms, both models. */
+void sim_config_defaults(sim_config *c);
+
+/* Set the setting at path from text (numbers, or the words "matched",
+ * "thesis", "equilibrium" where they apply).  err gets a one-line message
+ * naming the path.  Does not finalize. */
+int sim_set(sim_config *c, const char *path, const char *text, char *err, size_t errlen);
+/* The same with a number. */
+int sim_set_number(sim_config *c, const char *path, double v, char *err, size_t errlen);
+/* Is path a setting?  (For the study parser's "unknown key" messages.) */
+int sim_path_valid(const char *path);
+/* All the settable paths, for suggestions; *n receives the count. */
+const char *const *sim_paths(size_t *n);
+
+/* Cross-checks (dt <= t_end, pulse inside the run, ...) and prm_finalize()
+ * of both models.  Returns SIM_EVALUE with a message naming the key. */
+int sim_config_finalize(sim_config *c, char *err, size_t errlen);
+
+/* Run one model.  traj, if not NULL, receives the sampled trajectory (it is
+ * reset first).  Returns the result's status. */
+int sim_run(const sim_config *c, int model, sim_result *res, trj_traj *traj);
+
+/* CSV.  The simulate command's header is "model," followed by the metric
+ * columns; summary.csv uses the same metric columns without the timing one
+ * (cpu_seconds), so that it does not depend on the machine's load.
+ * sim_csv_metrics_header() and sim_csv_metrics() write those columns (no
+ * leading or trailing comma, no newline); the latter returns the length or
+ * -1 when buf is too small.  Numbers are printed with %.9g, failed runs as
+ * empty fields. */
+const char *sim_csv_metrics_header(int with_timing);
+int sim_csv_metrics(const sim_result *r, int with_timing, char *buf, size_t len);
+/* Trajectory CSV rows for one model, with the header line when header != 0.
+ * Returns 0, or -1 on a write error (errno set). */
+int sim_write_trajectory(FILE *f, const char *model, const trj_traj *t, int header);
+
+#endif

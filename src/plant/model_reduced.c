@@ -1,0 +1,324 @@
+/* model_reduced.c - the reduced model: no muscle mass, inverted
+ * force-velocity curve (spec section 6, eq 5.18-5.27).
+ *
+ * How the cube root and the branch switch are handled (spec section 6):
+ * written as an ODE, the muscle velocity is dlm = (Vmax/G) cbrt(q) with
+ * q = (Ft - Fpe)/(a Fmax Fl) - 1, whose slope is infinite where q = 0, i.e.
+ * whenever a muscle is near isometric; an explicit or BDF solver then needs
+ * millions of steps.  We keep the normalized muscle velocities
+ * u = G dlm/dt / Vmax as algebraic unknowns and integrate the index-1 DAE
+ *
+ *   theta' = dtheta
+ *   Jg dtheta' = Ft1 - Ft2 - Bg_reduced dtheta - Kg theta
+ *   Ft1' = Kt(Ft1) (-dtheta - Vmax u1)      Ft2' = Kt(Ft2) (dtheta - Vmax u2)
+ *   a' = (n - a)/tau
+ *   0 = a Fmax Fl(lm) (1 + u^3) + Fpe(lm) - Ft          (active, a > c)
+ *   0 = (f(lm) + G Kt(Ft)) (Vmax/G) u -/+ Kt(Ft) dtheta (passive, a <= c)
+ *
+ * with IDA.  The constraint is polynomial in u, so Newton sees no infinite
+ * slope; where u crosses zero its derivative is singular, but the iteration
+ * matrix stays regular because u also enters the tendon equation.  The
+ * algebraic variables are left out of the local error test (they are a
+ * cube root of a force residual and cannot be resolved to the force's
+ * tolerance).  The branch of each muscle is not decided inside the residual
+ * (that would make Newton flip between branches); it is state held in the
+ * context, switched at the roots a - c = 0, where the integrator stops and
+ * restarts from a consistent state.  The same holds for the kinks of the
+ * curves: with Table 4.1 as printed, lt(Ft) jumps by 8e-6 cm at Ftc and
+ * Fpe by 0.02 gt at lmc (spec section 2's residuals).  Tiny, but u is a cube
+ * root of a force residual near zero, so such a jump moves u by a lot and
+ * IDA crawls over it (measured: stuck at t = 32 ms, the agonist tendon at
+ * Ftc).  The tendon branch (Ft >= Ftc) and passive-muscle region (lms, lmc)
+ * are therefore branch state too, switched at their own roots.
+ *
+ * Starting from rest.  With a muscle isometric (u = 0) the constraint's
+ * slope 3 a Fmax Fl u^2 vanishes, the Newton matrix loses u from the
+ * constraint rows and the tendon row gives du ~ dFt / h: no step size
+ * converges (IDA_CONV_FAIL at t = 0 with initial = equilibrium, or at t1 for
+ * a pulse onset after rest).  Such a piece starts with a few explicit
+ * classical Runge-Kutta substeps of 0.1 us on the cube-root ODE (u solved
+ * from the states), until |u| of every active muscle exceeds 1e-2 or 2 us
+ * have passed; IDA takes over from there.  Where u merely crosses zero in
+ * mid-piece, IDA's Newton copes (integrate.c raises its iteration limit).
+ *
+ * Unknowns y = [theta, dtheta, Ft1, Ft2, a1, a2, u1, u2]. */
+#include "plant/curves.h"
+#include "plant/model.h"
+#include "plant/traj.h"
+
+#include <math.h>
+
+enum { TH, W, F1, F2, A1, A2, U1, U2 };
+
+static const char *const names[] = {"theta", "dtheta", "Ft1", "Ft2", "a1", "a2", "u1", "u2"};
+
+/* Path length of muscle m: ltmp -/+ theta/G (convention 2). */
+static double path_length(const prm_values *p, int m, double theta)
+{
+    return m == 0 ? p->ltmp - theta / p->G : p->ltmp + theta / p->G;
+}
+
+/* Muscle length on the current tendon branch. */
+static double muscle_length(const mdl_ctx *ctx, int m, const double *y)
+{
+    return path_length(ctx->p, m, y[TH]) - crv_lt_branch(ctx->p, y[F1 + m], ctx->tlin[m]);
+}
+
+static void init_branches(mdl_ctx *ctx, double t, const double *y)
+{
+    (void)t;
+    const prm_values *p = ctx->p;
+    for (int m = 0; m < 2; m++) {
+        ctx->active[m] = y[A1 + m] > p->c;
+        ctx->tlin[m] = crv_tendon_linear(p, y[F1 + m]);
+        ctx->preg[m] = crv_fpe_region(p, muscle_length(ctx, m, y));
+    }
+}
+
+/* The velocity u that satisfies muscle m's constraint, given the states. */
+static double solve_u(const mdl_ctx *ctx, int m, const double *y)
+{
+    const prm_values *p = ctx->p;
+    double ft = y[F1 + m], a = y[A1 + m];
+    double lm = muscle_length(ctx, m, y);
+    if (ctx->active[m]) {
+        double den = a * p->Fmax * crv_fl(p, lm);
+        return den > 0 ? cbrt((ft - crv_fpe_branch(p, lm, ctx->preg[m])) / den - 1.0) : 0.0;
+    }
+    double kt = crv_kt_branch(p, ft, ctx->tlin[m]);
+    double s = m == 0 ? -1.0 : 1.0;
+    return s * kt * y[W] * p->G /
+           ((crv_dfpe_branch(p, lm, ctx->preg[m]) + p->G * kt) * p->Vmax);
+}
+
+static void derivatives(const mdl_ctx *ctx, double t, const double *y, double *yp)
+{
+    const prm_values *p = ctx->p;
+    (void)t; /* the input is read at ctx->tin */
+    double tau = inp_tau(ctx->u, ctx->tin);
+    yp[TH] = y[W];
+    yp[W] = (y[F1] - y[F2] - p->Bg_red_eff * y[W] - p->Kg * y[TH]) / p->Jg;
+    yp[F1] = crv_kt_branch(p, y[F1], ctx->tlin[0]) * (-y[W] - p->Vmax * y[U1]);
+    yp[F2] = crv_kt_branch(p, y[F2], ctx->tlin[1]) * (y[W] - p->Vmax * y[U2]);
+    yp[A1] = (inp_n(ctx->u, 0, ctx->tin) - y[A1]) / tau;
+    yp[A2] = (inp_n(ctx->u, 1, ctx->tin) - y[A2]) / tau;
+    yp[U1] = 0.0; /* unknown; IDA's first corrector fixes the predictor */
+    yp[U2] = 0.0;
+}
+
+static int consistent(const mdl_ctx *ctx, double t, double *y, double *yp)
+{
+    y[U1] = solve_u(ctx, 0, y);
+    y[U2] = solve_u(ctx, 1, y);
+    if (!isfinite(y[U1]) || !isfinite(y[U2]))
+        return 1;
+    derivatives(ctx, t, y, yp);
+    return 0;
+}
+
+/* The smallest |u| of an active muscle (the integrator starts or bridges
+ * with explicit substeps below its thresholds, model.h). */
+static double slowest(const mdl_ctx *ctx, const double *y)
+{
+    double v = INFINITY;
+    for (int m = 0; m < 2; m++)
+        if (ctx->active[m])
+            v = fmin(v, fabs(y[U1 + m]));
+    return v;
+}
+
+/* One classical Runge-Kutta step of the differential states, with u solved
+ * from them at every stage; y is left consistent. */
+static int start_step(const mdl_ctx *ctx, double t, double *y, double h)
+{
+    double k[4][8], z[8], yp[8];
+    static const double c[4] = {0.0, 0.5, 0.5, 1.0};
+    for (int s = 0; s < 4; s++) {
+        for (int i = 0; i < 8; i++)
+            z[i] = s == 0 ? y[i] : y[i] + c[s] * h * k[s - 1][i];
+        if (consistent(ctx, t + c[s] * h, z, yp) != 0)
+            return 1;
+        for (int i = 0; i < 8; i++)
+            k[s][i] = yp[i];
+    }
+    for (int i = 0; i < 6; i++)
+        y[i] += h / 6.0 * (k[0][i] + 2 * k[1][i] + 2 * k[2][i] + k[3][i]);
+    return consistent(ctx, t + h, y, yp);
+}
+
+static void initial(const mdl_ctx *ctx, const double rest[2], double *y)
+{
+    const prm_values *p = ctx->p;
+    double ft = rest ? rest[1] : p->Ft0;
+    double y0[] = {0, 0, ft, ft, p->a0, p->a0, 0, 0};
+    for (int i = 0; i < 8; i++)
+        y[i] = y0[i];
+}
+
+static int res(double t, N_Vector yv, N_Vector ypv, N_Vector rv, void *user_data)
+{
+    const mdl_ctx *ctx = user_data;
+    const prm_values *p = ctx->p;
+    const double *y = N_VGetArrayPointer(yv), *yp = N_VGetArrayPointer(ypv);
+    double *r = N_VGetArrayPointer(rv);
+    double d[8];
+    derivatives(ctx, t, y, d);
+    for (int i = 0; i < 6; i++)
+        r[i] = yp[i] - d[i];
+    for (int m = 0; m < 2; m++) {
+        double ft = y[F1 + m], a = y[A1 + m], u = y[U1 + m];
+        double lm = muscle_length(ctx, m, y);
+        if (ctx->active[m]) {
+            double fl = crv_fl(p, lm);
+            if (fl <= 0.0)
+                return 1; /* muscle outside its force-length range: shrink the step */
+            r[U1 + m] =
+                a * p->Fmax * fl * (1.0 + u * u * u) + crv_fpe_branch(p, lm, ctx->preg[m]) - ft;
+        } else {
+            double kt = crv_kt_branch(p, ft, ctx->tlin[m]), s = m == 0 ? 1.0 : -1.0;
+            r[U1 + m] = (crv_dfpe_branch(p, lm, ctx->preg[m]) + p->G * kt) * (p->Vmax / p->G) * u +
+                        s * kt * y[W];
+        }
+    }
+    return 0;
+}
+
+/* Roots: a - c, Ft - Ftc, lm - lms, lm - lmc for each muscle, in that order
+ * (index 4 m + k).
+ *
+ * The knees of the curves switch with a small hysteresis: a branch is left
+ * HYST (relative) beyond its knee, not at it.  With Table 4.1 as printed
+ * the tendon curve jumps by 8e-6 cm at Ftc and Fpe by 0.02 gt at lmc, and
+ * since u is a cube root of a force residual near zero such a jump can
+ * reverse the force's rate: below Ftc the force rises, above it it falls
+ * (measured: 19 deg, 15.5 ms pulse, 34.41 ms).  The exact solution then
+ * slides along the knee (for about 15 us there); switching at the knee
+ * itself, IDA restarted there thousands of times at tight tolerances (or
+ * lost a crossing and stayed on the wrong branch: 0.008 deg at 0.3 s).
+ * With the band, the force oscillates within +/- 3e-3 gt of Ftc a few times
+ * while it slides, and the result no longer depends on the tolerance.  On a
+ * branch extended 1e-4 beyond its knee the curves differ from the other
+ * branch by the printed jump and the second-order term: nothing a metric
+ * shows (tests/unit_model.c). */
+#define HYST 1e-4
+
+static int roots(double t, N_Vector yv, N_Vector ypv, double *g, void *user_data)
+{
+    (void)t, (void)ypv;
+    const mdl_ctx *ctx = user_data;
+    const prm_values *p = ctx->p;
+    const double *y = N_VGetArrayPointer(yv);
+    for (int m = 0; m < 2; m++) {
+        double lm = muscle_length(ctx, m, y);
+        double sf = ctx->tlin[m] ? -1.0 : 1.0;   /* leave the linear branch below Ftc */
+        double ss = ctx->preg[m] >= 1 ? -1.0 : 1.0; /* the lms knee */
+        double sc = ctx->preg[m] == 2 ? -1.0 : 1.0; /* the lmc knee */
+        g[4 * m + 0] = y[A1 + m] - p->c; /* a is smooth whatever the branch */
+        g[4 * m + 1] = y[F1 + m] - p->Ftc * (1.0 + sf * HYST);
+        g[4 * m + 2] = lm - p->lms * (1.0 + ss * HYST);
+        g[4 * m + 3] = lm - p->lmc * (1.0 + sc * HYST);
+    }
+    return 0;
+}
+
+static void switch_branch(mdl_ctx *ctx, const int *found)
+{
+    /* found[i] is +1 when root function i rose through zero, -1 when it fell. */
+    for (int m = 0; m < 2; m++) {
+        const int *f = found + 4 * m;
+        if (f[0])
+            ctx->active[m] = f[0] > 0;
+        if (f[1])
+            ctx->tlin[m] = f[1] > 0;
+        if (f[2])
+            ctx->preg[m] = f[2] > 0 ? 1 : 0;
+        if (f[3])
+            ctx->preg[m] = f[3] > 0 ? 2 : 1;
+    }
+}
+
+/* d(dtheta)/dt, dFt1/dt, dFt2/dt at y (for the metrics). */
+static void rates(const mdl_ctx *ctx, const double *y, double r[3])
+{
+    double d[8];
+    derivatives(ctx, 0.0, y, d);
+    r[0] = d[W], r[1] = d[F1], r[2] = d[F2];
+}
+
+/* IDA does not report a root whose function is zero where a piece starts,
+ * and after a switch the state sits at the root itself; a crossing can go
+ * unseen (measured before the hysteresis above: Ft1 fell through Ftc, rose
+ * through it at the same instant, then fell unseen and stayed on the linear
+ * branch for the rest of the run).  So after every step a branch whose
+ * variable is clearly beyond its band on the wrong side is put right and the
+ * piece restarts there. */
+static int fix_branches(mdl_ctx *ctx, const double *y)
+{
+    const prm_values *p = ctx->p;
+    const double band = 2.0 * HYST;
+    int fixed = 0;
+    for (int m = 0; m < 2; m++) {
+        double a = y[A1 + m], ft = y[F1 + m], ea = 1e-9 * fmax(p->c, 1e-3);
+        if (ctx->active[m] ? a < p->c - ea : a > p->c + ea) {
+            ctx->active[m] = !ctx->active[m];
+            fixed++;
+        }
+        if (ctx->tlin[m] ? ft < p->Ftc * (1 - band) : ft > p->Ftc * (1 + band)) {
+            ctx->tlin[m] = !ctx->tlin[m];
+            fixed++;
+        }
+        double lm = muscle_length(ctx, m, y);
+        int lo = crv_fpe_region(p, lm - band * p->lmc), hi = crv_fpe_region(p, lm + band * p->lmc);
+        if (ctx->preg[m] < lo || ctx->preg[m] > hi) {
+            ctx->preg[m] = crv_fpe_region(p, lm);
+            fixed++;
+        }
+    }
+    return fixed;
+}
+
+static void outputs(const mdl_ctx *ctx, double t, const double *y, double *row)
+{
+    const prm_values *p = ctx->p;
+    for (int m = 0; m < 2; m++) {
+        double a = y[A1 + m], u = y[U1 + m];
+        /* on the branches of the piece being sampled, as the solver saw them */
+        double lm = muscle_length(ctx, m, y);
+        row[TRJ_LM1 + 2 * m] = lm;
+        row[TRJ_DLM1 + 2 * m] = crv_vmuscle(p, u);
+        row[TRJ_FACT1 + m] = a * p->Fmax * crv_fl(p, lm) * crv_fv(u);
+        row[TRJ_FPE1 + m] = crv_fpe_branch(p, lm, ctx->preg[m]);
+    }
+    row[TRJ_T] = t;
+    row[TRJ_THETA] = y[TH];
+    row[TRJ_DTHETA] = y[W];
+    row[TRJ_FT1] = y[F1];
+    row[TRJ_FT2] = y[F2];
+    row[TRJ_A1] = y[A1];
+    row[TRJ_A2] = y[A2];
+    row[TRJ_N1] = inp_n(ctx->u, 0, t);
+    row[TRJ_N2] = inp_n(ctx->u, 1, t);
+}
+
+const mdl_model mdl_reduced = {
+    .name = "reduced",
+    .n = 8,
+    .ndiff = 6,
+    .is_dae = 1,
+    .names = names,
+    .ift = {F1, F2},
+    .initial = initial,
+    .res = res,
+    .consistent = consistent,
+    .slowest = slowest,
+    .start_u = 1e-2,  /* |u| from which IDA's Newton iteration is safe */
+    .bridge_u = 5e-2, /* measured: below it IDA failed at rtol 1e-8 (review) */
+    .start_step = start_step,
+    .nroots = 8,
+    .init_branches = init_branches,
+    .roots = roots,
+    .switch_branch = switch_branch,
+    .fix_branches = fix_branches,
+    .rates = rates,
+    .outputs = outputs,
+};

@@ -1,0 +1,271 @@
+/* runner.h - run every job of a study in a pool of forked workers.
+ *
+ * run_study() forks a fixed pool of worker processes (once per worker, not
+ * per job) and hands jobs out dynamically: the parent writes a job index to
+ * a worker's job pipe (up to two in flight per worker while many jobs are
+ * left, so that no worker waits for the parent); the worker runs every model of the study for
+ * that job and writes back one record (the sim_result of each model and,
+ * when asked, the trajectory rows).  The parent waits in poll() on the result
+ * pipes.  No threads, no shell.
+ *
+ * Fault isolation.  A job whose worker dies (a signal, an early exit) or
+ * stays past the job timeout (the parent SIGKILLs it) is recorded with a
+ * runner status (RUN_STATUS_*) for every model, a job queued behind it goes
+ * to another worker, a replacement worker is forked, and the other jobs
+ * still run.  Solver failures come back from the
+ * worker as the sim_result's own SIM_FAIL* status.
+ *
+ * Outputs, all under OUT/<name>/ (created by run_study; nothing is created
+ * before it is called, so a study that fails to load touches nothing):
+ *   summary.csv                     job,<swept paths>,model,status,message,
+ *                                   sim_csv_metrics_header(0)
+ *   trajectories/<id>-<model>.csv   when study->trajectories, ok runs only
+ *   study.json                      the resolved study, timings, host, commit
+ *   figures/                        created; o->figures draws into it
+ * Each file is written under a temporary name in its final directory (the
+ * name contains ".tmp.") and fsynced; only when every one is ready (and no
+ * final name is a directory) are they renamed into place: the trajectories,
+ * manifest.txt, study.json, summary.csv last, then the directories fsynced.
+ * So an interrupted or failed run leaves the previous outputs (if any)
+ * intact and no partial file.  After summary.csv, the files of
+ * trajectories/ this run did not produce (a failed job's, a job no longer in
+ * the study) are removed, so the directory is what a fresh run writes.
+ *
+ * Lock.  run_study() holds flock() on OUT/<name>/.lock for the whole run
+ * (unless o->locked); a second run, merge or MPI farm on the same directory
+ * fails with RUN_EBUSY (exit 2) and touches nothing.  summary.csv and the trajectories depend only on the
+ * study, never on -j or the order of completion; timings live in study.json.
+ *
+ * Signals.  run_study() catches SIGINT and SIGTERM for its duration (SIGPIPE
+ * and SIGXFSZ are ignored, so that a full pipe or a file size limit is an
+ * error return, not a death) and restores the previous dispositions before
+ * it returns: on either it stops handing out jobs, kills the workers, removes
+ * its temporary files and returns RUN_EINTERRUPTED with the signal in
+ * results->signal.  The results cache (below) is kept for --resume.  Workers
+ * reset the handlers to the defaults and die with the parent
+ * (PR_SET_PDEATHSIG), so a runner killed with SIGKILL leaves no orphans.
+ *
+ * The results cache.  Every finished job is recorded as it completes, so that
+ * a killed runner loses at most the jobs in flight:
+ *   OUT/<name>/.results             fixed-size binary records, appended by the
+ *                                   parent (one write() per job; fdatasync()
+ *                                   at most once a second, and at the end)
+ *   OUT/<name>/.cache/<key>-<model>.csv
+ *                                   the trajectory of an ok run, written by the
+ *                                   worker under a ".tmp." name and renamed;
+ *                                   the final trajectories/ files are hard
+ *                                   links to these (a copy across file systems)
+ * A record (run_record below; this build's layout: other builds refuse it by
+ * its size field) holds the job key (jobkey.h), the engine id
+ * (key_engine_id(): version, commit, dirty flag), every model's sim_result,
+ * the size and key_hash() of each trajectory file, and a key_hash() over all
+ * of it.  Jobs whose worker crashed, timed out or exited are recorded with
+ * that runner status: merge takes them as the failed rows they are, and
+ * --resume runs them again.  Jobs that SACCADE_TEST_FAULT made reply (kind 1)
+ * are not recorded.
+ *
+ * Resume (o->resume).  The records are read and each one verified: the
+ * checksum, the record size and magic, the engine id, the key against
+ * the current study's jobs (all jobs with that key take it), and each
+ * trajectory file it names (size and checksum).  What passes is reused; what
+ * fails is counted (results->nrejected: damaged; ->nstale: a key no job of
+ * this study has, such as a job whose parameters changed, or a record of a
+ * run without the trajectories this one wants) and recomputed.
+ * The outputs are then written exactly as an uninterrupted run writes them.
+ * .results is rewritten with the accepted records first (compaction), and
+ * cache files no record refers to are removed.  Without o->resume a run
+ * starts a new cache.  Either way stale "*.tmp.*" files of a killed runner
+ * (in OUT/<name>/, trajectories/ and .cache/) are removed first.
+ *
+ * Shards (o->shard, see shard.h).  Only the jobs of the slice are run, into
+ * OUT/<name>/shards/I-of-N/, which then holds the slice's summary.csv rows,
+ * trajectories, study.json (the slice's jobs), .results, .cache/ and
+ * manifest.txt.
+ *
+ * Seeding (o->seed_dirs, for merge).  The results are taken from the
+ * .results of other run directories (shards of this study), with their
+ * trajectories verified in DIR/trajectories/<id>-<model>.csv and linked (or
+ * copied) into this run's cache; nothing is computed.  A job that no seed
+ * directory has a valid record for is an error (RUN_EMISSING) naming it.
+ *
+ * Test-only fault switch: the environment variable
+ *     SACCADE_TEST_FAULT=JOBID:KIND[,JOBID:KIND...]
+ * (JOBID the 1-based job number, "7" or "007") makes that job's worker
+ *     KIND 1  run it with sim_config.fault = 1 (a genuine solver failure)
+ *     KIND 2  raise SIGSEGV            -> RUN_STATUS_CRASHED
+ *     KIND 3  sleep forever            -> RUN_STATUS_TIMEOUT (after the timeout)
+ *     KIND 4  _exit(3) without a reply -> RUN_STATUS_EXITED
+ * It exists to exercise the fault isolation; it is not a user feature.
+ *
+ * Return codes by sign: 0 every run ok, 1 some run failed (each is a row),
+ * < 0 the study could not be run or its outputs not written (RUN_E*). */
+#ifndef RUN_RUNNER_H
+#define RUN_RUNNER_H
+
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+
+#include "run/shard.h"
+#include "job/sim.h"
+#include "study/study.h"
+#include "plant/traj.h"
+
+enum {
+    RUN_OK = 0,
+    RUN_FAILED = 1,        /* some runs failed; the outputs are written */
+    RUN_ENOMEM = -1,
+    RUN_EIO = -2,          /* an output directory or file could not be written */
+    RUN_EFORK = -3,        /* no worker could be started (fork or pipe failed) */
+    RUN_EINTERRUPTED = -4, /* SIGINT or SIGTERM: nothing written, see ->signal */
+    RUN_EARG = -5,         /* bad run_options */
+    RUN_EMISSING = -6,     /* seeding: a job has no valid result in the seed directories */
+    RUN_EBUSY = -7         /* another run holds OUT/<name>/.lock */
+};
+
+/* Runner statuses, stored in sim_result.status next to SIM_OK and SIM_FAIL*
+ * for every model of a job whose worker did not report. */
+enum {
+    RUN_STATUS_CRASHED = 101, /* the worker was killed by a signal */
+    RUN_STATUS_TIMEOUT = 102, /* no result within the job timeout; killed */
+    RUN_STATUS_EXITED = 103   /* the worker exited without reporting */
+};
+
+/* The status column's word for a status: "ok", "solver-failed",
+ * "no-equilibrium", "no-matched-width", "crashed", "timeout", "exited"
+ * ("unknown" otherwise).  Static string. */
+const char *run_status_name(int status);
+
+/* Called after the jobs, once the outputs are in place, when the run was not
+ * interrupted: draw the figures into figdir (OUT/<name>/figures, existing
+ * and empty or holding the previous run's figures).  Returns 0, or < 0 with a
+ * one-line message in err; run_study() then returns RUN_EIO. */
+struct run_results;
+typedef int (*run_figure_fn)(const study *s, const struct run_results *r, const char *figdir,
+                             void *data, char *err, size_t errlen);
+
+typedef struct run_options {
+    int jobs;             /* workers, >= 1 (capped at the job count) */
+    const char *out_dir;  /* the study goes to out_dir/<name>/ */
+    double job_timeout;   /* seconds per job (all its models), > 0 */
+    int quiet;            /* no progress on stderr */
+    int progress;         /* RUN_PROGRESS_* */
+    int keep_trajectories; /* keep every ok run's trajectory in the results
+                              (for the figures); costs n rows x 17 doubles each */
+    run_figure_fn figures; /* may be NULL: no figures drawn */
+    void *figures_data;
+    int resume;           /* reuse the verified records of OUT/<name>/.results */
+    shard_spec shard;     /* count 0: the whole study; else only that slice */
+    const char *const *seed_dirs; /* merge: take every result from these */
+    int nseed;
+    int locked;           /* the caller holds OUT/<name>/.lock (run_lock()) */
+    uint64_t study_hash;  /* with study_hash_set: shard_file_hash() of the bytes */
+    int study_hash_set;   /* the study was parsed from (else the file is hashed) */
+} run_options;
+
+/* Take the lock of a run directory: flock(LOCK_EX | LOCK_NB) on dir/.lock
+ * (created; never removed, so that two runners always meet on one inode),
+ * held until the descriptor is closed (at exit at the latest).  run_study()
+ * takes it for the whole run unless o->locked; the MPI farm takes it on
+ * rank 0 for its run and sets o->locked.  Returns the descriptor (O_CLOEXEC),
+ * or -1 with a one-line message in err: RUN_EBUSY's "in use by another run"
+ * when another process holds it, else the failing call. */
+int run_lock(const char *dir, int *code, char *err, size_t errlen);
+
+enum {
+    RUN_PROGRESS_AUTO = 0, /* a bar when stderr is a terminal, else plain lines */
+    RUN_PROGRESS_BAR = 1,  /* one line redrawn with \r, at most 10 times a second */
+    RUN_PROGRESS_PLAIN = 2 /* a line at 25, 50, 75 and 100 % */
+};
+
+/* Fills the defaults: jobs = online cores, out_dir "out", timeout 60 s,
+ * progress auto, no trajectories kept, no figures. */
+void run_options_defaults(run_options *o);
+
+/* One job's outcome. */
+typedef struct run_job {
+    int done;                      /* a result (or a failure) was recorded */
+    sim_result res[SIM_NMODELS];   /* for the models in study->models; others zeroed */
+    trj_traj *traj[SIM_NMODELS];   /* with keep_trajectories, ok runs only; else NULL */
+    double wall_seconds;           /* dispatch to result, as seen by the parent */
+    int worker_pid;                /* the worker that ran it */
+} run_job;
+
+/* Everything run_study() learned, in job order (study->jobs[i] <-> jobs[i]).
+ * Owned by the caller: run_results_free() frees it and the trajectories. */
+typedef struct run_results {
+    const study *study; /* not owned */
+    size_t njobs;
+    run_job *jobs;
+    size_t ndone;       /* jobs with done set */
+    size_t nok;         /* jobs whose every model is SIM_OK */
+    size_t nfailed;     /* jobs with a failed model */
+    int workers;        /* pool size used */
+    double wall_seconds;
+    char started[32];   /* UTC, ISO 8601: 2024-05-01T12:00:00Z */
+    char outdir[4096];  /* out_dir/<name> */
+    int signal;         /* SIGINT or SIGTERM when interrupted, else 0 */
+    size_t nwant;       /* jobs this run is responsible for (the slice, or all) */
+    size_t nreused;     /* resume/seeding: jobs taken from verified records */
+    size_t nrejected;   /* records (or their trajectory files) found damaged */
+    size_t nstale;      /* valid records of a job this study does not have */
+} run_results;
+
+/* Run the study.  *out (never NULL on return unless out of memory before
+ * anything ran) receives the results, which the caller frees with
+ * run_results_free(), also after an error.  err gets a one-line message for
+ * the < 0 codes.  Prints progress on stderr unless o->quiet; the closing
+ * account is the caller's (cli_run prints it from the results).  Not
+ * reentrant: one run per process at a time (signal state). */
+int run_study(const study *s, const run_options *o, run_results **out, char *err, size_t errlen);
+
+/* Accepts NULL. */
+void run_results_free(run_results *r);
+
+/* Static text for a RUN_E* code. */
+const char *run_strerror(int code);
+
+/* Write s/r as CSV text, as summary.csv holds it, to f (for tests and
+ * tools).  Returns 0, or -1 on a write error (errno set). */
+int run_write_summary(FILE *f, const study *s, const run_results *r);
+
+
+/* One record of the results cache OUT/<name>/.results: one per finished job,
+ * appended by the parent as the job completes and checked by --resume (and
+ * written by the MPI farm, src/mpi/farm.c, which hands its answers to the
+ * runner this way).  Fill it after a memset, so that padding is zero and the
+ * checksum covers defined bytes; then set check = run_record_checksum(). */
+#define RUN_REC_MAGIC 0x52434153u /* "SACR" */
+typedef struct run_record {
+    uint32_t magic;  /* RUN_REC_MAGIC */
+    uint32_t size;   /* sizeof(run_record): another layout is another format */
+    char engine[24]; /* key_engine_id(): "0.1.0+1234abcd-dirty" at most */
+    uint64_t key;    /* the job key (jobkey.h) */
+    uint32_t models; /* SIM_MASK bits */
+    uint32_t zero;
+    sim_result res[SIM_NMODELS];
+    uint64_t tsize[SIM_NMODELS]; /* the trajectory files written, bytes */
+    uint64_t tsum[SIM_NMODELS];  /* and their key_hash() */
+    uint64_t check;              /* run_record_checksum(): every byte before it */
+} run_record;
+
+uint64_t run_record_checksum(const run_record *r);
+
+
+/* Write trajectory t of model to tmp, hashing it as it goes, then rename it
+ * to fin (same directory), so that a file under its final name is always
+ * complete; *size and *sum receive its length and key_hash().  Used for the
+ * results cache by the local workers and the MPI ranks.  Returns 0 or an
+ * errno (tmp removed). */
+int run_write_trajectory_file(const char *tmp, const char *fin, const char *model,
+                              const trj_traj *t, uint64_t *size, uint64_t *sum);
+
+/* write() all n bytes, retrying after EINTR and short writes; 0, or -1 with
+ * errno set. */
+int run_write_all(int fd, const void *p, size_t n);
+
+/* Test-only (SACCADE_TEST_FAULT above): in a worker, act out fault kind 2
+ * (SIGSEGV), 3 (hang) or 4 (_exit(3)); other kinds return at once. */
+void run_test_fault_enact(int kind);
+
+#endif

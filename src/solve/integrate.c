@@ -1,0 +1,676 @@
+/* integrate.c - CVODE and IDA drivers with grid output from the interpolant. */
+#include "solve/integrate.h"
+#include "solve/vec.h"
+
+#include <cvode/cvode.h>
+#include <ida/ida.h>
+#include <math.h>
+#include <nvector/nvector_serial.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+struct itg_work {
+    SUNContext sun;
+    /* one solver of each kind, created on first use, sized MDL_MAXN */
+    void *cvode;
+    N_Vector cv_y, cv_tmp, cv_ip, cv_ipd; /* ip, ipd: interpolation for the step observer */
+    SUNMatrix cv_A, cv_sA;          /* dense; structured (lin_mat below) */
+    SUNLinearSolver cv_LS, cv_sLS;
+    int cv_n;
+    const mdl_model *cv_model; /* whose Jacobian and linear solver are attached */
+    int cv_structured;
+    int cv_plain; /* the library's own vector kernels (itg_opts.plain_vec) */
+    void *ida;
+    N_Vector ida_y, ida_yp, ida_tmp, ida_id, ida_atol, ida_ip, ida_ipd;
+    SUNMatrix ida_A;
+    SUNLinearSolver ida_LS;
+    int ida_n;
+    int ida_plain;
+};
+
+/* Checks a SUNDIALS call; on failure names it and jumps to the cleanup. */
+#define TRY(call)                                                                  \
+    do {                                                                           \
+        int flag_ = (call);                                                        \
+        if (flag_ < 0) {                                                           \
+            snprintf(err, errlen, "%s failed (flag %d)", #call, flag_);           \
+            rc = ITG_ESETUP;                                                       \
+            goto fail;                                                             \
+        }                                                                          \
+    } while (0)
+
+/* SUNDIALS prints its errors to stderr by default; ours go into the run's
+ * row (itg_run's message names the call and the flag), so printing them
+ * again would only duplicate them, once per failed job. */
+static void quiet_errors(int code, const char *module, const char *function, char *msg,
+                         void *data)
+{
+    (void)code, (void)module, (void)function, (void)msg, (void)data;
+}
+
+itg_work *itg_work_new(void)
+{
+    itg_work *w = calloc(1, sizeof *w);
+    if (!w)
+        return NULL;
+    if (SUNContext_Create(NULL, &w->sun) != 0) {
+        free(w);
+        return NULL;
+    }
+    return w;
+}
+
+static void free_cvode(itg_work *w)
+{
+    if (w->cvode)
+        CVodeFree(&w->cvode);
+    if (w->cv_LS)
+        SUNLinSolFree(w->cv_LS);
+    if (w->cv_A)
+        SUNMatDestroy(w->cv_A);
+    if (w->cv_sLS)
+        SUNLinSolFree(w->cv_sLS);
+    if (w->cv_sA)
+        SUNMatDestroy(w->cv_sA);
+    if (w->cv_y)
+        N_VDestroy(w->cv_y);
+    if (w->cv_tmp)
+        N_VDestroy(w->cv_tmp);
+    if (w->cv_ip)
+        N_VDestroy(w->cv_ip);
+    if (w->cv_ipd)
+        N_VDestroy(w->cv_ipd);
+    w->cvode = NULL, w->cv_LS = NULL, w->cv_A = NULL, w->cv_sLS = NULL, w->cv_sA = NULL;
+    w->cv_y = w->cv_tmp = w->cv_ip = w->cv_ipd = NULL;
+    w->cv_model = NULL;
+    w->cv_n = 0; /* a creation that failed half-way is not reused */
+}
+
+static void free_ida(itg_work *w)
+{
+    if (w->ida)
+        IDAFree(&w->ida);
+    if (w->ida_LS)
+        SUNLinSolFree(w->ida_LS);
+    if (w->ida_A)
+        SUNMatDestroy(w->ida_A);
+    N_Vector *v[] = {&w->ida_y, &w->ida_yp, &w->ida_tmp, &w->ida_id, &w->ida_atol, &w->ida_ip,
+                     &w->ida_ipd};
+    for (size_t i = 0; i < sizeof v / sizeof v[0]; i++)
+        if (*v[i]) {
+            N_VDestroy(*v[i]);
+            *v[i] = NULL;
+        }
+    w->ida = NULL, w->ida_LS = NULL, w->ida_A = NULL;
+    w->ida_n = 0;
+}
+
+void itg_work_free(itg_work *w)
+{
+    if (!w)
+        return;
+    free_cvode(w);
+    free_ida(w);
+    SUNContext_Free(&w->sun);
+    free(w);
+}
+
+/* The structured Newton solve (model.h lin_*) as a SUNDIALS custom matrix
+ * and direct linear solver.  CVODE keeps its own logic for when to
+ * re-evaluate J (jok) and rescales the solution when gamma has moved since
+ * the factorization, exactly as with its dense solver; only the storage and
+ * the elimination are the model's.  The matrix holds J's nonzeros and the
+ * factorization; the linear system function fills them, the solver reads
+ * them. */
+typedef struct lin_mat {
+    const mdl_model *m;
+    double jz[MDL_MAXLIN], f[MDL_MAXLIN];
+} lin_mat;
+
+static SUNMatrix_ID lin_mat_id(SUNMatrix A)
+{
+    (void)A;
+    return SUNMATRIX_CUSTOM;
+}
+
+static void lin_mat_destroy(SUNMatrix A)
+{
+    free(A->content);
+    A->content = NULL;
+    SUNMatFreeEmpty(A);
+}
+
+/* CVODE clones the matrix only for its own linear system function (a saved
+ * J), which CVodeSetJacFn would bring back: this makes that a reported
+ * memory failure instead of a call through a NULL op. */
+static SUNMatrix lin_mat_clone(SUNMatrix A)
+{
+    (void)A;
+    return NULL;
+}
+
+static SUNMatrix lin_mat_new(SUNContext sun)
+{
+    SUNMatrix A = SUNMatNewEmpty(sun);
+    if (!A)
+        return NULL;
+    if (!(A->content = calloc(1, sizeof(lin_mat)))) {
+        SUNMatFreeEmpty(A);
+        return NULL;
+    }
+    A->ops->getid = lin_mat_id;
+    A->ops->clone = lin_mat_clone;
+    A->ops->destroy = lin_mat_destroy;
+    return A;
+}
+
+/* CVLsLinSysFn: A = I - gamma J, as the model's factorization. */
+static int lin_sys(double t, N_Vector y, N_Vector fy, SUNMatrix A, sunbooleantype jok,
+                   sunbooleantype *jcur, double gamma, void *user_data, N_Vector t1, N_Vector t2,
+                   N_Vector t3)
+{
+    (void)t, (void)fy, (void)t1, (void)t2, (void)t3;
+    lin_mat *c = A->content;
+    *jcur = !jok;
+    if (!jok) {
+        int rc = c->m->lin_jac(user_data, N_VGetArrayPointer(y), c->jz);
+        if (rc != 0)
+            return rc;
+    }
+    return c->m->lin_factor(c->jz, gamma, c->f);
+}
+
+static SUNLinearSolver_Type lin_ls_type(SUNLinearSolver S)
+{
+    (void)S;
+    return SUNLINEARSOLVER_DIRECT;
+}
+
+static SUNLinearSolver_ID lin_ls_id(SUNLinearSolver S)
+{
+    (void)S;
+    return SUNLINEARSOLVER_CUSTOM;
+}
+
+static int lin_ls_setup(SUNLinearSolver S, SUNMatrix A)
+{
+    (void)S, (void)A; /* lin_sys() has factored already */
+    return 0;
+}
+
+static int lin_ls_solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, double tol)
+{
+    (void)S, (void)tol;
+    lin_mat *c = A->content;
+    if (x != b)
+        N_VScale(1.0, b, x);
+    c->m->lin_solve(c->f, N_VGetArrayPointer(x));
+    return 0;
+}
+
+static int lin_ls_free(SUNLinearSolver S)
+{
+    SUNLinSolFreeEmpty(S);
+    return 0;
+}
+
+static SUNLinearSolver lin_ls_new(SUNContext sun)
+{
+    SUNLinearSolver S = SUNLinSolNewEmpty(sun);
+    if (!S)
+        return NULL;
+    S->ops->gettype = lin_ls_type;
+    S->ops->getid = lin_ls_id;
+    S->ops->setup = lin_ls_setup;
+    S->ops->solve = lin_ls_solve;
+    S->ops->free = lin_ls_free;
+    return S;
+}
+
+/* Output bookkeeping shared by both drivers: the grid (kmax < 0 when none
+ * is sampled) and the step observer. */
+typedef struct grid {
+    double dt;
+    long k, kmax;
+    itg_sink sink;
+    itg_step step;
+    void *data;
+} grid;
+
+/* The step observer's view of the last step: the solver's interpolant and
+ * its derivative (for the DAE, the derivative of the differential states'
+ * polynomials: the algebraic ones are outside the error test, so a rate
+ * formed from them inside a step is not the rate of the states). */
+typedef struct interp_data {
+    void *mem;
+    int is_dae;
+    N_Vector v, vd;
+    int n;
+} interp_data;
+
+static int interp(void *idata, double t, double *y, double *yp)
+{
+    interp_data *d = idata;
+    int (*dky)(void *, double, int, N_Vector) = d->is_dae ? IDAGetDky : CVodeGetDky;
+    if (dky(d->mem, t, 0, d->v) < 0 || dky(d->mem, t, 1, d->vd) < 0)
+        return -1;
+    memcpy(y, N_VGetArrayPointer(d->v), (size_t)d->n * sizeof(double));
+    memcpy(yp, N_VGetArrayPointer(d->vd), (size_t)d->n * sizeof(double));
+    return 0;
+}
+
+/* The explicit start's substeps: linear between their ends. */
+typedef struct linear_data {
+    const double *y0, *y1;
+    double t0, h;
+    int n;
+} linear_data;
+
+static int linear_interp(void *idata, double t, double *y, double *yp)
+{
+    const linear_data *d = idata;
+    double wgt = (t - d->t0) / d->h;
+    for (int i = 0; i < d->n; i++) {
+        y[i] = d->y0[i] + wgt * (d->y1[i] - d->y0[i]);
+        yp[i] = (d->y1[i] - d->y0[i]) / d->h;
+    }
+    return 0;
+}
+
+/* The observer's failure is the interpolant's (met_point), not memory. */
+static int observe(grid *g, double t, const double *y, const double *yp, itg_interp f,
+                   void *idata, char *err, size_t errlen)
+{
+    if (!g->step || g->step(g->data, t, y, yp, f, idata) == 0)
+        return 0;
+    snprintf(err, errlen, "evaluating the solution for the metrics failed near t = %.6g s", t);
+    return ITG_FAIL;
+}
+
+static double grid_t(const grid *g, long k) { return (double)k * g->dt; }
+
+/* In one-step mode the solvers' own step limit (per call) never trips, so
+ * the drivers count steps themselves, across pieces. */
+typedef struct budget {
+    long used, max;
+} budget_t;
+
+/* A tiny slack so that a grid point that equals a piece end up to rounding
+ * is taken in the piece that ends there. */
+static int grid_due(const grid *g, double tcur)
+{
+    return g->k <= g->kmax && grid_t(g, g->k) <= tcur + 1e-12 * fmax(1.0, tcur);
+}
+
+static int run_cvode(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *y0,
+                     const itg_opts *o, grid *g, budget_t *budget, itg_stats *st, char *err,
+                     size_t errlen)
+{
+    int rc = ITG_OK;
+    int n = m->n;
+    if (!w->cvode || w->cv_n != n || w->cv_plain != o->plain_vec) {
+        free_cvode(w);
+        w->cv_y = N_VNew_Serial(n, w->sun);
+        w->cv_tmp = N_VNew_Serial(n, w->sun);
+        w->cv_ip = N_VNew_Serial(n, w->sun);
+        w->cv_ipd = N_VNew_Serial(n, w->sun);
+        if (!w->cv_y || !w->cv_tmp || !w->cv_ip || !w->cv_ipd)
+            return ITG_ENOMEM;
+        /* Fused vector operations: without them CVodeGetDky's linear
+         * combination of the Nordsieck columns runs as a chain of
+         * N_VLinearSum calls, and sampling the 2001 grid points cost a third
+         * of the run (callgrind). CVODE clones its work vectors from y. */
+        N_Vector vs[] = {w->cv_y, w->cv_tmp, w->cv_ip, w->cv_ipd};
+        for (size_t i = 0; i < sizeof vs / sizeof vs[0]; i++) {
+            N_VEnableFusedOps_Serial(vs[i], SUNTRUE);
+            if (!o->plain_vec)
+                vec_tune(vs[i]); /* vec.h: the library's kernels are -O0 */
+        }
+        w->cvode = CVodeCreate(CV_BDF, w->sun);
+        w->cv_A = SUNDenseMatrix(n, n, w->sun);
+        w->cv_LS = SUNLinSol_Dense(w->cv_y, w->cv_A, w->sun);
+        w->cv_sA = lin_mat_new(w->sun);
+        w->cv_sLS = lin_ls_new(w->sun);
+        if (!w->cvode || !w->cv_A || !w->cv_LS || !w->cv_sA || !w->cv_sLS)
+            return ITG_ENOMEM;
+        memcpy(N_VGetArrayPointer(w->cv_y), y0, (size_t)n * sizeof(double));
+        TRY(CVodeInit(w->cvode, m->rhs, 0.0, w->cv_y));
+        TRY(CVodeSetErrHandlerFn(w->cvode, quiet_errors, NULL));
+        w->cv_n = n;
+        w->cv_plain = o->plain_vec;
+    }
+    void *cv = w->cvode;
+    /* Attaching a linear solver allocates CVODE's interface memory anew, so
+     * it happens only when the model or the choice changes.  Never call
+     * CVodeSetJacFn with the structured solver attached: it replaces the
+     * linear system function with CVODE's own, which needs a dense matrix. */
+    int structured = m->lin_jac && m->lin_factor && m->lin_solve && !o->dense_lin;
+    if (w->cv_model != m || w->cv_structured != structured) {
+        w->cv_model = NULL;
+        if (structured) {
+            ((lin_mat *)w->cv_sA->content)->m = m;
+            TRY(CVodeSetLinearSolver(cv, w->cv_sLS, w->cv_sA));
+            TRY(CVodeSetLinSysFn(cv, lin_sys));
+        } else {
+            TRY(CVodeSetLinearSolver(cv, w->cv_LS, w->cv_A));
+            TRY(CVodeSetJacFn(cv, m->jac));
+        }
+        w->cv_model = m;
+        w->cv_structured = structured;
+    }
+    double *y = N_VGetArrayPointer(w->cv_y), *tmp = N_VGetArrayPointer(w->cv_tmp);
+    memcpy(y, y0, (size_t)n * sizeof(double));
+
+    double edges[2], ends[3];
+    int ne = inp_edges(ctx->u, 0.0, o->t_end, edges), np = 0;
+    for (int i = 0; i < ne; i++)
+        ends[np++] = edges[i];
+    ends[np++] = o->t_end;
+
+    interp_data ip = {cv, 0, w->cv_ip, w->cv_ipd, n};
+    double t0 = 0.0;
+    for (int piece = 0; piece < np; piece++) {
+        double tb = ends[piece];
+        ctx->tin = 0.5 * (t0 + tb);
+        if ((rc = observe(g, t0, y, NULL, NULL, NULL, err, errlen)) != 0)
+            goto fail;
+        TRY(CVodeReInit(cv, t0, w->cv_y));
+        TRY(CVodeSStolerances(cv, o->rtol, o->atol));
+        TRY(CVodeSetUserData(cv, ctx));
+        TRY(CVodeSetStopTime(cv, tb));
+        for (;;) {
+            double tcur = t0;
+            int flag = CVode(cv, tb, w->cv_y, &tcur, CV_ONE_STEP);
+            if (++budget->used > budget->max) {
+                snprintf(err, errlen, "more than %ld steps (stalled at t = %.6g s)", budget->max,
+                         tcur);
+                rc = ITG_FAIL;
+                goto fail;
+            }
+            if (flag < 0) {
+                char *name = CVodeGetReturnFlagName(flag); /* malloc'd in SUNDIALS 6 */
+                snprintf(err, errlen, "CVode failed at t = %.6g s: %s", tcur, name ? name : "?");
+                free(name);
+                rc = ITG_FAIL;
+                goto fail;
+            }
+            while (grid_due(g, tcur)) {
+                double tk = fmin(grid_t(g, g->k), tcur);
+                TRY(CVodeGetDky(cv, tk, 0, w->cv_tmp));
+                if (g->sink(g->data, grid_t(g, g->k), tmp) != 0) {
+                    snprintf(err, errlen, "output sink failed");
+                    rc = ITG_ENOMEM;
+                    goto fail;
+                }
+                g->k++;
+            }
+            /* no derivative at the step end: the model's rates from y */
+            if ((rc = observe(g, tcur, y, NULL, interp, &ip, err, errlen)) != 0)
+                goto fail;
+            if (flag == CV_TSTOP_RETURN || tcur >= tb)
+                break;
+        }
+        long nst = 0, nfe = 0, nje = 0, nfeLS = 0;
+        CVodeGetNumSteps(cv, &nst);
+        CVodeGetNumRhsEvals(cv, &nfe);
+        CVodeGetNumJacEvals(cv, &nje);
+        CVodeGetNumLinRhsEvals(cv, &nfeLS);
+        st->steps += nst;
+        st->rhs_calls += nfe + nfeLS;
+        st->jac_evals += nje;
+        st->pieces++;
+        t0 = tb;
+    }
+fail:
+    return rc;
+}
+
+static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *y0,
+                   const itg_opts *o, grid *g, budget_t *budget, itg_stats *st, char *err,
+                     size_t errlen)
+{
+    int rc = ITG_OK;
+    int n = m->n;
+    if (!w->ida || w->ida_n != n || w->ida_plain != o->plain_vec) {
+        free_ida(w);
+        N_Vector *v[] = {&w->ida_y, &w->ida_yp, &w->ida_tmp, &w->ida_id, &w->ida_atol, &w->ida_ip,
+                     &w->ida_ipd};
+        for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) {
+            if (!(*v[i] = N_VNew_Serial(n, w->sun)))
+                return ITG_ENOMEM;
+            N_VEnableFusedOps_Serial(*v[i], SUNTRUE); /* as for CVODE above */
+            if (!o->plain_vec)
+                vec_tune(*v[i]);
+        }
+        w->ida = IDACreate(w->sun);
+        w->ida_A = SUNDenseMatrix(n, n, w->sun);
+        w->ida_LS = SUNLinSol_Dense(w->ida_y, w->ida_A, w->sun);
+        if (!w->ida || !w->ida_A || !w->ida_LS)
+            return ITG_ENOMEM;
+        N_VConst(0.0, w->ida_y);
+        N_VConst(0.0, w->ida_yp);
+        TRY(IDAInit(w->ida, m->res, 0.0, w->ida_y, w->ida_yp));
+        TRY(IDASetLinearSolver(w->ida, w->ida_LS, w->ida_A));
+        TRY(IDASetErrHandlerFn(w->ida, quiet_errors, NULL));
+        TRY(IDARootInit(w->ida, m->nroots, m->roots));
+        double *id = N_VGetArrayPointer(w->ida_id);
+        for (int i = 0; i < n; i++)
+            id[i] = i < m->ndiff ? 1.0 : 0.0;
+        TRY(IDASetId(w->ida, w->ida_id));
+        TRY(IDASetSuppressAlg(w->ida, SUNTRUE));
+        /* Where u crosses zero, Newton on the cube converges only linearly
+         * (rate 2/3 from a far predictor); with IDA's default 4 iterations
+         * every try fails, the step shrinks, and a smaller step makes the
+         * cube's root smaller still: a stall.  Measured over rtol 1e-8..1e-4
+         * and atol 1e-9..1e-6: 4 iterations stall at about half the settings,
+         * 10 at none, 30 at none (and fewer steps); see tests/unit_model.c. */
+        TRY(IDASetMaxNonlinIters(w->ida, 30));
+        w->ida_n = n;
+        w->ida_plain = o->plain_vec;
+    }
+    void *ida = w->ida;
+    double *y = N_VGetArrayPointer(w->ida_y), *yp = N_VGetArrayPointer(w->ida_yp);
+    double *tmp = N_VGetArrayPointer(w->ida_tmp), *atol = N_VGetArrayPointer(w->ida_atol);
+    memcpy(y, y0, (size_t)n * sizeof(double));
+    for (int i = 0; i < n; i++)
+        /* Algebraic unknowns are out of the error test, but Newton's
+         * convergence test weighs them too: a cube root of a force
+         * residual is only resolved to about the cube root of its
+         * tolerance. */
+        atol[i] = i < m->ndiff ? o->atol : fmax(o->atol, 1e-6);
+
+    double edges[2], ends[3];
+    int ne = inp_edges(ctx->u, 0.0, o->t_end, edges), np = 0;
+    for (int i = 0; i < ne; i++)
+        ends[np++] = edges[i];
+    ends[np++] = o->t_end;
+    if (m->init_branches)
+        m->init_branches(ctx, 0.0, y);
+
+    interp_data ip = {ida, 1, w->ida_ip, w->ida_ipd, n};
+    double t0 = 0.0;
+    /* bridge: this restart follows an IDA failure (below); streak: how many
+     * bridges in a row IDA got less than 2 us past, which doubles the
+     * explicit span each time (up to 64 us: a muscle held near isometric). */
+    int piece = 0, bridges = 0, bridge = 0, streak = 0;
+    while (piece < np) {
+        double tb = ends[piece];
+        ctx->tin = 0.5 * (t0 + tb);
+        if (m->consistent(ctx, t0, y, yp) != 0) {
+            snprintf(err, errlen, "no consistent state at t = %.6g s", t0);
+            rc = ITG_FAIL;
+            goto fail;
+        }
+        if ((rc = observe(g, t0, y, yp, NULL, NULL, err, errlen)) != 0)
+            goto fail;
+        /* Grid points at t0 itself (the first one) come from the state. */
+        while (grid_due(g, t0)) {
+            if (g->sink(g->data, grid_t(g, g->k), y) != 0) {
+                snprintf(err, errlen, "output sink failed");
+                rc = ITG_ENOMEM;
+                goto fail;
+            }
+            g->k++;
+        }
+        /* An explicit start where the DAE cannot leave rest, or a bridge
+         * (model.h); grid points inside are linear between substeps 0.1 us
+         * apart.  Substeps count against the step budget. */
+        double umin = bridge ? m->bridge_u : m->start_u;
+        int maxsub = bridge ? 20 << streak : 20;
+        for (int sub = 0; m->slowest && sub < maxsub && m->slowest(ctx, y) < umin && t0 < tb;
+             sub++) {
+            if (++budget->used > budget->max) {
+                snprintf(err, errlen, "more than %ld steps (stalled at t = %.6g s)", budget->max,
+                         t0);
+                rc = ITG_FAIL;
+                goto fail;
+            }
+            double h = fmin(1e-7, tb - t0), prev[MDL_MAXN];
+            memcpy(prev, y, (size_t)n * sizeof(double));
+            if (m->start_step(ctx, t0, y, h) != 0) {
+                snprintf(err, errlen, "explicit start failed at t = %.6g s", t0);
+                rc = ITG_FAIL;
+                goto fail;
+            }
+            while (grid_due(g, t0 + h)) {
+                double wgt = (grid_t(g, g->k) - t0) / h;
+                for (int i = 0; i < n; i++)
+                    tmp[i] = prev[i] + wgt * (y[i] - prev[i]);
+                if (g->sink(g->data, grid_t(g, g->k), tmp) != 0) {
+                    snprintf(err, errlen, "output sink failed");
+                    rc = ITG_ENOMEM;
+                    goto fail;
+                }
+                g->k++;
+            }
+            linear_data ld = {prev, y, t0, h, n};
+            if ((rc = observe(g, t0 + h, y, NULL, linear_interp, &ld, err, errlen)) != 0)
+                goto fail;
+            t0 += h;
+            st->rhs_calls += 5; /* four stages and the consistent end */
+        }
+        bridge = 0;
+        if (t0 >= tb) { /* the substeps reached the piece's end */
+            piece++;
+            continue;
+        }
+        m->consistent(ctx, t0, y, yp);
+        TRY(IDAReInit(ida, t0, w->ida_y, w->ida_yp));
+        TRY(IDASVtolerances(ida, o->rtol, w->ida_atol));
+        TRY(IDASetUserData(ida, ctx));
+        TRY(IDASetStopTime(ida, tb));
+        double tcur = t0;
+        int flag, refix = 0;
+        for (;;) {
+            flag = IDASolve(ida, tb, &tcur, w->ida_y, w->ida_yp, IDA_ONE_STEP);
+            if (++budget->used > budget->max) {
+                snprintf(err, errlen, "more than %ld steps (stalled at t = %.6g s)", budget->max,
+                         tcur);
+                rc = ITG_FAIL;
+                goto fail;
+            }
+            /* A muscle velocity u crossing zero fast: u ~ cbrt(t - t0) has an
+             * infinite slope there, and at tight tolerances IDA's corrector
+             * cannot step across (measured: IDA_CONV_FAIL at rtol 1e-8, 1 deg,
+             * a 0.2 ms pulse; at 5 deg and rtol 1e-8 with |u| = 0.012).  IDA
+             * returns the last good state; when some active |u| is below the
+             * model's bridge_u there, explicit substeps carry the states on
+             * until it is above (at most 2 us, doubled while IDA keeps failing
+             * within 2 us) and IDA restarts behind them. */
+            if ((flag == IDA_CONV_FAIL || flag == IDA_ERR_FAIL) && m->slowest &&
+                m->slowest(ctx, y) < m->bridge_u && bridges < 1000 && tcur > t0) {
+                bridges++;
+                bridge = 1;
+                break;
+            }
+            if (flag < 0) {
+                char *name = IDAGetReturnFlagName(flag); /* malloc'd in SUNDIALS 6 */
+                snprintf(err, errlen, "IDASolve failed at t = %.6g s: %s", tcur, name ? name : "?");
+                free(name);
+                rc = ITG_FAIL;
+                goto fail;
+            }
+            while (grid_due(g, tcur)) {
+                double tk = fmin(grid_t(g, g->k), tcur);
+                TRY(IDAGetDky(ida, tk, 0, w->ida_tmp));
+                if (g->sink(g->data, grid_t(g, g->k), tmp) != 0) {
+                    snprintf(err, errlen, "output sink failed");
+                    rc = ITG_ENOMEM;
+                    goto fail;
+                }
+                g->k++;
+            }
+            /* y' from IDA: the polynomial's derivative at tcur */
+            if ((rc = observe(g, tcur, y, yp, interp, &ip, err, errlen)) != 0)
+                goto fail;
+            if (flag == IDA_ROOT_RETURN || flag == IDA_TSTOP_RETURN || tcur >= tb)
+                break;
+            if (m->fix_branches && m->fix_branches(ctx, y) > 0) {
+                refix = 1; /* a crossing no root reported (model_reduced.c) */
+                break;
+            }
+        }
+        long nst = 0, nre = 0, nje = 0, nreLS = 0;
+        IDAGetNumSteps(ida, &nst);
+        IDAGetNumResEvals(ida, &nre);
+        IDAGetNumJacEvals(ida, &nje);
+        IDAGetNumLinResEvals(ida, &nreLS);
+        st->steps += nst;
+        st->rhs_calls += nre + nreLS;
+        st->jac_evals += nje;
+        st->pieces++;
+        if (flag == IDA_ROOT_RETURN) {
+            int found[MDL_MAXROOTS] = {0};
+            TRY(IDAGetRootInfo(ida, found));
+            m->switch_branch(ctx, found);
+            t0 = tcur; /* restart the same piece from the root */
+            continue;
+        }
+        if (flag < 0 || refix) {
+            if (flag < 0) /* IDA got less than 2 us past the last bridge */
+                streak = tcur - t0 < 2e-6 ? (streak < 5 ? streak + 1 : 5) : 0;
+            t0 = tcur; /* bridge the crossing, or restart on the right branch */
+            continue;
+        }
+        t0 = tb;
+        piece++;
+    }
+fail:
+    return rc;
+}
+
+int itg_run(itg_work *w, const mdl_model *model, mdl_ctx *ctx, const double *y0,
+            const itg_opts *o, const itg_output *out, itg_stats *st, char *err, size_t errlen)
+{
+    grid g = {o->dt, 0, out->grid ? (long)floor(o->t_end / o->dt * (1.0 + 1e-12)) : -1,
+              out->grid, out->step, out->data};
+    memset(st, 0, sizeof *st);
+    err[0] = '\0';
+    if (model->n > MDL_MAXN) {
+        snprintf(err, errlen, "model %s has more than %d unknowns", model->name, MDL_MAXN);
+        return ITG_ESETUP;
+    }
+    budget_t budget = {0, o->max_steps > 0 ? o->max_steps : 50000};
+    int rc = model->is_dae ? run_ida(w, model, ctx, y0, o, &g, &budget, st, err, errlen)
+                           : run_cvode(w, model, ctx, y0, o, &g, &budget, st, err, errlen);
+    if (rc == ITG_OK && g.k <= g.kmax) {
+        snprintf(err, errlen, "integration ended before the last output time");
+        rc = ITG_FAIL;
+    }
+    return rc;
+}
+
+const char *itg_strerror(int code)
+{
+    switch (code) {
+    case ITG_OK: return "ok";
+    case ITG_FAIL: return "solver failed";
+    case ITG_ENOMEM: return "out of memory";
+    case ITG_ESETUP: return "solver setup failed";
+    default: return "unknown error";
+    }
+}
