@@ -112,12 +112,18 @@ $(BUILD)/obj/%.o: %.c $(BUILD)/.flags
 	@$(CC) $(CPPFLAGS) $(CFLAGS_ALL) -c $< -o $@
 
 # The commit is baked into a few objects only, so a new commit recompiles
-# those: the runner writes it into study.json, and the engine id (version,
-# short commit, "-dirty" for uncommitted changes to tracked files) goes into
+# those: the runner writes it into study.json, and the engine id goes into
 # the job key, the results records and the shard manifest, so that results
-# of different builds never mix on --resume or merge.
-ENGINE_ID := $(VERSION)+$(shell git rev-parse --short=8 HEAD 2>/dev/null || echo unknown)$(shell git diff --quiet HEAD -- 2>/dev/null || echo -dirty)
-ENGINE_OBJ := $(addprefix $(BUILD)/obj/src/,run/runner.o job/jobkey.o run/merge.o run/shard.o run/mpi/farm.o)
+# of different builds never mix on --resume or merge.  The id is
+# VERSION+COMMIT.SRCHASH: the short commit says where a build came from, and
+# the hash of every source file and this Makefile (their contents in path
+# order) changes whenever the computation can, committed or not, with or
+# without git (a dirty flag could not tell two modified trees apart).
+# tests/cli_engine.sh recomputes the hash.
+ENGINE_SRC := $(shell find src render -name '*.[ch]' | LC_ALL=C sort) Makefile
+SRC_HASH := $(shell cat $(ENGINE_SRC) | sha256sum | cut -c1-8)
+ENGINE_ID := $(VERSION)+$(shell git rev-parse --short=8 HEAD 2>/dev/null || echo unknown).$(SRC_HASH)
+ENGINE_OBJ := $(addprefix $(BUILD)/obj/src/,run/runner.o job/jobkey.o run/merge.o run/shard.o run/mpi/farm.o cli/main.o)
 $(BUILD)/obj/src/run/runner.o: $(BUILD)/.commit
 $(BUILD)/obj/src/run/runner.o: CPPFLAGS += -DSAC_GIT_COMMIT='"$(GIT_COMMIT)"'
 $(ENGINE_OBJ): $(BUILD)/.commit

@@ -73,6 +73,9 @@ check "params lists Vmax with unit" 'grep -q "^Vmax .*5689 .*deg/s" "$tmp/p"'
 check "params prints residuals" 'grep -q "ltc = lts + ln(ks/ktl)/(kte G)" "$tmp/p"'
 check "params shows derived Bg_reduced" 'grep -q "^Bg_reduced .*0.1358" "$tmp/p"'
 "$S" params --set Bpm=0.1 | grep -q "^Bg_reduced .*0.2158"; check "Bg_reduced follows Bpm" '[ $? = 0 ]'
+"$S" params --set M=16 >"$tmp/p16"
+check "a set value is labelled set, with the table's value" 'grep -q "^M  *16  *g  *set (Table 4.1: 0.748)" "$tmp/p16"'
+check "an unset value keeps its source" 'grep -q "^Fmax  *100  *gt  *Table 4.1 " "$tmp/p16"'
 
 echo "cli_simulate: $pass passed, $fail failed"
 [ $fail = 0 ]

@@ -239,7 +239,7 @@ static void test_shards(void)
     CHECK(shard_owns(&none, 12345), "not sharded: every job");
 }
 
-/* The engine id names the build: version, commit, dirty flag. */
+/* The engine id names the build: version, commit, source hash. */
 static void test_engine_id(void)
 {
     const char *id = key_engine_id();
@@ -252,8 +252,11 @@ static void test_engine_id(void)
             k++;
         CHECK(id[nv] == '+' && (k == 8 || !strncmp(id + nv + 1, "unknown", 7)),
               "the engine id '%s' is VERSION+<8 hex>", id);
-        CHECK(!id[nv + 1 + k] || !strcmp(id + nv + 1 + k, "-dirty"),
-              "the engine id '%s' ends with the commit or -dirty", id);
+        if (!k)
+            k = 7; /* "unknown" */
+        const char *h = id + nv + 1 + k;
+        CHECK(h[0] == '.' && strlen(h + 1) == 8 && strspn(h + 1, "0123456789abcdef") == 8,
+              "the engine id '%s' ends with '.' and the 8-hex source hash", id);
     }
 }
 

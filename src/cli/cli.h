@@ -1,6 +1,7 @@
 /* cli.h - the subcommands of build/saccade, one function each.
  * Each returns the process exit status: 0 ok, 1 a run with failures,
- * 2 bad arguments or input. */
+ * 2 bad arguments or input.  main() turns a failed write of standard output
+ * (a full disk: fflush/fclose fail) into status 3 with a message. */
 #ifndef CLI_CLI_H
 #define CLI_CLI_H
 

@@ -112,15 +112,24 @@ int cli_params(int argc, char **argv)
     size_t n;
     const prm_info *t = prm_table(&n);
     printf("%-11s %12s  %-11s %-38s %s\n", "key", "value", "unit", "source", "meaning");
+    /* a value --set changed is no longer the source's: say so, with the
+     * source's value beside it */
+    sim_config table;
+    sim_config_defaults(&table);
     for (size_t i = 0; i < n; i++) {
-        double v = prm_get(p, &t[i]);
+        double v = prm_get(p, &t[i]), v0 = prm_get(&table.prm[0], &t[i]);
         const char *note = "";
+        char src[96];
+        if (v == v0 || (isnan(v) && isnan(v0)))
+            snprintf(src, sizeof src, "%s", t[i].source);
+        else
+            snprintf(src, sizeof src, "set (%s: %.6g)", t[i].source, v0);
         if (!strcmp(t[i].key, "Bg_reduced") && !p->bg_reduced_set) {
             v = p->Bg_red_eff;
             note = " [derived: Bg + 2 Bpm]";
         }
-        printf("%-11s %12.6g  %-11s %-38s %s%s\n", t[i].key, v, t[i].unit, t[i].source,
-               t[i].meaning, note);
+        printf("%-11s %12.6g  %-11s %-38s %s%s\n", t[i].key, v, t[i].unit, src, t[i].meaning,
+               note);
     }
     printf("%-11s %12.6g  %-11s %-38s %s\n", "G", p->G, "deg/cm", "derived: 180/(pi r)",
            "cm of muscle path to deg");

@@ -1,6 +1,11 @@
 /* main.c - build/saccade: dispatch to the subcommands. */
 #include "cli/cli.h"
 
+#ifndef SAC_ENGINE_ID
+#define SAC_ENGINE_ID SAC_VERSION
+#endif
+
+#include <errno.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -36,6 +41,25 @@ static const command commands[] = {
     {"merge", cli_merge},
 };
 
+/* Standard output is buffered: a full disk or a closed pipe shows only when
+ * it is flushed, so a command that printed "successfully" into /dev/full
+ * must not exit 0.  EPIPE is quiet (a reader such as head went away). */
+static int finish(int status)
+{
+    errno = 0;
+    int bad = ferror(stdout);
+    if (fflush(stdout) != 0)
+        bad = 1;
+    if (fclose(stdout) != 0)
+        bad = 1;
+    if (bad) {
+        if (errno != EPIPE)
+            cli_error("cannot write standard output: %s", errno ? strerror(errno) : "a write failed (disk full?)");
+        return status ? status : 3;
+    }
+    return status;
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 2) {
@@ -44,15 +68,16 @@ int main(int argc, char **argv)
     }
     if (!strcmp(argv[1], "--help") || !strcmp(argv[1], "-h") || !strcmp(argv[1], "help")) {
         fputs(usage, stdout);
-        return 0;
+        return finish(0);
     }
     if (!strcmp(argv[1], "--version")) {
-        printf("saccade %s\n", SAC_VERSION);
-        return 0;
+        /* the engine id says which results a build may reuse (jobkey.h) */
+        printf("saccade %s (engine %s)\n", SAC_VERSION, SAC_ENGINE_ID);
+        return finish(0);
     }
     for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
         if (!strcmp(argv[1], commands[i].name))
-            return commands[i].fn(argc - 1, argv + 1);
+            return finish(commands[i].fn(argc - 1, argv + 1));
     cli_error("unknown command '%s' (see saccade --help)", argv[1]);
     return 2;
 }

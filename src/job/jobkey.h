@@ -51,9 +51,11 @@ void key_add(key_state *st, const void *p, size_t n);
 uint64_t key_final(const key_state *st);
 
 /* The engine id: SAC_VERSION "+" the build's short git commit (8 hex
- * digits), "-dirty" when the tree had uncommitted changes to tracked files
- * ("0.1.0+1234abcd-dirty", at most 23 characters), or SAC_VERSION alone in a
- * build without it.  It enters every job key and names the engine in the
+ * digits, "unknown" without git) "." the first 8 hex digits of the SHA-256
+ * of every source file and the Makefile ("0.1.0+1234abcd.5f3a9c01", at most
+ * 23 characters; the Makefile computes it), or SAC_VERSION alone in a build
+ * without it.  The hash changes with any change that can change a result,
+ * committed or not.  It enters every job key and names the engine in the
  * results records and the shard manifests, so that results of different
  * builds never mix.  Static string. */
 const char *key_engine_id(void);
