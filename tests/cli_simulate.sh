@@ -77,5 +77,13 @@ check "params shows derived Bg_reduced" 'grep -q "^Bg_reduced .*0.1358" "$tmp/p"
 check "a set value is labelled set, with the table's value" 'grep -q "^M  *16  *g  *set (Table 4.1: 0.748)" "$tmp/p16"'
 check "an unset value keeps its source" 'grep -q "^Fmax  *100  *gt  *Table 4.1 " "$tmp/p16"'
 
+# a tiny globe inertia is a stiff globe mode (tau = Jg/Bg_reduced = 0.7 ns):
+# the explicit substeps that start the reduced model from rest must stay
+# stable there (they gave a 1.2e8 deg/s spike reported as ok); the peak
+# velocity tends to its Jg -> 0 limit
+pv() { "$S" simulate --model reduced --set Jg="$1" | awk -F, 'NR == 2 {print $4}'; }
+v10=$(pv 1e-10); v8=$(pv 1e-8)
+check "reduced model, Jg = 1e-10: peak velocity $v10 within 1 % of Jg = 1e-8's $v8" \
+    'awk -v a="$v10" -v b="$v8" "BEGIN {exit !(a > 0 && b > 0 && (a - b) / b < 0.01 && (b - a) / b < 0.01)}"'
 echo "cli_simulate: $pass passed, $fail failed"
 [ $fail = 0 ]

@@ -127,9 +127,28 @@ static double slowest(const mdl_ctx *ctx, const double *y)
     return v;
 }
 
+static int rk4_step(const mdl_ctx *ctx, double t, double *y, double h);
+
+/* Explicit substeps must stay inside RK4's stability interval for the
+ * globe's own mode, dtheta' ~ -(Bg_reduced/Jg) dtheta, of time constant
+ * 0.44 ms with Table 4.1, far longer than the 0.1 us substeps; with a tiny
+ * inertia (Jg = 1e-10: 0.74 ns) a 0.1 us step is 135 time constants, far
+ * outside the interval, and the result was a one-sample spike of 1.2e8
+ * deg/s reported as ok.  Each substep is split so that h Bg_reduced/Jg <= 0.5. */
+static int start_step(const mdl_ctx *ctx, double t, double *y, double h)
+{
+    const prm_values *p = ctx->p;
+    double hs = 0.5 * p->Jg / p->Bg_red_eff;
+    int n = h > hs ? (int)ceil(h / hs) : 1;
+    for (int i = 0; i < n; i++)
+        if (rk4_step(ctx, t + i * (h / n), y, h / n) != 0)
+            return 1;
+    return 0;
+}
+
 /* One classical Runge-Kutta step of the differential states, with u solved
  * from them at every stage; y is left consistent. */
-static int start_step(const mdl_ctx *ctx, double t, double *y, double h)
+static int rk4_step(const mdl_ctx *ctx, double t, double *y, double h)
 {
     double k[4][8], z[8], yp[8];
     static const double c[4] = {0.0, 0.5, 0.5, 1.0};
