@@ -459,6 +459,13 @@ static void test_prefix(void)
         if (n == 4096)
             err4096 = e;
     }
+    size_t ns[32], k = sens_sobol_prefixes(4096, ns, 32);
+    CHECK(k == 7 && ns[0] == 64 && ns[5] == 2048 && ns[6] == 4096, "prefixes of 4096: %zu", k);
+    k = sens_sobol_prefixes(1000, ns, 32);
+    CHECK(k == 5 && ns[3] == 512 && ns[4] == 1000, "prefixes of 1000: %zu", k);
+    k = sens_sobol_prefixes(64, ns, 32);
+    CHECK(k == 1 && ns[0] == 64 && sens_sobol_prefixes(10, ns, 32) == 1 && ns[0] == 10, "prefixes of 64, 10");
+    CHECK(sens_sobol_prefixes(4096, ns, 2) == 7 && ns[1] == 128, "prefixes, short buffer");
     CHECK(err4096 < err64 / 4, "ST error at 4096 (%.4f) not well below that at 64 (%.4f)", err4096,
           err64);
     free(y);

@@ -399,3 +399,14 @@ done:
     gsl_rng_free(rng);
     return rc;
 }
+
+size_t sens_sobol_prefixes(size_t N, size_t *out, size_t max)
+{
+    size_t k = 0;
+    for (size_t n = 64; n < N; n *= 2, k++)
+        if (k < max)
+            out[k] = n;
+    if (k < max)
+        out[k] = N;
+    return k + 1;
+}

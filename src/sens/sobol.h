@@ -162,4 +162,9 @@ void sens_sobol_result_free(sens_sobol_result *r);
 int sens_sobol_analyze(size_t D, int second_order, const double *y, size_t n_base,
                        const sens_opts *opts, sens_sobol_result *r);
 
+/* The base-row counts of the convergence figure: 64, 128, .. (powers of
+ * two below N), then N itself; just N when N <= 64.  Writes up to max into
+ * out and returns how many there are (at most 25 for N <= 2^24). */
+size_t sens_sobol_prefixes(size_t N, size_t *out, size_t max);
+
 #endif
