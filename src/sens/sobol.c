@@ -221,16 +221,18 @@ static void result_reset(sens_sobol_result *r)
 enum { T_A, T_B, T_AA, T_BB, T_FIRST };
 
 /* Indices from the sums s of the terms over n rows: out[j] S1, out[D + j]
- * ST, out[2D + p] S2 of pair p.  V = 0 gives NaN (0 / 0), except that the
- * numerators of inert parameters are exact zeros and stay 0. */
+ * ST, out[2D + p] S2 of pair p.  V = 0 (a resample of rows that all have
+ * fA = fB) gives NaN, which the interval leaves out.  An inert parameter's
+ * S1 and ST numerators are sums of exact zeros, so nothing needs setting
+ * here (tests/unit_sens.c checks the 0.0); its S2 does (sobol.h). */
 static void indices_from_sums(const double *s, double n, size_t D, size_t npair,
                               const unsigned char *inert, double *out)
 {
     double m = (s[T_A] + s[T_B]) / (2 * n);
     double V = (s[T_AA] + s[T_BB]) / (2 * n) - m * m;
     for (size_t j = 0; j < D; j++) {
-        out[j] = inert[j] ? 0.0 : s[T_FIRST + j] / n / V;
-        out[D + j] = inert[j] ? 0.0 : s[T_FIRST + D + j] / (2 * n) / V;
+        out[j] = s[T_FIRST + j] / n / V;
+        out[D + j] = s[T_FIRST + D + j] / (2 * n) / V;
     }
     if (!npair)
         return;
