@@ -141,6 +141,7 @@ uint64_t key_job(const sim_config *c)
     h = put_int(h, in->initial);
     h = put_double(h, in->width_error);
     h = put_double(h, in->height_error);
+    h = put_double(h, in->start);
     h = put_str(h, "time-solver");
     h = put_double(h, c->t_end);
     h = put_double(h, c->dt);

@@ -121,7 +121,7 @@ static double landing_error(double width, void *data)
     if (integrate(r, width, NULL) != 0)
         return NAN;
     double land = isnan(r->met.theta_end) ? r->met.final_position : r->met.theta_end;
-    return land - r->c->input.amplitude;
+    return land - (r->c->input.start + r->c->input.amplitude);
 }
 
 static int match_width(run_state *r, double *width)
@@ -188,13 +188,25 @@ int sim_run(const sim_config *c, int model, sim_result *res, trj_traj *traj)
     const inp_config *in = &c->input;
     r.u = (inp_pulse){in->pulse_onset, in->pulse_onset + in->pulse_width, p->a0, in->pulse_ag,
                       in->pulse_ant, in->step_ag, in->step_ant, p->tau_act, p->tau_deact};
+    double hold = in->start + in->amplitude; /* the final position */
+    if (in->start != 0.0) { /* the levels before the pulse hold the start */
+        double ag, ant;
+        if (eq_hold_levels(p, in->start, &ag, &ant) != EQ_OK) {
+            res->status = SIM_FAILEQUIL;
+            snprintf(res->message, sizeof res->message, "no levels hold the start %g deg",
+                     in->start);
+            goto done;
+        }
+        r.u.pre_ag = ag - p->a0;
+        r.u.pre_ant = ant - p->a0;
+    }
     if (isnan(in->step_ag) && isnan(in->step_ant)) {
         double ag, ant;
-        if (eq_step_levels(p, in->amplitude, &ag, &ant) != EQ_OK) {
+        if (eq_hold_levels(p, hold, &ag, &ant) != EQ_OK) {
             res->status = SIM_FAILEQUIL;
             snprintf(res->message, sizeof res->message,
                      "no step levels hold %g deg (reciprocal innervation within [0, 1])",
-                     in->amplitude);
+                     hold);
             goto done;
         }
         r.u.step_ag = ag;
@@ -203,11 +215,11 @@ int sim_run(const sim_config *c, int model, sim_result *res, trj_traj *traj)
         /* one level given: the other is the one that holds the target with it */
         int which = isnan(in->step_ant) ? 0 : 1;
         double other;
-        if (eq_step_other(p, in->amplitude, which, which ? in->step_ant : in->step_ag, &other)) {
+        if (eq_step_other(p, hold, which, which ? in->step_ant : in->step_ag, &other)) {
             res->status = SIM_FAILEQUIL;
             snprintf(res->message, sizeof res->message,
                      "no %s step level in [0, 1] holds %g deg with %s = %g",
-                     which ? "agonist" : "antagonist", in->amplitude,
+                     which ? "agonist" : "antagonist", hold,
                      which ? "step_ant" : "step_ag", which ? in->step_ant : in->step_ag);
             goto done;
         }
@@ -220,14 +232,14 @@ int sim_run(const sim_config *c, int model, sim_result *res, trj_traj *traj)
     res->step_ant = r.u.step_ant;
 
     mdl_ctx ctx = {p, &r.u, 0.0, {1, 1}, {0, 0}, {1, 1}};
-    if (in->initial == INP_INITIAL_EQUILIBRIUM) {
-        double rest[2];
-        if (eq_muscle(p, p->a0, p->ltmp, &rest[0], &rest[1]) != EQ_OK) {
+    if (in->initial == INP_INITIAL_EQUILIBRIUM || in->start != 0.0) {
+        eq_state rest;
+        if (eq_state_at(p, in->start, p->a0 + r.u.pre_ag, p->a0 + r.u.pre_ant, &rest) != EQ_OK) {
             res->status = SIM_FAILEQUIL;
-            snprintf(res->message, sizeof res->message, "no resting state at activation a0");
+            snprintf(res->message, sizeof res->message, "no resting state at %g deg", in->start);
             goto done;
         }
-        r.m->initial(&ctx, rest, r.y0);
+        r.m->initial(&ctx, &rest, r.y0);
     } else {
         r.m->initial(&ctx, NULL, r.y0);
     }

@@ -14,7 +14,7 @@
  *   input.amplitude | input.pulse_width ("matched" allowed) | input.pulse_onset |
  *   input.pulse_ag | input.pulse_ant | input.step_ag | input.step_ant |
  *   input.initial ("thesis" | "equilibrium") | input.width_error (s) |
- *   input.height_error (relative; see input.h)
+ *   input.height_error (relative; see input.h) | input.start (deg; see input.h)
  *   time.end | time.dt
  *   solver.rtol | solver.atol
  *

@@ -38,7 +38,7 @@ static const setting settings[] = {
     {"input.amplitude", K_ANY},    {"input.pulse_width", K_POS}, {"input.pulse_onset", K_NONNEG},
     {"input.pulse_ag", K_UNIT},    {"input.pulse_ant", K_UNIT},  {"input.step_ag", K_UNIT},
     {"input.step_ant", K_UNIT},    {"input.initial", K_ANY},     {"input.width_error", K_ANY},
-    {"input.height_error", K_ANY},     {"time.end", K_POS},
+    {"input.height_error", K_ANY},     {"time.end", K_POS},          {"input.start", K_ANY},
     {"time.dt", K_POS},            {"solver.rtol", K_POS},       {"solver.atol", K_POS},
 };
 #define NSETTINGS (sizeof settings / sizeof settings[0])
@@ -54,6 +54,7 @@ static double *setting_slot(sim_config *c, const char *path)
     if (!strcmp(path, "input.step_ant")) return &c->input.step_ant;
     if (!strcmp(path, "input.width_error")) return &c->input.width_error;
     if (!strcmp(path, "input.height_error")) return &c->input.height_error;
+    if (!strcmp(path, "input.start")) return &c->input.start;
     if (!strcmp(path, "time.end")) return &c->t_end;
     if (!strcmp(path, "time.dt")) return &c->dt;
     if (!strcmp(path, "solver.rtol")) return &c->rtol;

@@ -138,6 +138,24 @@ int eq_step_levels(const prm_values *p, double theta, double *step_ag, double *s
     return EQ_OK;
 }
 
+int eq_hold_levels(const prm_values *p, double theta, double *ag, double *ant)
+{
+    if (theta >= 0.0)
+        return eq_step_levels(p, theta, ag, ant);
+    return eq_step_levels(p, -theta, ant, ag);
+}
+
+int eq_state_at(const prm_values *p, double theta, double a1, double a2, eq_state *s)
+{
+    s->theta = theta;
+    s->a[0] = a1;
+    s->a[1] = a2;
+    if (eq_muscle(p, a1, p->ltmp - theta / p->G, &s->lm[0], &s->ft[0]) ||
+        eq_muscle(p, a2, p->ltmp + theta / p->G, &s->lm[1], &s->ft[1]))
+        return EQ_NOROOT;
+    return EQ_OK;
+}
+
 typedef struct other_eq {
     const prm_values *p;
     double theta, a;

@@ -32,6 +32,24 @@ int eq_rest(const prm_values *p, double a1, double a2, double *theta);
  * theta (deg, >= 0). */
 int eq_step_levels(const prm_values *p, double theta, double *step_ag, double *step_ant);
 
+/* Reciprocal-innervation levels that hold theta of either sign: for
+ * theta >= 0 those of eq_step_levels(); for theta < 0 its mirror image (the
+ * plant is symmetric: the same levels, agonist and antagonist swapped). */
+int eq_hold_levels(const prm_values *p, double theta, double *ag, double *ant);
+
+/* A resting state of the plant: globe position (deg), and per muscle
+ * (0 agonist, 1 antagonist) muscle length (cm), tendon force (gt) and
+ * activation. */
+typedef struct eq_state {
+    double theta;
+    double lm[2], ft[2], a[2];
+} eq_state;
+
+/* The muscles at rest at theta with activations a1, a2 (each by
+ * eq_muscle() on its path ltmp -+ theta/G).  Whether the torque balances
+ * is the caller's choice of levels (eq_hold_levels() for one that does). */
+int eq_state_at(const prm_values *p, double theta, double a1, double a2, eq_state *s);
+
 /* With one step level given (which = 0: agonist level a known, solve the
  * antagonist's; which = 1: the other way), the other level in [0, 1] that
  * holds theta. */

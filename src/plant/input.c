@@ -6,6 +6,7 @@
 void inp_config_defaults(inp_config *c)
 {
     c->amplitude = 10.0;
+    c->start = 0.0;
     c->pulse_width = 0.022;
     c->matched = 0;
     c->pulse_onset = 0.0;

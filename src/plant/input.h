@@ -11,7 +11,14 @@
 enum { INP_INITIAL_THESIS = 0, INP_INITIAL_EQUILIBRIUM = 1 };
 
 typedef struct inp_config {
-    double amplitude;   /* target, deg */
+    double amplitude;   /* size of the movement, deg (final position - start) */
+    /* Where the eye rests before the pulse, deg (input.start; 0: primary
+     * position, today's behaviour bit for bit).  Away from 0 the levels before
+     * the pulse are the reciprocal-innervation levels that hold start, the
+     * model starts at rest there (the equilibrium state, whatever initial
+     * says: the printed state of 4.15/5.27 is for primary position only) and
+     * the solved step levels hold start + amplitude. */
+    double start;
     double pulse_width; /* s; ignored when matched */
     int matched;        /* pulse_width = matched (spec section 7) */
     double pulse_onset; /* t1, s */
@@ -30,21 +37,26 @@ typedef struct inp_config {
 
 typedef struct inp_pulse {
     double t1, t2;             /* pulse onset and end, s */
-    double a0;                 /* level before t1, both muscles */
+    double a0;                 /* level before t1, both muscles ... */
     double pulse_ag, pulse_ant;
     double step_ag, step_ant;
     double tau_act, tau_deact; /* s; tau_act before t2, tau_deact from t2 */
+    /* ... plus these offsets, agonist and antagonist (input.start away from
+     * 0; zero, as a zero-initialized inp_pulse has them, at primary
+     * position).  Offsets rather than levels so that every existing
+     * initializer keeps its meaning. */
+    double pre_ag, pre_ant;
 } inp_pulse;
 
 /* Defaults of the simulate command: 10 deg, 22 ms, heights 1 and 0, step
- * levels solved, thesis initial state, onset 0. */
+ * levels solved, thesis initial state, onset 0, start 0. */
 void inp_config_defaults(inp_config *c);
 
 /* Neural input of muscle m (0 agonist, 1 antagonist) at time t. */
 static inline double inp_n(const inp_pulse *u, int m, double t)
 {
     if (t < u->t1)
-        return u->a0;
+        return u->a0 + (m == 0 ? u->pre_ag : u->pre_ant);
     if (t < u->t2)
         return m == 0 ? u->pulse_ag : u->pulse_ant;
     return m == 0 ? u->step_ag : u->step_ant;

@@ -17,6 +17,7 @@
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_matrix.h>
 
+#include "plant/equil.h"
 #include "plant/input.h"
 #include "plant/params.h"
 
@@ -46,10 +47,10 @@ typedef struct mdl_model {
     int is_dae;
     const char *const *names;
     int ift[2]; /* indices of Ft1 and Ft2 in the state (theta, dtheta are 0, 1) */
-    /* Initial state of spec 4.15 / 5.27, or the resting state from
-     * equilibrium (lm, Ft at activation a0) when rest != NULL:
-     * rest = {lm, Ft} of either muscle at rest (theta 0 by symmetry). */
-    void (*initial)(const mdl_ctx *ctx, const double rest[2], double *y);
+    /* Initial state of spec 4.15 / 5.27, or the resting state rest
+     * (equil.h: theta, and lm, Ft, a of each muscle) when rest != NULL;
+     * velocities 0. */
+    void (*initial)(const mdl_ctx *ctx, const eq_state *rest, double *y);
     /* ODE form */
     int (*rhs)(double t, N_Vector y, N_Vector ydot, void *user_data);
     int (*jac)(double t, N_Vector y, N_Vector fy, SUNMatrix J, void *user_data, N_Vector t1,

@@ -15,11 +15,16 @@ enum { TH, W, L1, V1, L2, V2, F1, F2, A1, A2 };
 static const char *const names[] = {"theta", "dtheta", "lm1", "dlm1", "lm2",
                                     "dlm2",  "Ft1",    "Ft2", "a1",   "a2"};
 
-static void initial(const mdl_ctx *ctx, const double rest[2], double *y)
+static void initial(const mdl_ctx *ctx, const eq_state *rest, double *y)
 {
     const prm_values *p = ctx->p;
-    double lm = rest ? rest[0] : p->lmp, ft = rest ? rest[1] : p->Ft0;
-    double y0[] = {0, 0, lm, 0, lm, 0, ft, ft, p->a0, p->a0};
+    double y0[] = {0, 0, p->lmp, 0, p->lmp, 0, p->Ft0, p->Ft0, p->a0, p->a0};
+    if (rest) {
+        double yr[] = {rest->theta, 0,           rest->lm[0], 0,          rest->lm[1],
+                       0,           rest->ft[0], rest->ft[1], rest->a[0], rest->a[1]};
+        for (int i = 0; i < 10; i++)
+            y0[i] = yr[i];
+    }
     for (int i = 0; i < 10; i++)
         y[i] = y0[i];
 }

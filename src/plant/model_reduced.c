@@ -146,11 +146,15 @@ static int start_step(const mdl_ctx *ctx, double t, double *y, double h)
     return consistent(ctx, t + h, y, yp);
 }
 
-static void initial(const mdl_ctx *ctx, const double rest[2], double *y)
+static void initial(const mdl_ctx *ctx, const eq_state *rest, double *y)
 {
     const prm_values *p = ctx->p;
-    double ft = rest ? rest[1] : p->Ft0;
-    double y0[] = {0, 0, ft, ft, p->a0, p->a0, 0, 0};
+    double y0[] = {0, 0, p->Ft0, p->Ft0, p->a0, p->a0, 0, 0};
+    if (rest) {
+        double yr[] = {rest->theta, 0, rest->ft[0], rest->ft[1], rest->a[0], rest->a[1], 0, 0};
+        for (int i = 0; i < 8; i++)
+            y0[i] = yr[i];
+    }
     for (int i = 0; i < 8; i++)
         y[i] = y0[i];
 }
