@@ -109,8 +109,334 @@ static void test_start(void)
               ant == c.prm[0].a0, "levels at 0 deg are a0 (%g, %g)", ag, ant);
 }
 
+/* ---- recovery ------------------------------------------------------------- */
+
+/* A recording made by the engine: the complete model's theta on its own
+ * grid (dt 0.1 ms, rtol 1e-10), sampled every 1/rate s over [0, dur], with
+ * Gaussian noise of sd deg; t and x receive n samples. */
+static size_t synth(int model, const double truth[4], double start, double rate, double dur,
+                    double sd, gsl_rng *rng, double *t, double *x)
+{
+    sim_config c;
+    char err[200];
+    sim_config_defaults(&c);
+    c.models = SIM_MASK(model);
+    c.rtol = 1e-10, c.atol = 1e-12, c.dt = 1e-4, c.t_end = dur + 1e-3;
+    c.input.initial = INP_INITIAL_EQUILIBRIUM;
+    c.input.start = start;
+    c.input.pulse_ag = truth[0], c.input.pulse_width = truth[1];
+    c.input.amplitude = truth[2], c.input.pulse_onset = truth[3];
+    if (sim_config_finalize(&c, err, sizeof err) != SIM_OK)
+        return 0;
+    trj_traj *tr = trj_new(4096);
+    sim_result r;
+    size_t n = 0;
+    if (sim_run(&c, model, &r, tr) == SIM_OK) {
+        size_t step = (size_t)lround(1.0 / (rate * c.dt));
+        for (size_t k = 0; k < tr->n && trj_row(tr, k)[TRJ_T] <= dur + 1e-12; k += step) {
+            t[n] = trj_row(tr, k)[TRJ_T];
+            x[n] = trj_row(tr, k)[TRJ_THETA] + (sd > 0 ? gsl_ran_gaussian(rng, sd) : 0.0);
+            n++;
+        }
+    }
+    trj_free(tr);
+    return n;
+}
+
+static void test_recovery(void)
+{
+    /* 12 deg from -5 deg: pulse 0.8 high, 33 ms wide, 20 ms into the window */
+    const double truth[4] = {0.8, 0.033, 12.0, 0.020};
+    const char *names[4] = {"pulse_ag", "pulse_width", "amplitude", "pulse_onset"};
+    double t[400], x[400];
+    gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
+    fit_opts o;
+    fit_opts_defaults(&o);
+    int in68[4] = {0}, in95[4] = {0}, ok = 0;
+    double worst[4] = {0}, rms_sum = 0;
+    const int nseed = 50;
+    for (int seed = 0; seed < nseed; seed++) {
+        gsl_rng_set(rng, (unsigned long)seed + 1);
+        size_t n = synth(SIM_COMPLETE, truth, -5.0, 1000.0, 0.15, 0.02, rng, t, x);
+        fit_data d = {t, x, n, -5.0, 12.3, 0.026};
+        fit_result r;
+        fit_one(&o, SIM_COMPLETE, &d, &r);
+        if (r.status != FIT_S_OK) {
+            CHECK(0, "seed %d: status %s (%s)", seed, fit_status_names[r.status], r.message);
+            continue;
+        }
+        ok++;
+        for (int k = 0; k < 4; k++) {
+            double e = fabs(r.value[k] - truth[k]);
+            worst[k] = fmax(worst[k], e / truth[k]);
+            in68[k] += e <= r.se[k];
+            in95[k] += e <= 1.96 * r.se[k];
+        }
+        rms_sum += r.rms;
+    }
+    CHECK(ok == nseed, "every seed fits: %d of %d", ok, nseed);
+    /* the residual is the noise: E rms ~ 0.02 sqrt((n - p) / n) = 0.01973 deg
+     * for 151 samples, 4 settings; over 50 seeds its sd is 0.02 / sqrt(2 n 50)
+     * = 1.2e-4: within 5e-4 */
+    CHECK(fabs(rms_sum / ok - 0.02 * sqrt(147.0 / 151.0)) < 5e-4,
+          "mean rms %.5g deg is the noise's", rms_sum / ok);
+    /* Coverage over 50 seeds: the count inside +-1 SE is binomial(50, 0.683),
+     * 34.1 +- 3.3; inside +-1.96 SE binomial(50, 0.95), 47.5 +- 1.5.
+     * Accepted: within 3 binomial sd, [24, 44] and >= 43. */
+    for (int k = 0; k < 4; k++) {
+        printf("recovery %-11s worst error %.3f %%, coverage 68 %%: %d/%d, 95 %%: %d/%d\n",
+               names[k], 100 * worst[k], in68[k], ok, in95[k], ok);
+        CHECK(worst[k] < 0.01, "%s within 1 %% over %d seeds (worst %.3g %%)", names[k], ok,
+              100 * worst[k]);
+        CHECK(in68[k] >= 24 && in68[k] <= 44, "%s: +-1 SE covers the truth %d of %d times",
+              names[k], in68[k], ok);
+        CHECK(in95[k] >= 43, "%s: +-1.96 SE covers the truth %d of %d times", names[k], in95[k],
+              ok);
+    }
+    gsl_rng_free(rng);
+}
+
+/* The forward differences of the fit (step 1e-4 in u, i.e. dp = 1e-4 dp/du)
+ * against central differences 10 times wider: the Jacobian is not noise. */
+static void test_jacobian(void)
+{
+    const double truth[4] = {0.8, 0.033, 12.0, 0.020};
+    const double lo[4] = {0.05, 0.002, 0.0, 0.0}, hi[4] = {1.0, 0.15, 60.0, 0.036};
+    double t[200], x[200], f0[200], f1[200], fm[200], fp[200];
+    size_t n = synth(SIM_COMPLETE, truth, -5.0, 1000.0, 0.15, 0.0, NULL, t, x);
+    fit_opts o;
+    fit_opts_defaults(&o);
+    fit_data d = {t, x, n, -5.0, 12, 0.026};
+    CHECK(fit_model_at(&o, SIM_COMPLETE, &d, truth, t, n, f0) == 0, "model at the truth");
+    double worst = 0;
+    for (size_t i = 0; i < n; i++)
+        worst = fmax(worst, fabs(f0[i] - x[i]));
+    CHECK(worst < 2e-6, "the fit's model (rtol 1e-8, Hermite on 0.25 ms) matches the recording "
+          "(rtol 1e-10, its own grid) within %.3g deg", worst);
+    for (int k = 0; k < 4; k++) {
+        double v[4], dpdu = (truth[k] - lo[k]) * (hi[k] - truth[k]) / (hi[k] - lo[k]);
+        double h = 1e-4 * dpdu, H = 1e-3 * dpdu;
+        memcpy(v, truth, sizeof v);
+        v[k] = truth[k] + h;
+        fit_model_at(&o, SIM_COMPLETE, &d, v, t, n, f1);
+        v[k] = truth[k] + H;
+        fit_model_at(&o, SIM_COMPLETE, &d, v, t, n, fp);
+        v[k] = truth[k] - H;
+        fit_model_at(&o, SIM_COMPLETE, &d, v, t, n, fm);
+        double num = 0, den = 0;
+        for (size_t i = 0; i < n; i++) {
+            double a = (f1[i] - f0[i]) / h, b = (fp[i] - fm[i]) / (2 * H);
+            num += (a - b) * (a - b);
+            den += b * b;
+        }
+        CHECK(sqrt(num / den) < 1e-3, "Jacobian column %d: forward vs central differ by %.3g "
+              "(relative, 2-norm)", k, sqrt(num / den));
+    }
+}
+
+/* ---- reader --------------------------------------------------------------- */
+
+static int read_text(const char *text, const fit_rec_opts *o, fit_recording **r, char *err,
+                     size_t errlen)
+{
+    FILE *f = fmemopen((void *)text, strlen(text), "r");
+    int rc = fit_rec_read_stream(f, "mem.csv", o, r, err, errlen);
+    fclose(f);
+    return rc;
+}
+
+static void test_reader(void)
+{
+    fit_rec_opts o;
+    fit_rec_opts_defaults(&o);
+    o.time_col = "time";
+    o.x_col = "x";
+    o.time_ms = 1;
+    char err[300];
+    fit_recording *r;
+    /* the same data three ways: delimiter and column order */
+    const char *texts[] = {
+        "time,x,other\r\n0,1.5,a\r\n1,2.5,b\r\n2,3.5,c\r\n",
+        "x;\"time\"\n1,5;0\n2,5;1\n3,5;2\n",
+        "\xEF\xBB\xBFother\tx\ttime\nq\t1.5\t0\n\nq\t2.5\t1\nq\t3.5\t2\n\n",
+    };
+    for (int i = 0; i < 3; i++) {
+        int rc = read_text(texts[i], &o, &r, err, sizeof err);
+        CHECK(rc == FIT_OK, "text %d reads: %s", i, err);
+        if (rc)
+            continue;
+        CHECK(r->n == 3 && r->x[0] == 1.5 && r->x[2] == 3.5 && fabs(r->t[2] - 0.002) < 1e-15,
+              "text %d: 3 samples, x 1.5..3.5, t in s from ms", i);
+        CHECK(r->report.nissues == 0, "text %d: nothing to report", i);
+        fit_rec_free(r);
+    }
+    /* NaN, empty, duplicated: kept or dropped, reported by row */
+    const char *holes = "time,x,v\n0,1,0\n1,nan,0\n2,,0\n3,4,1\n4,5,1\n4,6,0\n5,7,0\n9,8,0\n"
+                        "10,9,0\n";
+    o.valid_col = "v";
+    CHECK(read_text(holes, &o, &r, err, sizeof err) == FIT_OK, "holes read: %s", err);
+    CHECK(r->n == 8 && r->report.rows == 9, "one duplicate dropped: %zu kept of %ld", r->n,
+          r->report.rows);
+    CHECK(!r->ok[1] && !r->ok[2] && !r->ok[3] && !r->ok[4] && r->ok[0] && r->ok[5],
+          "NaN, empty and invalid samples marked");
+    CHECK(r->row[5] == 6 && r->x[5] == 7, "the rows after the duplicate keep their own rows");
+    int seen_missing = 0, seen_invalid = 0, seen_dup = 0, seen_gap = 0;
+    for (size_t i = 0; i < r->report.nissues; i++) {
+        const fit_issue *is = &r->report.issues[i];
+        seen_missing |= is->kind == FIT_ISSUE_MISSING && is->row_first == 1 && is->row_last == 2;
+        seen_invalid |= is->kind == FIT_ISSUE_INVALID && is->row_first == 3 && is->row_last == 4;
+        seen_dup |= is->kind == FIT_ISSUE_DUPLICATE && is->row_first == 5;
+        seen_gap |= is->kind == FIT_ISSUE_GAP && is->row_first == 6 && is->row_last == 7;
+    }
+    CHECK(seen_missing && seen_invalid && seen_dup && seen_gap,
+          "report: missing rows 1-2 %d, invalid 3-4 %d, duplicate row 5 %d, gap 6-7 %d",
+          seen_missing, seen_invalid, seen_dup, seen_gap);
+    fit_rec_free(r);
+    o.valid_col = NULL;
+    /* errors name file, line, row and column */
+    struct {
+        const char *text, *needle;
+    } bad[] = {
+        {"time,x\n0,1\n1,abc\n", "mem.csv:3 (row 1): column 'x': 'abc' is not a number"},
+        {"time,x\n0,1\n2,1\n1,1\n", "mem.csv:4 (row 2): column 'time': time goes backwards"},
+        {"time,y\n0,1\n", "mem.csv:1: no column 'x'"},
+        {"", "mem.csv: empty file"},
+        {"time,x\n", "no data rows"},
+        {"time,x\n0,1\n", "1 sample"},
+    };
+    for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+        err[0] = '\0';
+        CHECK(read_text(bad[i].text, &o, &r, err, sizeof err) == FIT_EDATA && !r &&
+                  strstr(err, bad[i].needle),
+              "bad input %zu: '%s' names '%s'", i, err, bad[i].needle);
+    }
+    /* pixels: a 1920 px, 53 cm wide screen at 60 cm.  x = 1460 px is 500 px
+     * right of the centre, 500 * 53/1920 = 13.802083 cm; 13.802083/60 =
+     * 0.2300347, and atan by its series x - x^3/3 + x^5/5 - x^7/7 + x^9/9 =
+     * 0.2300347 - 0.0040574 + 0.0001288 - 0.0000049 + 0.0000002 = 0.2261014
+     * rad = 12.9546 deg */
+    o.unit_px = 1, o.width_px = 1920, o.width_cm = 53, o.distance_cm = 60;
+    CHECK(read_text("time,x\n0,960\n1,1460\n2,460\n", &o, &r, err, sizeof err) == FIT_OK,
+          "px read: %s", err);
+    CHECK_NEAR(r->x[0], 0.0, 1e-12, "screen centre is 0 deg");
+    CHECK_NEAR(r->x[1], 0.2261014 * 180 / M_PI, 1e-5, "500 px right");
+    CHECK_NEAR(r->x[1], 12.9546, 1e-4, "500 px right, 12.9546 deg");
+    CHECK_NEAR(r->x[2], -r->x[1], 1e-12, "500 px left is the mirror");
+    fit_rec_free(r);
+    o.unit_px = 0;
+    o.width_cm = 0;
+    o.unit_px = 1;
+    CHECK(read_text("time,x\n0,960\n1,1460\n", &o, &r, err, sizeof err) == FIT_EDATA &&
+              strstr(err, "screen"), "px without geometry: %s", err);
+}
+
+/* ---- detector ------------------------------------------------------------- */
+
+static void test_detect(void)
+{
+    /* three engine saccades in one trace: +12 deg at 0.2 s, -6 deg at 0.6 s,
+     * +20 deg at 1.0 s, 1 kHz, noise 0.02 deg */
+    gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
+    gsl_rng_set(rng, 7);
+    static double tt[1400], xx[1400], t[400], x[400];
+    size_t n = 0;
+    const double onsets[3] = {0.2, 0.6, 1.0}, amps[3] = {12, -6, 20};
+    double pos = 0, pv_model[3], amp_model[3];
+    for (int s = 0; s < 3; s++) {
+        double tr[4] = {0.9, 0.004 + 0.0018 * fabs(amps[s]), fabs(amps[s]), 0.1};
+        size_t k = synth(SIM_COMPLETE, tr, amps[s] > 0 ? pos : -pos, 1000.0, 0.399, 0.02, rng, t, x);
+        for (size_t i = 0; i < k; i++) {
+            tt[n] = onsets[s] - 0.1 + t[i];
+            xx[n] = amps[s] > 0 ? x[i] : -x[i];
+            n++;
+        }
+        /* the model's peak velocity, noise-free */
+        sim_config c;
+        sim_config_defaults(&c);
+        c.input.pulse_ag = tr[0], c.input.pulse_width = tr[1], c.input.amplitude = tr[2];
+        c.input.start = amps[s] > 0 ? pos : -pos, c.input.initial = INP_INITIAL_EQUILIBRIUM;
+        sim_result res;
+        sim_run(&c, SIM_COMPLETE, &res, NULL);
+        pv_model[s] = res.m.peak_velocity;
+        amp_model[s] = res.m.amplitude;
+        pos = xx[n - 1];
+    }
+    fit_recording rec = {(char *)"synth", n, tt, xx, NULL, NULL, NULL, NULL, NULL, 0.001, {0}};
+    long rows[1400];
+    unsigned char ok[1400];
+    for (size_t i = 0; i < n; i++)
+        rows[i] = (long)i, ok[i] = 1;
+    rec.row = rows;
+    rec.ok = ok;
+    fit_det_opts d;
+    fit_det_opts_defaults(&d);
+    fit_saccade *s;
+    size_t ns;
+    char err[200];
+    CHECK(fit_detect(&rec, &d, &s, &ns, err, sizeof err) == FIT_OK, "detects: %s", err);
+    CHECK(ns == 3, "three saccades (found %zu)", ns);
+    for (size_t i = 0; i < ns && i < 3; i++) {
+        /* the model's eye passes 30 deg/s about 5-8 ms after the pulse onset */
+        double on = tt[s[i].onset] - onsets[i];
+        CHECK(on > 0.002 && on < 0.012, "saccade %zu: onset %.4f s after the pulse", i, on);
+        CHECK(s[i].direction == (amps[i] > 0 ? 1 : -1), "saccade %zu: direction %d", i,
+              s[i].direction);
+        /* the model's amplitude ends at 20 deg/s, the detector's at 30 */
+        CHECK(fabs(s[i].amplitude / amp_model[i] - 1) < 0.05,
+              "saccade %zu: amplitude %.3f vs the model's %.3f", i, s[i].amplitude, amp_model[i]);
+        /* the 4 ms differentiator is low by about 5 % at 7 deg (a narrow
+         * peak), the noise high by a few deg/s */
+        CHECK(fabs(s[i].peak_velocity / pv_model[i] - 1) < 0.07,
+              "saccade %zu: peak velocity %.1f vs the model's %.1f deg/s", i, s[i].peak_velocity,
+              pv_model[i]);
+        CHECK(tt[s[i].onset] - tt[s[i].first] <= d.margin_before + 1e-9 &&
+                  tt[s[i].last] - tt[s[i].end] <= d.margin_after + 1e-9,
+              "saccade %zu: window within its margins", i);
+    }
+    free(s);
+    /* the noise-free differentiator on a 15 deg saccade: the peak it reads */
+    double tr[4] = {0.9, 0.031, 15, 0.02};
+    size_t k = synth(SIM_COMPLETE, tr, 0.0, 1000.0, 0.2, 0.0, NULL, t, x);
+    double v[400], vmax = 0;
+    fit_recording r2 = {(char *)"synth", k, t, x, NULL, NULL, NULL, rows, ok, 0.001, {0}};
+    fit_velocity(&r2, d.half_width, v);
+    for (size_t i = 0; i < k; i++)
+        vmax = fmax(vmax, fabs(v[i]));
+    sim_config c;
+    sim_config_defaults(&c);
+    c.input.pulse_ag = tr[0], c.input.pulse_width = tr[1], c.input.amplitude = tr[2];
+    c.input.pulse_onset = tr[3], c.input.initial = INP_INITIAL_EQUILIBRIUM;
+    sim_result res;
+    sim_run(&c, SIM_COMPLETE, &res, NULL);
+    printf("differentiator (+-%g ms) on a noise-free 15 deg saccade: peak %.2f of %.2f deg/s "
+           "(%.2f %% low)\n", 1e3 * d.half_width, vmax, res.m.peak_velocity,
+           100 * (1 - vmax / res.m.peak_velocity));
+    CHECK(vmax < res.m.peak_velocity && vmax > 0.98 * res.m.peak_velocity,
+          "the 4 ms differentiator reads the peak within 2 %%");
+    /* labels: a 1-sample saccade is an error naming its row */
+    double lab[1400] = {0};
+    lab[300] = 2;
+    rec.label = lab;
+    d.use_labels = 1, d.label_value = 2;
+    CHECK(fit_detect(&rec, &d, &s, &ns, err, sizeof err) == FIT_EDATA && strstr(err, "row 300"),
+          "1-sample saccade: %s", err);
+    lab[300] = 0;
+    CHECK(fit_detect(&rec, &d, &s, &ns, err, sizeof err) == FIT_EDATA && strstr(err, "no saccade"),
+          "no labelled saccade: %s", err);
+    for (size_t i = n - 10; i < n - 1; i++)
+        lab[i] = 2;
+    CHECK(fit_detect(&rec, &d, &s, &ns, err, sizeof err) == FIT_EDATA &&
+              strstr(err, "rows 1190-1198") && strstr(err, "end of the recording"),
+          "window past the end: %s", err);
+    gsl_rng_free(rng);
+}
+
 int main(void)
 {
     test_start();
+    test_reader();
+    test_detect();
+    test_jacobian();
+    test_recovery();
     return check_done("unit_fit");
 }

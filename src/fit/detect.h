@@ -30,8 +30,9 @@
  *     fit at 1 kHz and 0.02 deg noise does not determine the pulse;
  *   half_width 4 ms (a 9-sample filter at 1 kHz): shorter than Nystrom and
  *     Holmqvist's 20 ms window, because peak_velocity_data is compared
- *     with the models' peak (measured: the 4 ms filter lowers a noise-free
- *     15 deg model saccade's peak by 0.5 %, tests/unit_fit.c).
+ *     with the models' peak (measured in tests/unit_fit.c: it lowers a
+ *     noise-free 15 deg model saccade's peak by 0.8 %, a 7 deg one's by
+ *     about 5 %).
  *
  * Windows.  Each saccade is fitted over the samples from margin_before s
  * before its onset to margin_after s after its end, cut short where the

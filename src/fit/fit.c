@@ -1,0 +1,503 @@
+/* fit.c - one saccade, one model: GSL's trust-region Levenberg-Marquardt on
+ * the engine's trajectory (fit.h). */
+#include "fit/fit.h"
+
+#include "fit/recording.h"
+
+#include <gsl/gsl_blas.h>
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_matrix.h>
+#include <gsl/gsl_multifit_nlinear.h>
+#include <gsl/gsl_vector.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+const char *const fit_status_names[FIT_NSTATUS] = {"ok", "bound", "no-convergence",
+                                                   "solver-failed", "too-short"};
+
+#define FD_STEP 1e-4   /* forward-difference step in u (fit.h) */
+#define FAIL_RESID 1e3 /* deg: a trial point the model cannot run is rejected */
+
+static const char *const default_free[] = {"input.pulse_ag", "input.pulse_width",
+                                           "input.amplitude", "input.pulse_onset"};
+
+void fit_opts_defaults(fit_opts *o)
+{
+    memset(o, 0, sizeof *o);
+    sim_config_defaults(&o->base);
+    o->base.rtol = FIT_RTOL;
+    o->base.atol = FIT_ATOL;
+    o->base.dt = FIT_DT;
+    o->base.input.initial = INP_INITIAL_EQUILIBRIUM;
+    o->max_iter = 100;
+    o->nfree = sizeof default_free / sizeof default_free[0];
+    for (size_t i = 0; i < o->nfree; i++) {
+        snprintf(o->free[i].key, sizeof o->free[i].key, "%s", default_free[i]);
+        o->free[i].lo = o->free[i].hi = NAN;
+    }
+}
+
+/* The value of setting key in c for model (the initial value of a free
+ * setting); NAN for a key that cannot be free.  sim.h has setting by path
+ * but no getter: the input keys are read from their fields here. */
+static double current_value(const sim_config *c, int model, const char *key)
+{
+    const inp_config *in = &c->input;
+    if (!strncmp(key, "params.", 7)) {
+        const char *k = key + 7;
+        for (int m = 0; m < SIM_NMODELS; m++) {
+            size_t len = strlen(sim_model_names[m]);
+            if (!strncmp(k, sim_model_names[m], len) && k[len] == '.') {
+                k += len + 1;
+                model = m; /* a model's own value */
+                break;
+            }
+        }
+        const prm_info *info = prm_find(k);
+        return info ? prm_get(&c->prm[model], info) : (double)NAN;
+    }
+    static const struct {
+        const char *key;
+        size_t off;
+    } input_keys[] = {
+        {"input.amplitude", offsetof(inp_config, amplitude)},
+        {"input.pulse_width", offsetof(inp_config, pulse_width)},
+        {"input.pulse_onset", offsetof(inp_config, pulse_onset)},
+        {"input.pulse_ag", offsetof(inp_config, pulse_ag)},
+        {"input.pulse_ant", offsetof(inp_config, pulse_ant)},
+        {"input.step_ag", offsetof(inp_config, step_ag)},
+        {"input.step_ant", offsetof(inp_config, step_ant)},
+        {"input.width_error", offsetof(inp_config, width_error)},
+        {"input.height_error", offsetof(inp_config, height_error)},
+    };
+    for (size_t i = 0; i < sizeof input_keys / sizeof input_keys[0]; i++)
+        if (!strcmp(key, input_keys[i].key))
+            return *(const double *)((const char *)in + input_keys[i].off);
+    return NAN;
+}
+
+int fit_free_parse(fit_opts *o, const char *list, char *err, size_t errlen)
+{
+    fit_free f[FIT_MAXFREE];
+    size_t n = 0;
+    const char *p = list;
+    if (!*list)
+        return fit_errorf(err, errlen, FIT_EARG, "no free setting given");
+    while (*p) {
+        size_t len = strcspn(p, ",");
+        if (n == FIT_MAXFREE)
+            return fit_errorf(err, errlen, FIT_EARG, "more than %d free settings", FIT_MAXFREE);
+        char item[160];
+        if (len == 0 || len >= sizeof item)
+            return fit_errorf(err, errlen, FIT_EARG, "free setting %zu: %s", n + 1,
+                           len ? "too long" : "empty (two commas?)");
+        memcpy(item, p, len);
+        item[len] = '\0';
+        p += len + (p[len] == ',');
+        char *eq = strchr(item, '=');
+        double lo = NAN, hi = NAN;
+        if (eq) {
+            *eq = '\0';
+            char *colon = strchr(eq + 1, ':'), *end1, *end2;
+            if (!colon)
+                return fit_errorf(err, errlen, FIT_EARG, "bounds of '%s': need LO:HI, got '%s'", item, eq + 1);
+            *colon = '\0';
+            lo = strtod(eq + 1, &end1);
+            hi = strtod(colon + 1, &end2);
+            if (end1 == eq + 1 || *end1 || end2 == colon + 1 || *end2 || !isfinite(lo) ||
+                !isfinite(hi))
+                return fit_errorf(err, errlen, FIT_EARG, "bounds of '%s': '%s:%s' are not two numbers",
+                               item, eq + 1, colon + 1);
+            if (!(lo < hi))
+                return fit_errorf(err, errlen, FIT_EARG, "bounds of '%s': lo %g >= hi %g", item, lo, hi);
+        }
+        if (strlen(item) >= sizeof f[0].key || !sim_path_valid(item)) {
+            sim_config tmp;
+            sim_config_defaults(&tmp);
+            char why[256];
+            sim_set_number(&tmp, item, 0.0, why, sizeof why); /* for its suggestion */
+            return fit_errorf(err, errlen, FIT_EARG, "free setting: %s", why);
+        }
+        if (isnan(current_value(&o->base, SIM_COMPLETE, item)))
+            return fit_errorf(err, errlen, FIT_EARG, "'%s' cannot be a free setting (only input.* levels, "
+                           "times and heights, and params.*)", item);
+        for (size_t i = 0; i < n; i++)
+            if (!strcmp(f[i].key, item))
+                return fit_errorf(err, errlen, FIT_EARG, "free setting '%s' given twice", item);
+        snprintf(f[n].key, sizeof f[n].key, "%s", item);
+        f[n].lo = lo;
+        f[n].hi = hi;
+        n++;
+    }
+    memcpy(o->free, f, n * sizeof f[0]);
+    o->nfree = n;
+    return FIT_OK;
+}
+
+/* ---- the model at the sample times ------------------------------------------ */
+
+typedef struct fit_ctx {
+    const fit_opts *o;
+    int model;
+    const fit_data *d;
+    size_t p;
+    double lo[FIT_MAXFREE], hi[FIT_MAXFREE];
+    int above1[FIT_MAXFREE]; /* input.pulse_ag allowed above 1 */
+    double t_end;
+    trj_traj *traj;
+    sim_result last;  /* of the last successful run */
+    long sims;
+    /* the last evaluation, reused by the Jacobian at the same point */
+    gsl_vector *u_last, *f_last;
+    int have_last;
+    char why[256];    /* the last failure */
+} fit_ctx;
+
+static double to_p(const fit_ctx *c, size_t k, double u)
+{
+    return c->lo[k] + (c->hi[k] - c->lo[k]) / (1.0 + exp(-u));
+}
+
+static double to_u(const fit_ctx *c, size_t k, double p)
+{
+    double w = c->hi[k] - c->lo[k];
+    double s = (p - c->lo[k]) / w;
+    s = fmin(fmax(s, 1e-6), 1.0 - 1e-6); /* a start on a bound: just inside */
+    return log(s / (1.0 - s));
+}
+
+static double dp_du(const fit_ctx *c, size_t k, double p)
+{
+    return (p - c->lo[k]) * (c->hi[k] - p) / (c->hi[k] - c->lo[k]);
+}
+
+/* Run the model with the settings values[] and write theta at t[0..n). */
+static int run_at(fit_ctx *c, const double *values, const double *t, size_t n, double *theta)
+{
+    const fit_opts *o = c->o;
+    sim_config cfg = o->base;
+    char err[256];
+    cfg.models = SIM_MASK(c->model);
+    cfg.t_end = c->t_end;
+    cfg.dt = FIT_DT;
+    cfg.input.start = c->d->start;
+    cfg.input.initial = INP_INITIAL_EQUILIBRIUM;
+    for (size_t k = 0; k < c->p; k++) {
+        int rc;
+        if (c->above1[k] && values[k] > 1.0) {
+            /* The settings table keeps input.pulse_ag in [0, 1] (a firing
+             * rate as a fraction of the maximum); bounds above 1 are the
+             * caller's permission, and sim_run() reads the field as given. */
+            cfg.input.pulse_ag = values[k];
+            rc = SIM_OK;
+        } else {
+            rc = sim_set_number(&cfg, o->free[k].key, values[k], err, sizeof err);
+        }
+        if (rc != SIM_OK) {
+            snprintf(c->why, sizeof c->why, "%s", err);
+            return 1;
+        }
+    }
+    if (sim_config_finalize(&cfg, err, sizeof err) != SIM_OK) {
+        snprintf(c->why, sizeof c->why, "%s", err);
+        return 1;
+    }
+    sim_result res;
+    c->sims++;
+    if (sim_run(&cfg, c->model, &res, c->traj) != SIM_OK) {
+        snprintf(c->why, sizeof c->why, "%s", res.message);
+        return 1;
+    }
+    c->last = res;
+    /* cubic Hermite between the grid rows around each t (fit.h) */
+    const trj_traj *tr = c->traj;
+    for (size_t i = 0; i < n; i++) {
+        double kf = floor(t[i] / FIT_DT);
+        size_t k = kf < 0 ? 0 : (size_t)kf;
+        if (k + 1 >= tr->n)
+            k = tr->n - 2;
+        const double *a = trj_row(tr, k), *b = trj_row(tr, k + 1);
+        double h = b[TRJ_T] - a[TRJ_T], s = (t[i] - a[TRJ_T]) / h;
+        double s2 = s * s, s3 = s2 * s;
+        theta[i] = (2 * s3 - 3 * s2 + 1) * a[TRJ_THETA] + (s3 - 2 * s2 + s) * h * a[TRJ_DTHETA] +
+                   (-2 * s3 + 3 * s2) * b[TRJ_THETA] + (s3 - s2) * h * b[TRJ_DTHETA];
+    }
+    return 0;
+}
+
+static int residuals_u(fit_ctx *c, const gsl_vector *u, double *f)
+{
+    double v[FIT_MAXFREE];
+    for (size_t k = 0; k < c->p; k++)
+        v[k] = to_p(c, k, gsl_vector_get(u, k));
+    if (run_at(c, v, c->d->t, c->d->n, f))
+        return 1;
+    for (size_t i = 0; i < c->d->n; i++)
+        f[i] -= c->d->x[i];
+    return 0;
+}
+
+static int gsl_f(const gsl_vector *u, void *data, gsl_vector *f)
+{
+    fit_ctx *c = data;
+    if (residuals_u(c, u, f->data)) {
+        /* a trial point the model cannot run: a large residual, so the
+         * trust region rejects the step and shrinks */
+        gsl_vector_set_all(f, FAIL_RESID);
+        c->have_last = 0;
+        return GSL_SUCCESS;
+    }
+    gsl_vector_memcpy(c->u_last, u);
+    gsl_vector_memcpy(c->f_last, f);
+    c->have_last = 1;
+    return GSL_SUCCESS;
+}
+
+static int gsl_df(const gsl_vector *u, void *data, gsl_matrix *J)
+{
+    fit_ctx *c = data;
+    size_t n = c->d->n;
+    int rc = GSL_EFAILED;
+    gsl_vector *f0 = gsl_vector_alloc(n), *f1 = gsl_vector_alloc(n), *uu = gsl_vector_alloc(c->p);
+    if (!f0 || !f1 || !uu)
+        goto out;
+    int same = c->have_last;
+    for (size_t k = 0; same && k < c->p; k++)
+        same = gsl_vector_get(c->u_last, k) == gsl_vector_get(u, k);
+    if (same)
+        gsl_vector_memcpy(f0, c->f_last);
+    else if (residuals_u(c, u, f0->data))
+        goto out;
+    for (size_t k = 0; k < c->p; k++) {
+        double h = FD_STEP;
+        gsl_vector_memcpy(uu, u);
+        gsl_vector_set(uu, k, gsl_vector_get(u, k) + h);
+        if (residuals_u(c, uu, f1->data)) {
+            h = -FD_STEP; /* backward where the forward point fails */
+            gsl_vector_set(uu, k, gsl_vector_get(u, k) + h);
+            if (residuals_u(c, uu, f1->data))
+                goto out;
+        }
+        for (size_t i = 0; i < n; i++)
+            gsl_matrix_set(J, i, k, (f1->data[i] - f0->data[i]) / h);
+    }
+    rc = GSL_SUCCESS;
+out:
+    gsl_vector_free(f0);
+    gsl_vector_free(f1);
+    gsl_vector_free(uu);
+    return rc;
+}
+
+/* The run's end: the last sample, or the end of the pulse with the free
+ * settings at pv[] (their upper bounds: every pulse a fit may try), two
+ * grid steps more so that every sample has a grid row after it. */
+static double run_end(const fit_opts *o, int model, const fit_data *d, const double *pv)
+{
+    double on = current_value(&o->base, model, "input.pulse_onset"),
+           wd = current_value(&o->base, model, "input.pulse_width");
+    for (size_t k = 0; k < o->nfree; k++) {
+        if (!strcmp(o->free[k].key, "input.pulse_onset"))
+            on = pv[k];
+        if (!strcmp(o->free[k].key, "input.pulse_width"))
+            wd = pv[k];
+    }
+    return fmax(d->t[d->n - 1], on + wd) + 2 * FIT_DT;
+}
+
+/* Default bounds of a free setting (fit.h); 0, or FIT_EARG with why. */
+static int default_bounds(const fit_opts *o, int model, const fit_data *d, const char *key,
+                          double *lo, double *hi, char *why, size_t whylen)
+{
+    if (!strcmp(key, "input.pulse_ag"))
+        *lo = 0.05, *hi = 1.0;
+    else if (!strcmp(key, "input.pulse_ant") || !strcmp(key, "input.step_ag") ||
+             !strcmp(key, "input.step_ant"))
+        *lo = 0.0, *hi = 1.0;
+    else if (!strcmp(key, "input.pulse_width"))
+        *lo = 0.002, *hi = 0.15;
+    else if (!strcmp(key, "input.amplitude"))
+        *lo = 0.0, *hi = 60.0;
+    else if (!strcmp(key, "input.pulse_onset"))
+        *lo = 0.0, *hi = fmax(d->onset, 0.0) + 0.01;
+    else {
+        double v = current_value(&o->base, model, key);
+        if (!(v > 0))
+            return fit_errorf(why, whylen, FIT_EARG, "'%s' (default %g) needs bounds", key, v);
+        *lo = v / 4, *hi = 4 * v;
+    }
+    return 0;
+}
+
+/* Initial value of a free setting from the data, else its current value. */
+static double initial_value(const fit_ctx *c, size_t k)
+{
+    const char *key = c->o->free[k].key;
+    const fit_data *d = c->d;
+    double v;
+    if (!strcmp(key, "input.amplitude"))
+        v = d->amplitude;
+    else if (!strcmp(key, "input.pulse_onset"))
+        v = d->onset - 0.006; /* the eye moves about 6 ms after the pulse begins */
+    else if (!strcmp(key, "input.pulse_width"))
+        v = 0.004 + 0.0018 * d->amplitude; /* sim.c's main-sequence guess */
+    else if (!strcmp(key, "input.pulse_ag"))
+        v = 0.8 * c->hi[k] + 0.2 * c->lo[k]; /* inside: a start on the bound stalls */
+    else
+        v = current_value(&c->o->base, c->model, key);
+    return fmin(fmax(v, c->lo[k]), c->hi[k]);
+}
+
+static void set_status(fit_result *r, int status, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+static void set_status(fit_result *r, int status, const char *fmt, ...)
+{
+    va_list ap;
+    r->status = status;
+    va_start(ap, fmt);
+    vsnprintf(r->message, sizeof r->message, fmt, ap);
+    va_end(ap);
+}
+
+int fit_one(const fit_opts *o, int model, const fit_data *d, fit_result *res)
+{
+    memset(res, 0, sizeof *res);
+    res->nfree = o->nfree;
+    for (size_t k = 0; k < FIT_MAXFREE; k++)
+        res->value[k] = res->se[k] = NAN;
+    res->rms = res->max_error = res->peak_velocity = res->duration = NAN;
+    size_t p = o->nfree, n = d->n;
+    fit_ctx c = {.o = o, .model = model, .d = d, .p = p};
+    gsl_multifit_nlinear_workspace *w = NULL;
+    gsl_vector *u0 = NULL;
+    gsl_matrix *cov = NULL;
+    int rc = FIT_ENOMEM;
+    double fitted[FIT_MAXFREE];
+    gsl_error_handler_t *old = gsl_set_error_handler_off();
+
+    for (size_t k = 0; k < p; k++) {
+        c.lo[k] = o->free[k].lo;
+        c.hi[k] = o->free[k].hi;
+        if (isnan(c.lo[k]) &&
+            default_bounds(o, model, d, o->free[k].key, &c.lo[k], &c.hi[k], res->message,
+                           sizeof res->message)) {
+            res->status = FIT_S_SOLVER;
+            rc = res->status;
+            goto out;
+        }
+        c.above1[k] = !strcmp(o->free[k].key, "input.pulse_ag") && c.hi[k] > 1.0;
+    }
+    size_t need = 3 * p > 10 ? 3 * p : 10;
+    if (n < need) {
+        set_status(res, FIT_S_SHORT, "%zu valid samples, a fit of %zu settings needs %zu", n, p,
+                   need);
+        rc = res->status;
+        goto out;
+    }
+    c.t_end = run_end(o, model, d, c.hi);
+
+    if (!(c.traj = trj_new((size_t)(c.t_end / FIT_DT) + 4)) || !(c.u_last = gsl_vector_alloc(p)) ||
+        !(c.f_last = gsl_vector_alloc(n)) || !(u0 = gsl_vector_alloc(p)) ||
+        !(cov = gsl_matrix_alloc(p, p)))
+        goto out;
+    for (size_t k = 0; k < p; k++)
+        gsl_vector_set(u0, k, to_u(&c, k, initial_value(&c, k)));
+
+    gsl_multifit_nlinear_parameters fp = gsl_multifit_nlinear_default_parameters();
+    fp.trs = gsl_multifit_nlinear_trs_lm;
+    fp.scale = gsl_multifit_nlinear_scale_more;
+    fp.solver = gsl_multifit_nlinear_solver_qr;
+    if (!(w = gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &fp, n, p)))
+        goto out;
+    gsl_multifit_nlinear_fdf fdf = {gsl_f, gsl_df, NULL, n, p, &c, 0, 0, 0};
+    /* the start point must run: a failure there is the fit's */
+    if (residuals_u(&c, u0, c.f_last->data)) {
+        set_status(res, FIT_S_SOLVER, "the model fails at the start point: %s", c.why);
+        rc = res->status;
+        goto out;
+    }
+    int info = 0, st = gsl_multifit_nlinear_init(u0, &fdf, w);
+    if (st == GSL_SUCCESS)
+        st = gsl_multifit_nlinear_driver((size_t)o->max_iter, 1e-8, 1e-10, 0.0, NULL, NULL,
+                                         &info, w);
+    res->iterations = (long)gsl_multifit_nlinear_niter(w);
+    const gsl_vector *u = gsl_multifit_nlinear_position(w);
+    for (size_t k = 0; k < p; k++)
+        fitted[k] = to_p(&c, k, gsl_vector_get(u, k));
+    if (st == GSL_EMAXITER)
+        set_status(res, FIT_S_NOCONV, "no convergence in %d iterations", o->max_iter);
+    else if (st != GSL_SUCCESS && st != GSL_ENOPROG)
+        set_status(res, FIT_S_SOLVER, "gsl_multifit_nlinear: %s%s%s", gsl_strerror(st),
+                   c.why[0] ? ": " : "", c.why);
+    else {
+        /* GSL_ENOPROG: no step improves the cost any more, which at the
+         * solver's noise floor is the minimum */
+        res->status = FIT_S_OK;
+        for (size_t k = 0; k < p; k++) {
+            double tol = 1e-3 * (c.hi[k] - c.lo[k]);
+            if (fitted[k] - c.lo[k] < tol || c.hi[k] - fitted[k] < tol) {
+                set_status(res, FIT_S_BOUND, "'%s' %g at its bound [%g, %g]", o->free[k].key,
+                           fitted[k], c.lo[k], c.hi[k]);
+                break;
+            }
+        }
+    }
+    for (size_t k = 0; k < p; k++)
+        res->value[k] = fitted[k];
+
+    /* the residuals and metrics of the solution, from one more run */
+    double *f = c.f_last->data;
+    if (res->status != FIT_S_SOLVER && residuals_u(&c, u, f) == 0) {
+        double ss = 0, mx = 0;
+        for (size_t i = 0; i < n; i++) {
+            ss += f[i] * f[i];
+            mx = fmax(mx, fabs(f[i]));
+        }
+        res->rms = sqrt(ss / (double)n);
+        res->max_error = mx;
+        res->peak_velocity = c.last.m.peak_velocity;
+        res->duration = c.last.m.duration;
+        const gsl_matrix *J = gsl_multifit_nlinear_jac(w);
+        if (n > p && gsl_multifit_nlinear_covar(J, 0.0, cov) == GSL_SUCCESS) {
+            double s2 = ss / (double)(n - p);
+            for (size_t k = 0; k < p; k++)
+                res->se[k] = fabs(dp_du(&c, k, fitted[k])) * sqrt(s2 * gsl_matrix_get(cov, k, k));
+        }
+    } else if (res->status != FIT_S_SOLVER) {
+        set_status(res, FIT_S_SOLVER, "the model fails at the solution: %s", c.why);
+    }
+    rc = res->status;
+out:
+    res->simulations = c.sims;
+    gsl_multifit_nlinear_free(w);
+    gsl_vector_free(u0);
+    gsl_matrix_free(cov);
+    gsl_vector_free(c.u_last);
+    gsl_vector_free(c.f_last);
+    trj_free(c.traj);
+    gsl_set_error_handler(old);
+    if (rc == FIT_ENOMEM)
+        set_status(res, FIT_S_SOLVER, "out of memory");
+    return rc;
+}
+
+int fit_model_at(const fit_opts *o, int model, const fit_data *d, const double *values,
+                 const double *t, size_t n, double *theta)
+{
+    fit_ctx c = {.o = o, .model = model, .d = d, .p = o->nfree};
+    for (size_t k = 0; k < c.p; k++)
+        c.above1[k] = !strcmp(o->free[k].key, "input.pulse_ag") && values[k] > 1.0;
+    fit_data dd = *d;
+    dd.t = t;
+    dd.n = n;
+    c.d = &dd;
+    c.t_end = run_end(o, model, &dd, values);
+    if (!(c.traj = trj_new((size_t)(c.t_end / FIT_DT) + 4)))
+        return FIT_ENOMEM;
+    int rc = run_at(&c, values, t, n, theta);
+    trj_free(c.traj);
+    return rc;
+}

@@ -1,0 +1,141 @@
+/* fit.h - fit the model to one recorded saccade (issue 14, item 3).
+ *
+ * Least squares between the recorded positions x_i (deg, mirrored to the
+ * rightward convention, detect.h) at the sample times t_i (s from the
+ * window's first sample, which is the model's t = 0) and the model's
+ * theta(t_i), over the free settings, each within bounds [lo, hi]:
+ *
+ *   minimize  sum_i (theta(t_i; p) - x_i)^2
+ *
+ * The model starts at rest at the recorded start position (input.start,
+ * input.initial = equilibrium), and input.amplitude is the size of the
+ * movement (final position - start).
+ *
+ * Solver.  GSL's gsl_multifit_nlinear, trust region with Levenberg-
+ * Marquardt steps (gsl_multifit_nlinear_trs_lm, More scaling, QR).  Bounds by
+ * a logistic transform: the solver works on u in R, p = lo + (hi - lo) /
+ * (1 + exp(-u)), so every trial point is inside the bounds and the model
+ * is never asked for an inadmissible value (a clamp would put a flat
+ * residual outside and stall the steps).  A fit within 1e-3 (hi - lo) of a
+ * bound has status "bound": the data ask for more than the bounds allow
+ * (a finding, not a failure).
+ *
+ * Jacobian.  Forward differences in u with step 1e-4 (each column one
+ * simulation; the residuals at u come from the evaluation the solver just
+ * made), backward where the forward point fails.  The step against the
+ * solver's noise: a fit's simulations run at solver.rtol 1e-8, atol 1e-9
+ * (FIT_RTOL, FIT_ATOL; unless the caller set tighter ones), where theta is
+ * repeatable to about 1e-7 deg as the parameters move, and a step of 1e-4
+ * in u moves theta by 1e-4 to 1e-2 deg: the Jacobian's noise is below
+ * 1e-3 relative (tests/unit_fit.c checks it against central differences).
+ *
+ * Model output at the sample times.  The engine samples theta and dtheta on
+ * its grid t_k = k dt from the solver's own interpolant (integrate.h), with
+ * dt = FIT_DT = 0.25 ms here, and theta at t_i is the cubic Hermite
+ * interpolant of the two grid points around it (value and slope at both):
+ * the error is at most h^4/384 max|theta''''|, under 1e-7 deg for a 30 deg
+ * saccade at h = 0.25 ms, far below the solver's own error.
+ *
+ * Uncertainty.  At the solution, cov(u) = s^2 (J^T J)^-1 with s^2 =
+ * SSR / (n - p) (J the Jacobian in u, n samples, p free settings), and the
+ * standard error of setting k is |dp_k/du_k| sqrt(cov(u)_kk) (the delta
+ * method; exact for the linearized problem).  Near a bound it says little
+ * (the logistic's slope vanishes there): read it with the status.
+ *
+ * Status:
+ *   ok             converged (GSL: small step or gradient), inside the bounds
+ *   bound          converged with a setting at a bound
+ *   no-convergence the iteration limit was reached
+ *   solver-failed  the model could not be simulated at the start point or
+ *                  around the solution, or GSL failed
+ *   too-short      fewer than max(10, 3 p) valid samples in the window
+ *
+ * Ownership: everything here works on the caller's structures; fit_one()
+ * allocates only for its call. */
+#ifndef FIT_FIT_H
+#define FIT_FIT_H
+
+#include <stddef.h>
+
+#include "job/sim.h"
+
+#define FIT_MAXFREE 16
+#define FIT_RTOL 1e-8
+#define FIT_ATOL 1e-9
+#define FIT_DT 2.5e-4
+
+enum {
+    FIT_S_OK,
+    FIT_S_BOUND,
+    FIT_S_NOCONV,
+    FIT_S_SOLVER,
+    FIT_S_SHORT,
+    FIT_NSTATUS
+};
+/* "ok", "bound", "no-convergence", "solver-failed", "too-short" */
+extern const char *const fit_status_names[FIT_NSTATUS];
+
+typedef struct fit_free {
+    char key[64];   /* a setting path (sim.h): input.* or params.* */
+    double lo, hi;  /* bounds; both NAN: the defaults of fit_free_parse() */
+} fit_free;
+
+typedef struct fit_opts {
+    sim_config base; /* every setting that is not free; models: ignored */
+    size_t nfree;
+    fit_free free[FIT_MAXFREE];
+    int max_iter;    /* of the solver; default 100 */
+} fit_opts;
+
+/* base: sim_config_defaults() with solver.rtol FIT_RTOL, atol FIT_ATOL;
+ * free: input.pulse_ag, input.pulse_width, input.amplitude,
+ * input.pulse_onset with their default bounds. */
+void fit_opts_defaults(fit_opts *o);
+
+/* Replace the free settings by list: "KEY[=LO:HI],KEY[=LO:HI],...".  A key
+ * must be a setting of input.* (not input.initial, input.start) or
+ * params.*; without bounds it gets the defaults:
+ *   input.pulse_ag [0.05, 1] (above 1 only when its bounds say so),
+ *   input.pulse_ant, input.step_ag, input.step_ant [0, 1],
+ *   input.pulse_width [0.002, 0.15] s, input.amplitude [0, 60] deg,
+ *   input.pulse_onset [0, onset + 0.01] s (onset: the recorded onset,
+ *     in window time),
+ *   any other: [v/4, 4 v] around its default value v (> 0; a key whose
+ *     default is 0 or negative needs bounds).
+ * Errors (FIT_EARG, err names the key): unknown key, a key that cannot be
+ * free, a key given twice, bounds not numbers or lo >= hi, more than
+ * FIT_MAXFREE keys. */
+int fit_free_parse(fit_opts *o, const char *list, char *err, size_t errlen);
+
+/* One saccade's data, in the model's frame. */
+typedef struct fit_data {
+    const double *t; /* s from the window's first sample, increasing */
+    const double *x; /* deg, mirrored; valid samples only */
+    size_t n;
+    double start;     /* deg, mirrored start position: input.start */
+    double amplitude; /* deg, recorded (initial value of input.amplitude) */
+    double onset;     /* s, recorded onset in window time (initial values) */
+} fit_data;
+
+typedef struct fit_result {
+    int status;      /* FIT_S_* */
+    size_t nfree;
+    double value[FIT_MAXFREE], se[FIT_MAXFREE]; /* NAN when not available */
+    double rms, max_error;     /* deg, over the window's valid samples */
+    double peak_velocity;      /* deg/s, the fitted model's (sim metrics) */
+    double duration;           /* s, the fitted model's (spec section 8) */
+    long iterations, simulations;
+    char message[160];         /* why, for statuses other than ok */
+} fit_result;
+
+/* Fit model (SIM_COMPLETE or SIM_REDUCED) to d.  Returns the status (also
+ * in res->status); < 0 only for out of memory (FIT_ENOMEM). */
+int fit_one(const fit_opts *o, int model, const fit_data *d, fit_result *res);
+
+/* The model's theta at the times t[0..n) for the settings values[] of
+ * o->free (the fitted ones, say) and the data's start: for plots and
+ * tests.  Returns 0, or > 0 when the run fails. */
+int fit_model_at(const fit_opts *o, int model, const fit_data *d, const double *values,
+                 const double *t, size_t n, double *theta);
+
+#endif
