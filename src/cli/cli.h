@@ -11,6 +11,7 @@ int cli_validate(int argc, char **argv);
 int cli_list(int argc, char **argv);
 int cli_report(int argc, char **argv);
 int cli_merge(int argc, char **argv);    /* cli_study.c */
+int cli_fit(int argc, char **argv);      /* cli_fit.c */
 
 /* Print "saccade: MESSAGE" to stderr (one line). */
 void cli_error(const char *fmt, ...) __attribute__((format(printf, 1, 2)));

@@ -18,6 +18,7 @@ static const char usage[] =
     "  list       list the study files of a directory with their titles\n"
     "  report     write the HTML report of the studies run into out/\n"
     "  merge      join the shards of a study run with run --shard I/N\n"
+    "  fit        fit the models to the saccades of an eye-tracker recording\n"
     "\n"
     "'saccade COMMAND --help' documents each command.\n";
 
@@ -34,6 +35,7 @@ static const command commands[] = {
     {"list", cli_list},
     {"report", cli_report},
     {"merge", cli_merge},
+    {"fit", cli_fit},
 };
 
 int main(int argc, char **argv)

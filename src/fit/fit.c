@@ -421,7 +421,7 @@ int fit_one(const fit_opts *o, int model, const fit_data *d, fit_result *res)
     }
     int info = 0, st = gsl_multifit_nlinear_init(u0, &fdf, w);
     if (st == GSL_SUCCESS)
-        st = gsl_multifit_nlinear_driver((size_t)o->max_iter, 1e-8, 1e-10, 0.0, NULL, NULL,
+        st = gsl_multifit_nlinear_driver((size_t)o->max_iter, 1e-6, 1e-8, 0.0, NULL, NULL,
                                          &info, w);
     res->iterations = (long)gsl_multifit_nlinear_niter(w);
     const gsl_vector *u = gsl_multifit_nlinear_position(w);
