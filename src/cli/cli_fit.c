@@ -139,14 +139,7 @@ typedef struct msg {
 static void fit_job(const fit_opts *o, const fit_recording *rec, const fit_saccade *q, int model,
                     double *t, double *x, fit_result *r)
 {
-    size_t n = 0;
-    for (size_t j = q->first; j <= q->last; j++)
-        if (rec->ok[j]) {
-            t[n] = rec->t[j] - rec->t[q->first];
-            x[n] = q->direction * rec->x[j];
-            n++;
-        }
-    fit_data d = {t, x, n, q->start, q->amplitude, rec->t[q->onset] - rec->t[q->first]};
+    fit_data d = fit_window(rec, q, t, x);
     if (fit_one(o, model, &d, r) < 0)
         r->status = FIT_S_SOLVER;
 }

@@ -2,6 +2,7 @@
  * the engine's trajectory (fit.h). */
 #include "fit/fit.h"
 
+#include "fit/detect.h"
 #include "fit/recording.h"
 
 #include <gsl/gsl_blas.h>
@@ -135,6 +136,18 @@ int fit_free_parse(fit_opts *o, const char *list, char *err, size_t errlen)
     memcpy(o->free, f, n * sizeof f[0]);
     o->nfree = n;
     return FIT_OK;
+}
+
+fit_data fit_window(const fit_recording *rec, const fit_saccade *q, double *t, double *x)
+{
+    size_t n = 0;
+    for (size_t j = q->first; j <= q->last; j++)
+        if (rec->ok[j]) {
+            t[n] = rec->t[j] - rec->t[q->first];
+            x[n] = q->direction * rec->x[j];
+            n++;
+        }
+    return (fit_data){t, x, n, q->start, q->amplitude, rec->t[q->onset] - rec->t[q->first]};
 }
 
 /* ---- the model at the sample times ------------------------------------------ */

@@ -117,6 +117,15 @@ typedef struct fit_data {
     double onset;     /* s, recorded onset in window time (initial values) */
 } fit_data;
 
+/* Saccade q of rec as fit data (fit.h needs no recording: this is the one
+ * bridge): the window's valid samples, times from its first sample, x
+ * mirrored by its direction, into t and x (room for q->last - q->first + 1
+ * values each, the caller's). */
+struct fit_recording;
+struct fit_saccade;
+fit_data fit_window(const struct fit_recording *rec, const struct fit_saccade *q, double *t,
+                    double *x);
+
 typedef struct fit_result {
     int status;      /* FIT_S_* */
     size_t nfree;
