@@ -23,6 +23,7 @@ static const char usage[] =
     "  list       list the study files of a directory with their titles\n"
     "  report     write the HTML report of the studies run into out/\n"
     "  merge      join the shards of a study run with run --shard I/N\n"
+    "  fit        fit the models to the saccades of an eye-tracker recording\n"
     "\n"
     "'saccade COMMAND --help' documents each command.\n";
 
@@ -39,6 +40,7 @@ static const command commands[] = {
     {"list", cli_list},
     {"report", cli_report},
     {"merge", cli_merge},
+    {"fit", cli_fit},
 };
 
 /* Standard output is buffered: a full disk or a closed pipe shows only when
