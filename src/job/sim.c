@@ -187,7 +187,7 @@ int sim_run(const sim_config *c, int model, sim_result *res, trj_traj *traj)
     const prm_values *p = &r.p;
     const inp_config *in = &c->input;
     r.u = (inp_pulse){in->pulse_onset, in->pulse_onset + in->pulse_width, p->a0, in->pulse_ag,
-                      in->pulse_ant, in->step_ag, in->step_ant, p->tau_act, p->tau_deact};
+                      in->pulse_ant, in->step_ag, in->step_ant, p->tau_act, p->tau_deact, 0.0, 0.0};
     double hold = in->start + in->amplitude; /* the final position */
     if (in->start != 0.0) { /* the levels before the pulse hold the start */
         double ag, ant;
