@@ -2,6 +2,7 @@
 #include "cli/cli.h"
 
 #include "job/sim.h"
+#include "util/util.h"
 
 #include <errno.h>
 #include <math.h>
@@ -225,17 +226,17 @@ int cli_simulate(int argc, char **argv)
         return 2;
     }
 
+    ut_out to = {0};
     FILE *tf = NULL;
-    char tmp_path[4096];
     trj_traj *traj = NULL;
     int status = 0;
     if (traj_path) {
-        /* written under a temporary name and renamed when complete */
-        snprintf(tmp_path, sizeof tmp_path, "%s.tmp%ld", traj_path, (long)getpid());
-        if (!(tf = fopen(tmp_path, "w"))) {
+        /* complete or not there: ut_out renames it into place at the end */
+        if (ut_out_open(&to, traj_path) != 0) {
             cli_error("--trajectory: cannot write '%s': %s", traj_path, strerror(errno));
             return 2;
         }
+        tf = to.f;
         if (!(traj = trj_new(4096))) {
             cli_error("out of memory");
             status = 2;
@@ -266,17 +267,11 @@ int cli_simulate(int argc, char **argv)
     }
     fflush(stdout);
 out:
-    if (tf) {
-        if (fclose(tf) != 0 || status == 2) {
-            if (status != 2)
-                cli_error("--trajectory: write to '%s' failed", traj_path);
-            remove(tmp_path);
-            status = 2;
-        } else if (rename(tmp_path, traj_path) != 0) {
-            cli_error("--trajectory: cannot rename to '%s': %s", traj_path, strerror(errno));
-            remove(tmp_path);
-            status = 2;
-        }
+    if (tf && status == 2) {
+        ut_out_abort(&to);
+    } else if (tf && ut_out_commit(&to) != 0) {
+        cli_error("--trajectory: write to '%s' failed: %s", traj_path, strerror(errno));
+        status = 2;
     }
     trj_free(traj);
     return status;

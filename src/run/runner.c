@@ -3,6 +3,7 @@
 #include "run/runner.h"
 
 #include "job/jobkey.h"
+#include "util/util.h"
 
 #include <dirent.h>
 #include <errno.h>
@@ -30,22 +31,6 @@
 #ifndef SAC_GIT_COMMIT
 #define SAC_GIT_COMMIT "unknown"
 #endif
-
-const char *run_strerror(int code)
-{
-    switch (code) {
-    case RUN_OK: return "ok";
-    case RUN_FAILED: return "some runs failed";
-    case RUN_ENOMEM: return "out of memory";
-    case RUN_EIO: return "outputs cannot be written";
-    case RUN_EFORK: return "no worker could be started";
-    case RUN_EINTERRUPTED: return "interrupted";
-    case RUN_EARG: return "bad run options";
-    case RUN_EMISSING: return "results missing from the seed directories";
-    case RUN_EBUSY: return "the output directory is in use by another run";
-    default: return "unknown error";
-    }
-}
 
 const char *run_status_name(int status)
 {
@@ -80,13 +65,6 @@ void run_results_free(run_results *r)
             trj_free(r->jobs[i].traj[m]);
     free(r->jobs);
     free(r);
-}
-
-static double now_mono(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
 /* ---- signals -------------------------------------------------------------
@@ -142,12 +120,6 @@ uint64_t run_record_checksum(const run_record *r)
     return key_hash(KEY_SEED, r, offsetof(run_record, check));
 }
 
-static int u64_cmp(const void *a, const void *b)
-{
-    uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
-    return x < y ? -1 : x > y;
-}
-
 /* A job key and the job, sorted by key: the records find their jobs. */
 typedef struct key_ix {
     uint64_t key;
@@ -180,11 +152,6 @@ typedef struct worker {
     size_t len, cap;
 } worker;
 
-typedef struct fault {
-    long job; /* 0-based */
-    int kind;
-} fault;
-
 typedef struct run_ctx {
     const study *s;
     const run_options *o;
@@ -197,7 +164,7 @@ typedef struct run_ctx {
     int keep;    /* send trajectories back to the parent */
     int want_traj; /* workers compute full trajectories */
     long self;   /* parent pid, in temporary names */
-    fault *faults;
+    ut_fault *faults;
     size_t nfaults;
     uint64_t *keys;  /* njobs job keys */
     key_ix *kix;     /* njobs, sorted by key */
@@ -322,10 +289,7 @@ void run_test_fault_enact(int kind)
 
 static int fault_of(const run_ctx *c, size_t job)
 {
-    for (size_t i = 0; i < c->nfaults; i++)
-        if (c->faults[i].job == (long)job)
-            return c->faults[i].kind;
-    return 0;
+    return ut_fault_of(c->faults, c->nfaults, job);
 }
 
 /* A FILE that hashes what it writes: the trajectory's checksum costs no
@@ -587,7 +551,7 @@ static void send_job(run_ctx *c, worker *w)
     else
         c->next++;
     if (w->nq == 0)
-        w->started = now_mono();
+        w->started = ut_now_mono();
     w->q[w->nq++] = (long)job;
     c->r->jobs[job].worker_pid = (int)w->pid;
 }
@@ -628,7 +592,7 @@ static void append_record(run_ctx *c, size_t job, const sim_result *res, const w
         close_fd(&c->rec_fd);
         return;
     }
-    double now = now_mono();
+    double now = ut_now_mono();
     if (now - c->last_sync >= CACHE_SYNC_SECONDS) {
         c->last_sync = now;
         fdatasync(c->rec_fd);
@@ -679,7 +643,7 @@ static long take_reply(run_ctx *c, worker *w)
     else if (!fault_of(c, h.job))
         append_record(c, h.job, j->res, &h);
     j->done = 1;
-    j->wall_seconds = now_mono() - w->started;
+    j->wall_seconds = ut_now_mono() - w->started;
     c->r->ndone++;
     if (ok)
         c->r->nok++;
@@ -688,7 +652,7 @@ static long take_reply(run_ctx *c, worker *w)
     /* the next queued job starts now */
     memmove(w->q, w->q + 1, (size_t)(w->nq - 1) * sizeof w->q[0]);
     w->nq--;
-    w->started = now_mono();
+    w->started = ut_now_mono();
     return (long)(sizeof h + h.payload);
 }
 
@@ -776,7 +740,7 @@ static int reap(run_ctx *c)
             double started = w->started;
             requeue_rest(c, w);
             record_failure(c, job, status, msg);
-            c->r->jobs[job].wall_seconds = now_mono() - started;
+            c->r->jobs[job].wall_seconds = ut_now_mono() - started;
         }
         close_fd(&w->job_fd);
         w->pid = 0;
@@ -844,7 +808,7 @@ static void progress(run_ctx *c, int final)
     if (c->o->quiet)
         return;
     const run_results *r = c->r;
-    double now = now_mono(), el = now - c->t0;
+    double now = ut_now_mono(), el = now - c->t0;
     char els[32], eta[32] = "?";
     fmt_secs(els, sizeof els, el);
     if (r->ndone)
@@ -1128,33 +1092,6 @@ static int write_json(FILE *f, const study *s, const run_results *r, const run_o
     return ferror(f) ? -1 : 0;
 }
 
-static int mkdir_p(const char *path)
-{
-    char buf[4096];
-    if (snprintf(buf, sizeof buf, "%s", path) >= (int)sizeof buf) {
-        errno = ENAMETOOLONG;
-        return -1;
-    }
-    for (char *p = buf + 1; *p; p++) {
-        if (*p != '/')
-            continue;
-        *p = '\0';
-        if (mkdir(buf, 0777) != 0 && errno != EEXIST)
-            return -1;
-        *p = '/';
-    }
-    if (mkdir(buf, 0777) != 0 && errno != EEXIST)
-        return -1;
-    struct stat st;
-    if (stat(buf, &st) != 0)
-        return -1;
-    if (!S_ISDIR(st.st_mode)) {
-        errno = ENOTDIR;
-        return -1;
-    }
-    return 0;
-}
-
 static int make_dirs(run_ctx *c)
 {
     char d[4200];
@@ -1163,36 +1100,12 @@ static int make_dirs(run_ctx *c)
         if (i == 3 && !c->s->trajectories)
             break;
         snprintf(d, sizeof d, "%s%s", c->r->outdir, sub[i]);
-        if (mkdir_p(d) != 0) {
+        if (ut_mkdir_p(d) != 0) {
             set_err(c, RUN_EIO, "cannot create directory '%s': %s", d, strerror(errno));
             return -1;
         }
     }
     return 0;
-}
-
-/* fsync a file or a directory by name (a directory: so that the renames
- * into it survive a crash of the machine).  Returns 0 or -1 (errno set). */
-static int fsync_path(const char *path)
-{
-    int fd = open(path, O_RDONLY | O_CLOEXEC);
-    if (fd < 0)
-        return -1;
-    int rc = fsync(fd), e = errno;
-    close(fd);
-    errno = e;
-    return rc;
-}
-
-/* fflush, fsync and fclose a temporary output: durable before its rename.
- * Returns 0, or -1 with errno set. */
-static int close_synced(FILE *f)
-{
-    int rc = fflush(f) != 0 || fsync(fileno(f)) != 0 ? -1 : 0, e = errno;
-    if (fclose(f) != 0 && rc == 0)
-        return -1;
-    errno = e;
-    return rc;
 }
 
 int run_lock(const char *dir, int *code, char *err, size_t errlen)
@@ -1225,25 +1138,38 @@ int run_lock(const char *dir, int *code, char *err, size_t errlen)
     return fd;
 }
 
-/* Write one output under its temporary name. */
-static int write_tmp(run_ctx *c, const char *tmp, int json)
+/* Phase 1 of one output: written under ut_out's temporary name and synced
+ * now, so that a failing disk shows before anything moved; phase 2 is
+ * ut_out_commit(), the rename. */
+static int stage(run_ctx *c, ut_out *o, const char *fin, int (*fill)(FILE *, void *), void *ctx)
 {
-    FILE *f = fopen(tmp, "w");
-    if (!f) {
-        set_err(c, RUN_EIO, "cannot write '%s': %s", tmp, strerror(errno));
-        return -1;
+    int rc = -1;
+    if (ut_out_open(o, fin) == 0) {
+        errno = 0;
+        rc = fill(o->f, ctx);
+        if (rc == 0 && (fflush(o->f) != 0 || (!o->direct && fsync(fileno(o->f)) != 0)))
+            rc = -1;
+        if (rc) {
+            int e = errno ? errno : EIO;
+            ut_out_abort(o);
+            errno = e;
+        }
     }
-    int rc = json ? write_json(f, c->s, c->r, c->o) : run_write_summary(f, c->s, c->r);
-    int e = errno;
-    if (close_synced(f) != 0 && rc == 0) {
-        rc = -1;
-        e = errno;
-    }
-    if (rc != 0) {
-        set_err(c, RUN_EIO, "cannot write '%s': %s", tmp, strerror(e));
-        unlink(tmp);
-    }
+    if (rc)
+        set_err(c, RUN_EIO, "cannot write '%s': %s", fin, strerror(errno));
     return rc;
+}
+
+static int fill_summary(FILE *f, void *ctx)
+{
+    const run_ctx *c = ctx;
+    return run_write_summary(f, c->s, c->r);
+}
+
+static int fill_json(FILE *f, void *ctx)
+{
+    const run_ctx *c = ctx;
+    return write_json(f, c->s, c->r, c->o);
 }
 
 /* Remove the files of OUTDIR/sub whose name holds ".tmp." (a killed
@@ -1260,7 +1186,7 @@ static void sweep_dir(run_ctx *c, const char *sub, int cache)
     struct dirent *e;
     while ((e = readdir(d))) {
         const char *n = e->d_name;
-        int drop = strstr(n, ".tmp.") != NULL;
+        int drop = ut_is_temp_name(n);
         if (!drop && cache && n[0] != '.') {
             /* <16 hex>-<model>.csv: kept while a reused record names it */
             char hex[17] = "";
@@ -1269,7 +1195,7 @@ static void sweep_dir(run_ctx *c, const char *sub, int cache)
                 memcpy(hex, n, 16);
             drop = strlen(n) < 17 || n[16] != '-' || key_parse(hex, &k) != 0 ||
                    !c->reused_key || !bsearch(&k, c->reused_key, c->nreused_key,
-                                               sizeof *c->reused_key, u64_cmp);
+                                               sizeof *c->reused_key, ut_cmp_u64);
         }
         if (drop && snprintf(path, sizeof path, "%s/%s", dir, n) < (int)sizeof path)
             unlink(path);
@@ -1333,57 +1259,54 @@ static int link_or_copy(const char *from, const char *to)
     return copy_file(from, to);
 }
 
-/* OUTDIR/manifest.txt of a shard, written to tmp only: commit() renames it. */
-static int write_manifest(run_ctx *c, const char *fin, const char *tmp)
-{
+typedef struct manifest_fill {
     shard_manifest m;
-    memset(&m, 0, sizeof m);
-    snprintf(m.study, sizeof m.study, "%s", c->s->name);
-    snprintf(m.study_file, sizeof m.study_file, "%s", c->s->path);
-    snprintf(m.engine, sizeof m.engine, "%s", key_engine_id());
-    m.spec = c->o->shard;
-    m.njobs_total = c->s->njobs;
+    const char **ids;
+} manifest_fill;
+
+static int fill_manifest(FILE *f, void *ctx)
+{
+    manifest_fill *mf = ctx;
+    return shard_manifest_write(f, &mf->m, mf->ids);
+}
+
+/* OUTDIR/manifest.txt of a shard, staged into o: commit() renames it. */
+static int stage_manifest(run_ctx *c, ut_out *o, const char *fin)
+{
+    manifest_fill mf;
+    shard_manifest *m = &mf.m;
+    memset(&mf, 0, sizeof mf);
+    snprintf(m->study, sizeof m->study, "%s", c->s->name);
+    snprintf(m->study_file, sizeof m->study_file, "%s", c->s->path);
+    snprintf(m->engine, sizeof m->engine, "%s", key_engine_id());
+    m->spec = c->o->shard;
+    m->njobs_total = c->s->njobs;
     if (c->o->study_hash_set) {
-        m.study_hash = c->o->study_hash;
-    } else if (shard_file_hash(c->s->path, &m.study_hash) != 0) {
+        m->study_hash = c->o->study_hash;
+    } else if (shard_file_hash(c->s->path, &m->study_hash) != 0) {
         set_err(c, RUN_EIO, "cannot read the study file '%s' for the manifest: %s", c->s->path,
                 strerror(errno));
         return -1;
     }
-    m.job = calloc(c->r->nwant + 1, sizeof *m.job);
-    m.key = calloc(c->r->nwant + 1, sizeof *m.key);
-    const char **ids = calloc(c->r->nwant + 1, sizeof *ids);
-    FILE *f = NULL;
+    m->job = calloc(c->r->nwant + 1, sizeof *m->job);
+    m->key = calloc(c->r->nwant + 1, sizeof *m->key);
+    mf.ids = calloc(c->r->nwant + 1, sizeof *mf.ids);
     int rc = -1;
-    if (!m.job || !m.key || !ids) {
+    if (!m->job || !m->key || !mf.ids) {
         set_err(c, RUN_ENOMEM, "out of memory");
         goto out;
     }
     for (size_t i = 0; i < c->s->njobs; i++)
-        if (shard_owns(&m.spec, i)) {
-            m.job[m.n] = i;
-            m.key[m.n] = c->keys[i];
-            ids[m.n++] = c->s->jobs[i].id;
+        if (shard_owns(&m->spec, i)) {
+            m->job[m->n] = i;
+            m->key[m->n] = c->keys[i];
+            mf.ids[m->n++] = c->s->jobs[i].id;
         }
-    if (!(f = fopen(tmp, "w"))) {
-        set_err(c, RUN_EIO, "cannot write '%s': %s", fin, strerror(errno));
-        goto out;
-    }
-    int w = shard_manifest_write(f, &m, ids), e = errno;
-    if (close_synced(f) != 0 && w == 0) {
-        w = -1;
-        e = errno;
-    }
-    if (w != 0) {
-        set_err(c, RUN_EIO, "cannot write '%s': %s", fin, strerror(e));
-        unlink(tmp);
-        goto out;
-    }
-    rc = 0;
+    rc = stage(c, o, fin, fill_manifest, &mf);
 out:
-    free(m.job);
-    free(m.key);
-    free(ids);
+    free(m->job);
+    free(m->key);
+    free(mf.ids);
     return rc;
 }
 
@@ -1392,11 +1315,6 @@ static int traj_wanted(const run_ctx *c, size_t i, int m)
 {
     return c->s->trajectories && (c->s->models & SIM_MASK(m)) && shard_owns(&c->o->shard, i) &&
            c->r->jobs[i].res[m].status == SIM_OK;
-}
-
-static int str_cmp(const void *a, const void *b)
-{
-    return strcmp(*(const char *const *)a, *(const char *const *)b);
 }
 
 /* After summary.csv is in place: remove the files of trajectories/ this run
@@ -1426,7 +1344,7 @@ static void remove_stale_trajs(run_ctx *c)
                 n++;
             }
     if (n)
-        qsort(keep, n, sizeof *keep, str_cmp);
+        qsort(keep, n, sizeof *keep, ut_cmp_str);
     DIR *d = opendir(dir);
     if (!d)
         goto out;
@@ -1436,7 +1354,7 @@ static void remove_stale_trajs(run_ctx *c)
         size_t len = strlen(nm);
         if (nm[0] == '.' || len < 4 || strcmp(nm + len - 4, ".csv") != 0)
             continue;
-        if (n && bsearch(&nm, keep, n, sizeof *keep, str_cmp))
+        if (n && bsearch(&nm, keep, n, sizeof *keep, ut_cmp_str))
             continue;
         if (snprintf(path, sizeof path, "%s/%s", dir, nm) < (int)sizeof path)
             unlink(path);
@@ -1458,20 +1376,17 @@ out:
  * previous run that this one does not produce go after that. */
 static int commit(run_ctx *c)
 {
-    char sum[4200], sum_tmp[4256], js[4200], js_tmp[4256], mf[4200], mf_tmp[4256];
-    char tdir[4200];
+    char sum[4200], js[4200], mf[4200], tdir[4200];
+    ut_out o_sum = {0}, o_js = {0}, o_mf = {0};
     snprintf(sum, sizeof sum, "%s/summary.csv", c->r->outdir);
-    snprintf(sum_tmp, sizeof sum_tmp, "%s.tmp.%ld", sum, c->self);
     snprintf(js, sizeof js, "%s/study.json", c->r->outdir);
-    snprintf(js_tmp, sizeof js_tmp, "%s.tmp.%ld", js, c->self);
     snprintf(mf, sizeof mf, "%s/manifest.txt", c->r->outdir);
-    snprintf(mf_tmp, sizeof mf_tmp, "%s.tmp.%ld", mf, c->self);
     snprintf(tdir, sizeof tdir, "%s/trajectories", c->r->outdir);
     int shard = c->o->shard.count != 0;
 
     /* phase 1: everything under its temporary name */
-    if (write_tmp(c, sum_tmp, 0) != 0 || write_tmp(c, js_tmp, 1) != 0 ||
-        (shard && write_manifest(c, mf, mf_tmp) != 0))
+    if (stage(c, &o_sum, sum, fill_summary, c) != 0 || stage(c, &o_js, js, fill_json, c) != 0 ||
+        (shard && stage_manifest(c, &o_mf, mf) != 0))
         goto fail;
     for (size_t i = 0; i < c->s->njobs && !c->fatal; i++)
         for (int m = 0; m < SIM_NMODELS && !c->fatal; m++) {
@@ -1509,33 +1424,27 @@ static int commit(run_ctx *c)
         }
     if (c->fatal)
         goto fail;
-    if (c->s->trajectories && fsync_path(tdir) != 0) {
+    if (c->s->trajectories && ut_fsync_path(tdir) != 0) {
         set_err(c, RUN_EIO, "cannot sync '%s': %s", tdir, strerror(errno));
         goto fail;
     }
-    if (shard && rename(mf_tmp, mf) != 0) {
-        set_err(c, RUN_EIO, "cannot rename '%s' to '%s': %s", mf_tmp, mf, strerror(errno));
-        goto fail;
-    }
-    if (rename(js_tmp, js) != 0) {
-        set_err(c, RUN_EIO, "cannot rename '%s' to '%s': %s", js_tmp, js, strerror(errno));
-        goto fail;
-    }
-    if (rename(sum_tmp, sum) != 0) {
-        set_err(c, RUN_EIO, "cannot rename '%s' to '%s': %s", sum_tmp, sum, strerror(errno));
-        goto fail;
-    }
-    if (fsync_path(c->r->outdir) != 0) {
+    ut_out *staged[3] = {&o_mf, &o_js, &o_sum};
+    const char *fins[3] = {mf, js, sum};
+    for (int k = shard ? 0 : 1; k < 3; k++)
+        if (ut_out_commit(staged[k]) != 0) {
+            set_err(c, RUN_EIO, "cannot write '%s': %s", fins[k], strerror(errno));
+            goto fail;
+        }
+    if (ut_fsync_path(c->r->outdir) != 0) {
         set_err(c, RUN_EIO, "cannot sync '%s': %s", c->r->outdir, strerror(errno));
         return -1;
     }
     remove_stale_trajs(c);
     return 0;
 fail:
-    unlink(sum_tmp);
-    unlink(js_tmp);
-    if (shard)
-        unlink(mf_tmp);
+    ut_out_abort(&o_sum);
+    ut_out_abort(&o_js);
+    ut_out_abort(&o_mf);
     remove_tmps(c);
     return -1;
 }
@@ -1545,32 +1454,13 @@ fail:
 static int parse_faults(run_ctx *c)
 {
     const char *env = getenv("SACCADE_TEST_FAULT");
-    if (!env || !*env)
+    if (ut_faults_parse(env, &c->faults, &c->nfaults) == 0)
         return 0;
-    size_t n = 1;
-    for (const char *p = env; *p; p++)
-        n += *p == ',';
-    if (!(c->faults = calloc(n, sizeof *c->faults))) {
+    if (errno == ENOMEM)
         set_err(c, RUN_ENOMEM, "out of memory");
-        return -1;
-    }
-    const char *p = env;
-    while (*p) {
-        char *end;
-        long id = strtol(p, &end, 10);
-        if (end == p || *end != ':')
-            goto bad;
-        p = end + 1;
-        long kind = strtol(p, &end, 10);
-        if (end == p || kind < 1 || kind > 4 || id < 1 || (*end && *end != ','))
-            goto bad;
-        c->faults[c->nfaults++] = (fault){id - 1, (int)kind};
-        p = *end ? end + 1 : end;
-    }
-    return 0;
-bad:
-    set_err(c, RUN_EARG, "SACCADE_TEST_FAULT: expected JOBID:KIND[,JOBID:KIND...] with KIND 1-4, got '%s'",
-            env);
+    else
+        set_err(c, RUN_EARG,
+                "SACCADE_TEST_FAULT: expected JOBID:KIND[,JOBID:KIND...] with KIND 1-4, got '%s'", env);
     return -1;
 }
 
@@ -1752,41 +1642,37 @@ static int load_records(run_ctx *c, const char *dir, int foreign)
     return c->fatal ? -1 : 0;
 }
 
+static int fill_records(FILE *f, void *ctx)
+{
+    const run_ctx *c = ctx;
+    return c->nacc && fwrite(c->acc, sizeof *c->acc, c->nacc, f) != c->nacc ? -1 : 0;
+}
+
 /* Start this run's .results with the accepted records (a new file renamed
  * over the old one: a failure here leaves the old cache), then keep it open
  * for appending. */
 static int open_records(run_ctx *c)
 {
-    char fin[4200], tmp[4256];
+    char fin[4200];
     snprintf(fin, sizeof fin, "%s/.results", c->r->outdir);
-    snprintf(tmp, sizeof tmp, "%s.tmp.%ld", fin, c->self);
-    int fd = open(tmp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
-    if (fd < 0) {
+    if (ut_write_file(fin, fill_records, c) != 0) {
         set_err(c, RUN_EIO, "cannot write '%s': %s", fin, strerror(errno));
-        return -1;
-    }
-    if ((c->nacc && run_write_all(fd, c->acc, c->nacc * sizeof *c->acc) != 0) || fdatasync(fd) != 0 ||
-        rename(tmp, fin) != 0) {
-        set_err(c, RUN_EIO, "cannot write '%s': %s", fin, strerror(errno));
-        close(fd);
-        unlink(tmp);
         return -1;
     }
     /* the rename itself survives a crash of the machine only once the
      * directory is synced */
-    if (fsync_path(c->r->outdir) != 0) {
+    if (ut_fsync_path(c->r->outdir) != 0) {
         set_err(c, RUN_EIO, "cannot sync '%s': %s", c->r->outdir, strerror(errno));
-        close(fd);
         return -1;
     }
-    /* the descriptor follows the file through the rename: keep appending */
-    if (lseek(fd, 0, SEEK_END) < 0 || fcntl(fd, F_SETFL, O_APPEND) != 0) {
+    /* we hold the lock: the file renamed into place is the one appended to */
+    int fd = open(fin, O_WRONLY | O_APPEND | O_CLOEXEC);
+    if (fd < 0) {
         set_err(c, RUN_EIO, "cannot write '%s': %s", fin, strerror(errno));
-        close(fd);
         return -1;
     }
     c->rec_fd = fd;
-    c->last_sync = now_mono();
+    c->last_sync = ut_now_mono();
     return 0;
 }
 
@@ -1824,7 +1710,7 @@ static int prepare_jobs(run_ctx *c)
         c->reused_key[i] = c->acc[i].key;
     c->nreused_key = c->nacc;
     if (c->nreused_key) /* qsort(NULL, 0, ...) is undefined */
-        qsort(c->reused_key, c->nreused_key, sizeof *c->reused_key, u64_cmp);
+        qsort(c->reused_key, c->nreused_key, sizeof *c->reused_key, ut_cmp_u64);
     sweep_dir(c, "/.cache", 1); /* a fresh run: the whole old cache */
     if (open_records(c) != 0)
         return -1;
@@ -1859,7 +1745,7 @@ int run_study(const study *s, const run_options *o, run_results **out, char *err
     c->err = err;
     c->errlen = errlen;
     c->self = (long)getpid();
-    c->t0 = now_mono();
+    c->t0 = ut_now_mono();
     c->rec_fd = -1;
     c->lock_fd = -1;
 
@@ -1980,7 +1866,7 @@ int run_study(const study *s, const run_options *o, run_results **out, char *err
         int np = 0;
         pfd[np] = (struct pollfd){sig_pipe[0], POLLIN, 0};
         pw[np++] = -1;
-        double now = now_mono(), wait = 0.1; /* progress redraws */
+        double now = ut_now_mono(), wait = 0.1; /* progress redraws */
         for (int i = 0; i < c->nw; i++) {
             worker *w = &c->w[i];
             if (w->pid && w->res_fd >= 0) {
@@ -2011,7 +1897,7 @@ int run_study(const study *s, const run_options *o, run_results **out, char *err
                 }
             }
         }
-        check_timeouts(c, now_mono());
+        check_timeouts(c, ut_now_mono());
         pending = reap(c);
         progress(c, 0);
     }
@@ -2039,7 +1925,7 @@ int run_study(const study *s, const run_options *o, run_results **out, char *err
     if (c->fatal)
         goto done;
     progress(c, 1);
-    r->wall_seconds = now_mono() - c->t0;
+    r->wall_seconds = ut_now_mono() - c->t0;
 
     /* Hold SIGINT/SIGTERM over the renames so that a run is either all
      * there or not at all; a signal meanwhile counts after them. */
@@ -2091,7 +1977,7 @@ done:
     free(c->acc);
     free(c->reused_key);
     if (r && !r->wall_seconds)
-        r->wall_seconds = now_mono() - c->t0;
+        r->wall_seconds = ut_now_mono() - c->t0;
     if (c->fatal)
         return c->fatal;
     return r->nfailed ? RUN_FAILED : RUN_OK;

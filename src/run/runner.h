@@ -222,9 +222,6 @@ int run_study(const study *s, const run_options *o, run_results **out, char *err
 /* Accepts NULL. */
 void run_results_free(run_results *r);
 
-/* Static text for a RUN_E* code. */
-const char *run_strerror(int code);
-
 /* Write s/r as CSV text, as summary.csv holds it, to f (for tests and
  * tools).  Returns 0, or -1 on a write error (errno set). */
 int run_write_summary(FILE *f, const study *s, const run_results *r);

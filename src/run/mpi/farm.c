@@ -11,6 +11,7 @@
 
 #include "job/jobkey.h"
 #include "job/sim.h"
+#include "util/util.h"
 
 #include <mpi.h>
 
@@ -43,13 +44,6 @@ typedef struct farm_wire {
     uint64_t tsum[SIM_NMODELS];
 } farm_wire;
 
-static double now_mono(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 /* Sleep a little between polls: Open MPI's blocking calls spin, and with
  * more ranks than cores (mpirun --oversubscribe) a spinning rank 0 would
  * take a core from the ranks that compute. */
@@ -57,29 +51,6 @@ static void nap(long us)
 {
     struct timespec ts = {0, us * 1000};
     nanosleep(&ts, NULL);
-}
-
-/* SACCADE_TEST_FAULT=JOBID:KIND,... (runner.h): the kind for 0-based job,
- * 0 for none.  A malformed value is the runner's to report; here it is none. */
-static int fault_of(size_t job)
-{
-    const char *p = getenv("SACCADE_TEST_FAULT");
-    while (p && *p) {
-        char *end;
-        long id = strtol(p, &end, 10);
-        if (end == p || *end != ':')
-            return 0;
-        p = end + 1;
-        long kind = strtol(p, &end, 10);
-        if (end == p)
-            return 0;
-        if (id - 1 == (long)job)
-            return (int)kind;
-        p = *end == ',' ? end + 1 : end;
-        if (*end && *end != ',')
-            return 0;
-    }
-    return 0;
 }
 
 /* ---- ranks 1..N-1 --------------------------------------------------------- */
@@ -100,13 +71,22 @@ static int rank_traj(const char *outdir, int rank, uint64_t key, int m, const tr
     return run_write_trajectory_file(tmp, fin, sim_model_names[m], t, size, sum);
 }
 
-static void rank_job(const study *s, const char *outdir, int rank, size_t job, trj_traj **traj,
-                     farm_wire *w)
+/* What a rank needs to run jobs. */
+typedef struct rank_ctx {
+    const study *s;
+    const char *outdir;
+    int rank;
+    const ut_fault *faults; /* SACCADE_TEST_FAULT (test-only, see runner.h) */
+    size_t nfaults;
+} rank_ctx;
+
+static void rank_job(const rank_ctx *rc, size_t job, trj_traj **traj, farm_wire *w)
 {
+    const study *s = rc->s;
     sim_config cfg = s->jobs[job].cfg;
     memset(w, 0, sizeof *w);
     w->job = (uint32_t)job;
-    int fault = fault_of(job); /* test-only, see runner.h */
+    int fault = ut_fault_of(rc->faults, rc->nfaults, job);
     if (fault == 1)
         cfg.fault = 1;
     run_test_fault_enact(fault);
@@ -116,7 +96,7 @@ static void rank_job(const study *s, const char *outdir, int rank, size_t job, t
             continue;
         sim_run(&cfg, m, &w->res[m], s->trajectories ? traj[m] : NULL);
         if (s->trajectories && w->res[m].status == SIM_OK && !w->io_errno)
-            w->io_errno = rank_traj(outdir, rank, key, m, traj[m], &w->tsize[m], &w->tsum[m]);
+            w->io_errno = rank_traj(rc->outdir, rc->rank, key, m, traj[m], &w->tsize[m], &w->tsum[m]);
     }
 }
 
@@ -133,9 +113,10 @@ static int wait_msg(MPI_Status *st)
     }
 }
 
-static void rank_main(const study *s, const char *outdir, int rank) __attribute__((noreturn));
-static void rank_main(const study *s, const char *outdir, int rank)
+static void rank_main(const rank_ctx *rc) __attribute__((noreturn));
+static void rank_main(const rank_ctx *rc)
 {
+    const study *s = rc->s;
     /* workers abort on OOM (allocation policy) */
     uint32_t *batch = malloc(FARM_BATCH_MAX * sizeof *batch);
     farm_wire *out = malloc(FARM_BATCH_MAX * sizeof *out);
@@ -164,14 +145,14 @@ static void rank_main(const study *s, const char *outdir, int rank)
                 MPI_SUCCESS)
             _exit(70);
         int nout = 0;
-        double last = now_mono();
+        double last = ut_now_mono();
         for (int k = 0; k < n; k++) {
             if (batch[k] >= s->njobs)
                 _exit(70);
-            rank_job(s, outdir, rank, batch[k], traj, &out[nout++]);
+            rank_job(rc, batch[k], traj, &out[nout++]);
             /* answer at the batch's end, and often enough that rank 0's
              * deadline measures one job, not a batch */
-            double t = now_mono();
+            double t = ut_now_mono();
             if (k == n - 1 || t - last >= FARM_FLUSH_SECONDS) {
                 if (MPI_Send(out, nout * (int)sizeof *out, MPI_BYTE, 0, TAG_RESULTS,
                              MPI_COMM_WORLD) != MPI_SUCCESS)
@@ -210,6 +191,8 @@ typedef struct farm {
     int rec_fd;
     double last_sync;
     uint64_t *keys;
+    const ut_fault *faults;
+    size_t nfaults;
     size_t nanswered, nrecorded, nlost_jobs, nwant;
     int plain_q;
     double t0;
@@ -271,7 +254,7 @@ static void send_batch(farm *f, int r)
     if (n == 0)
         return;
     if (k->nq == 0)
-        k->heard = now_mono(); /* the deadline runs from now */
+        k->heard = ut_now_mono(); /* the deadline runs from now */
     for (int i = 0; i < n; i++) {
         int at = (k->head + k->nq++) % QCAP;
         k->q[at] = b[i];
@@ -287,7 +270,7 @@ static void append_records(farm *f, const farm_wire *w, int n)
     run_record rec[FARM_BATCH_MAX];
     int nr = 0;
     for (int i = 0; i < n; i++) {
-        if (w[i].io_errno || fault_of(w[i].job))
+        if (w[i].io_errno || ut_fault_of(f->faults, f->nfaults, w[i].job))
             continue; /* the local pool computes it again (and reports the error) */
         run_record *r = &rec[nr++];
         memset(r, 0, sizeof *r); /* padding is zero: the checksum covers defined bytes */
@@ -314,7 +297,7 @@ static void append_records(farm *f, const farm_wire *w, int n)
         return;
     }
     f->nrecorded += (size_t)nr;
-    double t = now_mono();
+    double t = ut_now_mono();
     if (t - f->last_sync >= 1.0) {
         f->last_sync = t;
         fdatasync(f->rec_fd);
@@ -347,37 +330,11 @@ static void farm_progress(farm *f)
     if (q > f->plain_q) {
         f->plain_q = q;
         fprintf(stderr, "%s: mpi: %zu/%zu jobs (%d%%), %.1f s\n", f->s->name, f->nanswered,
-                f->nwant, (int)(f->nanswered * 100 / f->nwant), now_mono() - f->t0);
+                f->nwant, (int)(f->nanswered * 100 / f->nwant), ut_now_mono() - f->t0);
     }
-}
-
-static int mkdir_p(const char *path)
-{
-    char buf[4200];
-    if (snprintf(buf, sizeof buf, "%s", path) >= (int)sizeof buf) {
-        errno = ENAMETOOLONG;
-        return -1;
-    }
-    for (char *p = buf + 1;; p++) {
-        if (*p && *p != '/')
-            continue;
-        char c = *p;
-        *p = '\0';
-        if (mkdir(buf, 0777) != 0 && errno != EEXIST)
-            return -1;
-        if (!(*p = c))
-            break;
-    }
-    return 0;
 }
 
 /* The keys of the valid records already in .results (--resume), sorted. */
-static int u64_cmp(const void *a, const void *b)
-{
-    uint64_t x = *(const uint64_t *)a, y = *(const uint64_t *)b;
-    return x < y ? -1 : x > y;
-}
-
 static size_t read_done_keys(int fd, uint64_t **out)
 {
     size_t n = 0, cap = 0;
@@ -417,7 +374,7 @@ static size_t read_done_keys(int fd, uint64_t **out)
         k[n++] = rec.key;
     }
     if (n)
-        qsort(k, n, sizeof *k, u64_cmp);
+        qsort(k, n, sizeof *k, ut_cmp_u64);
     *out = k;
     return n;
 }
@@ -502,7 +459,7 @@ int mpi_run_study(const study *s, const run_options *o, run_results **out, char 
     }
     /* the ranks write into .cache: it must be there before the first job */
     snprintf(path, sizeof path, "%s/.cache", outdir);
-    if (rank == 0 && mkdir_p(path) != 0) {
+    if (rank == 0 && ut_mkdir_p(path) != 0) {
         fprintf(stderr, "saccade: run: cannot create directory '%s': %s\n", path, strerror(errno));
         MPI_Abort(MPI_COMM_WORLD, 2);
     }
@@ -518,13 +475,23 @@ int mpi_run_study(const study *s, const run_options *o, run_results **out, char 
         }
     }
     MPI_Barrier(MPI_COMM_WORLD);
-    if (rank != 0)
-        rank_main(s, outdir, rank);
+    /* test-only; a malformed value is the runner's to report (it refuses
+     * it at the end, on rank 0): here it is no fault */
+    ut_fault *faults = NULL;
+    size_t nfaults = 0;
+    if (ut_faults_parse(getenv("SACCADE_TEST_FAULT"), &faults, &nfaults) != 0)
+        nfaults = 0;
+    if (rank != 0) {
+        rank_ctx rk = {s, outdir, rank, faults, nfaults};
+        rank_main(&rk);
+    }
+    f->faults = faults;
+    f->nfaults = nfaults;
 
     f->s = s;
     f->o = o;
     f->nranks = nranks;
-    f->t0 = now_mono();
+    f->t0 = ut_now_mono();
     f->rec_fd = -1;
     if (!(f->rk = calloc((size_t)nranks, sizeof *f->rk)) ||
         !(f->todo = calloc(s->njobs, sizeof *f->todo)) ||
@@ -568,10 +535,10 @@ int mpi_run_study(const study *s, const run_options *o, run_results **out, char 
         rc = RUN_EIO;
         goto abort_all;
     }
-    f->last_sync = now_mono();
+    f->last_sync = ut_now_mono();
     for (size_t i = 0; i < s->njobs; i++) {
         f->keys[i] = key_job(&s->jobs[i].cfg);
-        if (!done || !bsearch(&f->keys[i], done, ndone_keys, sizeof *done, u64_cmp))
+        if (!done || !bsearch(&f->keys[i], done, ndone_keys, sizeof *done, ut_cmp_u64))
             f->todo[f->ntodo++] = i;
     }
     f->nwant = f->ntodo;
@@ -618,12 +585,12 @@ int mpi_run_study(const study *s, const run_options *o, run_results **out, char 
             }
             if (f->rk[r].lost)
                 continue; /* too late: its jobs went elsewhere */
-            f->rk[r].heard = now_mono();
+            f->rk[r].heard = ut_now_mono();
             take_results(f, r, wbuf, nb / (int)sizeof *wbuf);
             farm_progress(f);
             continue;
         }
-        double t = now_mono();
+        double t = ut_now_mono();
         for (int r = 1; r < nranks; r++)
             if (!f->rk[r].lost && f->rk[r].nq > 0 && t - f->rk[r].heard > deadline) {
                 char why[96];
@@ -644,7 +611,7 @@ int mpi_run_study(const study *s, const run_options *o, run_results **out, char 
         close(f->rec_fd);
         f->rec_fd = -1;
     }
-    double farm_wall = now_mono() - f->t0;
+    double farm_wall = ut_now_mono() - f->t0;
     /* MPI_Finalize waits for every rank: not with a lost one (then the job
      * ends with MPI_Abort when this process exits).  Finalized before the
      * runner forks any local worker. */
@@ -676,7 +643,7 @@ int mpi_run_study(const study *s, const run_options *o, run_results **out, char 
                     f->nrecorded - from_farm, f->nrecorded);
         res->workers = nranks - 1;
         res->nreused = res->nreused > from_farm ? res->nreused - from_farm : 0;
-        res->wall_seconds = now_mono() - f->t0;
+        res->wall_seconds = ut_now_mono() - f->t0;
         patch_json(res->outdir, res->workers, res->nreused, res->wall_seconds);
     }
     goto out;
@@ -700,5 +667,6 @@ out:
     free(f->requeue);
     free(f->keys);
     free(done);
+    free(faults);
     return rc;
 }
