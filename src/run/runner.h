@@ -1,68 +1,53 @@
 /* runner.h - run every job of a study in a pool of forked workers.
  *
- * run_study() forks a fixed pool of worker processes (once per worker, not
- * per job) and hands jobs out dynamically: the parent writes a job index to
- * a worker's job pipe (up to two in flight per worker while many jobs are
- * left, so that no worker waits for the parent); the worker runs every model of the study for
- * that job and writes back one record (the sim_result of each model and,
- * when asked, the trajectory rows).  The parent waits in poll() on the result
- * pipes.  No threads, no shell.
+ * run_study() is a setup, a dispatch loop and a finish (runner.c), over
+ * three modules of this folder, each with its header:
+ *   pool.h     the workers: a fixed pool forked once per slot, jobs handed
+ *              out dynamically over pipes, poll(), fault isolation, signals
+ *   cache.h    the results cache (.results, .cache/): every finished job
+ *              recorded as it completes; resume, seeding, verification
+ *   outputs.h  summary.csv, trajectories/, study.json, manifest.txt, the
+ *              two-phase commit, the sweeps of leftovers
+ * No threads, no shell.
  *
  * Fault isolation.  A job whose worker dies (a signal, an early exit) or
  * stays past the job timeout (the parent SIGKILLs it) is recorded with a
  * runner status (RUN_STATUS_*) for every model, a job queued behind it goes
  * to another worker, a replacement worker is forked, and the other jobs
- * still run.  Solver failures come back from the
- * worker as the sim_result's own SIM_FAIL* status.
+ * still run.  Solver failures come back from the worker as the sim_result's
+ * own SIM_FAIL* status.
  *
  * Outputs, all under OUT/<name>/ (created by run_study; nothing is created
  * before it is called, so a study that fails to load touches nothing):
- *   summary.csv                     job,<swept paths>,model,status,message,
- *                                   sim_csv_metrics_header(0)
- *   trajectories/<id>-<model>.csv   when study->trajectories, ok runs only
- *   study.json                      the resolved study, timings, host, commit
- *   figures/                        created; o->figures draws into it
- * Each file is written under a temporary name in its final directory (the
- * name contains ".tmp.") and fsynced; only when every one is ready (and no
- * final name is a directory) are they renamed into place: the trajectories,
- * manifest.txt, study.json, summary.csv last, then the directories fsynced.
- * So an interrupted or failed run leaves the previous outputs (if any)
- * intact and no partial file.  After summary.csv, the files of
- * trajectories/ this run did not produce (a failed job's, a job no longer in
- * the study) are removed, so the directory is what a fresh run writes.
+ * summary.csv, trajectories/ (when study->trajectories), study.json, and
+ * figures/, created, o->figures drawing into it.  Every file is prepared
+ * under a temporary name and renamed into place only when all are ready,
+ * summary.csv last (outputs.h): an interrupted or failed run leaves the
+ * previous outputs (if any) intact and no partial file, and the directory
+ * is what a fresh run writes.  summary.csv and the trajectories depend only
+ * on the study, never on -j or the order of completion; timings live in
+ * study.json.
  *
  * Lock.  run_study() holds flock() on OUT/<name>/.lock for the whole run
  * (unless o->locked); a second run, merge or MPI farm on the same directory
- * fails with RUN_EBUSY (exit 2) and touches nothing.  summary.csv and the trajectories depend only on the
- * study, never on -j or the order of completion; timings live in study.json.
+ * fails with RUN_EBUSY (exit 2) and touches nothing.
  *
  * Signals.  run_study() catches SIGINT and SIGTERM for its duration (SIGPIPE
  * and SIGXFSZ are ignored, so that a full pipe or a file size limit is an
  * error return, not a death) and restores the previous dispositions before
  * it returns: on either it stops handing out jobs, kills the workers, removes
  * its temporary files and returns RUN_EINTERRUPTED with the signal in
- * results->signal.  The results cache (below) is kept for --resume.  Workers
+ * results->signal.  The results cache is kept for --resume.  Workers
  * reset the handlers to the defaults and die with the parent
  * (PR_SET_PDEATHSIG), so a runner killed with SIGKILL leaves no orphans.
  *
- * The results cache.  Every finished job is recorded as it completes, so that
- * a killed runner loses at most the jobs in flight:
- *   OUT/<name>/.results             fixed-size binary records, appended by the
- *                                   parent (one write() per job; fdatasync()
- *                                   at most once a second, and at the end)
- *   OUT/<name>/.cache/<key>-<model>.csv
- *                                   the trajectory of an ok run, written by the
- *                                   worker under a ".tmp." name and renamed;
- *                                   the final trajectories/ files are hard
- *                                   links to these (a copy across file systems)
- * A record (run_record below; this build's layout: other builds refuse it by
- * its size field) holds the job key (jobkey.h), the engine id
- * (key_engine_id(): version, commit, dirty flag), every model's sim_result,
- * the size and key_hash() of each trajectory file, and a key_hash() over all
- * of it.  Jobs whose worker crashed, timed out or exited are recorded with
- * that runner status: merge takes them as the failed rows they are, and
- * --resume runs them again.  Jobs that SACCADE_TEST_FAULT made reply (kind 1)
- * are not recorded.
+ * The results cache (cache.h).  Every finished job is recorded in
+ * OUT/<name>/.results as it completes, with the trajectory files of its ok
+ * runs in OUT/<name>/.cache/, so that a killed runner loses at most the
+ * jobs in flight.  Jobs whose worker crashed, timed out or exited are
+ * recorded with that runner status: merge takes them as the failed rows
+ * they are, and --resume runs them again.  Jobs that SACCADE_TEST_FAULT
+ * made reply (kind 1) are not recorded.
  *
  * Resume (o->resume).  The records are read and each one verified: the
  * checksum, the record size and magic, the engine id, the key against
@@ -161,6 +146,13 @@ typedef struct run_options {
     int locked;           /* the caller holds OUT/<name>/.lock (run_lock()) */
     uint64_t study_hash;  /* with study_hash_set: shard_file_hash() of the bytes */
     int study_hash_set;   /* the study was parsed from (else the file is hashed) */
+    /* Set by the MPI farm (mpi/farm.h) for the run that writes its outputs,
+     * so that study.json says what the farm did: */
+    int mpi_ranks;        /* > 0: the farm's ranks; "workers" is mpi_ranks - 1,
+                             and "mpi_ranks" is written */
+    size_t mpi_prior;     /* jobs done before the farm (--resume): only these
+                             count as "reused" (->nfarmed counts the others) */
+    double mpi_t0;        /* ut_now_mono() when the farm began: the wall time's start */
 } run_options;
 
 /* Take the lock of a run directory: flock(LOCK_EX | LOCK_NB) on dir/.lock
@@ -209,6 +201,7 @@ typedef struct run_results {
     size_t nreused;     /* resume/seeding: jobs taken from verified records */
     size_t nrejected;   /* records (or their trajectory files) found damaged */
     size_t nstale;      /* valid records of a job this study does not have */
+    size_t nfarmed;     /* with o->mpi_ranks: jobs taken from the ranks' records */
 } run_results;
 
 /* Run the study.  *out (never NULL on return unless out of memory before
@@ -221,48 +214,5 @@ int run_study(const study *s, const run_options *o, run_results **out, char *err
 
 /* Accepts NULL. */
 void run_results_free(run_results *r);
-
-/* Write s/r as CSV text, as summary.csv holds it, to f (for tests and
- * tools).  Returns 0, or -1 on a write error (errno set). */
-int run_write_summary(FILE *f, const study *s, const run_results *r);
-
-
-/* One record of the results cache OUT/<name>/.results: one per finished job,
- * appended by the parent as the job completes and checked by --resume (and
- * written by the MPI farm, src/mpi/farm.c, which hands its answers to the
- * runner this way).  Fill it after a memset, so that padding is zero and the
- * checksum covers defined bytes; then set check = run_record_checksum(). */
-#define RUN_REC_MAGIC 0x52434153u /* "SACR" */
-typedef struct run_record {
-    uint32_t magic;  /* RUN_REC_MAGIC */
-    uint32_t size;   /* sizeof(run_record): another layout is another format */
-    char engine[24]; /* key_engine_id(): "0.1.0+1234abcd-dirty" at most */
-    uint64_t key;    /* the job key (jobkey.h) */
-    uint32_t models; /* SIM_MASK bits */
-    uint32_t zero;
-    sim_result res[SIM_NMODELS];
-    uint64_t tsize[SIM_NMODELS]; /* the trajectory files written, bytes */
-    uint64_t tsum[SIM_NMODELS];  /* and their key_hash() */
-    uint64_t check;              /* run_record_checksum(): every byte before it */
-} run_record;
-
-uint64_t run_record_checksum(const run_record *r);
-
-
-/* Write trajectory t of model to tmp, hashing it as it goes, then rename it
- * to fin (same directory), so that a file under its final name is always
- * complete; *size and *sum receive its length and key_hash().  Used for the
- * results cache by the local workers and the MPI ranks.  Returns 0 or an
- * errno (tmp removed). */
-int run_write_trajectory_file(const char *tmp, const char *fin, const char *model,
-                              const trj_traj *t, uint64_t *size, uint64_t *sum);
-
-/* write() all n bytes, retrying after EINTR and short writes; 0, or -1 with
- * errno set. */
-int run_write_all(int fd, const void *p, size_t n);
-
-/* Test-only (SACCADE_TEST_FAULT above): in a worker, act out fault kind 2
- * (SIGSEGV), 3 (hang) or 4 (_exit(3)); other kinds return at once. */
-void run_test_fault_enact(int kind);
 
 #endif

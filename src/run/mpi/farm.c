@@ -11,26 +11,21 @@
 
 #include "job/jobkey.h"
 #include "job/sim.h"
+#include "run/cache.h"
+#include "run/pool.h"
 #include "util/util.h"
 
 #include <mpi.h>
 
 #include <errno.h>
 #include <fcntl.h>
-#include <math.h>
-#include <signal.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/resource.h>
 #include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
-
-#ifndef SAC_VERSION
-#define SAC_VERSION "unknown"
-#endif
 
 enum { TAG_JOBS = 1, TAG_STOP = 2, TAG_RESULTS = 3 };
 #define FARM_DEPTH 2 /* batches in flight per rank */
@@ -54,22 +49,6 @@ static void nap(long us)
 }
 
 /* ---- ranks 1..N-1 --------------------------------------------------------- */
-
-/* OUTDIR/.cache/<key>-<model>.csv through a temporary name that holds
- * ".tmp." (the runner sweeps leftovers) and the rank and pid (two nodes may
- * share a pid).  Returns 0 or an errno. */
-static int rank_traj(const char *outdir, int rank, uint64_t key, int m, const trj_traj *t,
-                     uint64_t *size, uint64_t *sum)
-{
-    char tmp[4400], fin[4400], hex[17];
-    key_hex(key, hex);
-    int a = snprintf(tmp, sizeof tmp, "%s/.cache/%s-%s.csv.tmp.r%d-%ld", outdir, hex,
-                     sim_model_names[m], rank, (long)getpid());
-    int b = snprintf(fin, sizeof fin, "%s/.cache/%s-%s.csv", outdir, hex, sim_model_names[m]);
-    if (a < 0 || a >= (int)sizeof tmp || b < 0 || b >= (int)sizeof fin)
-        return ENAMETOOLONG;
-    return run_write_trajectory_file(tmp, fin, sim_model_names[m], t, size, sum);
-}
 
 /* What a rank needs to run jobs. */
 typedef struct rank_ctx {
@@ -96,7 +75,9 @@ static void rank_job(const rank_ctx *rc, size_t job, trj_traj **traj, farm_wire 
             continue;
         sim_run(&cfg, m, &w->res[m], s->trajectories ? traj[m] : NULL);
         if (s->trajectories && w->res[m].status == SIM_OK && !w->io_errno)
-            w->io_errno = rank_traj(rc->outdir, rc->rank, key, m, traj[m], &w->tsize[m], &w->tsum[m]);
+            /* under a temporary name of this rank (nodes may share a pid) */
+            w->io_errno = cache_write_trajectory(rc->outdir, key, m, rc->rank, traj[m],
+                                                 &w->tsize[m], &w->tsum[m]);
     }
 }
 
@@ -182,7 +163,11 @@ typedef struct rank_state {
 typedef struct farm {
     const study *s;
     const run_options *o;
-    int nranks;
+    int rank, nranks;
+    char outdir[4200];
+    int lock_fd;  /* OUT/<name>/.lock, rank 0's for the farm and the runner after it */
+    ut_fault *faults; /* SACCADE_TEST_FAULT (test-only) */
+    size_t nfaults;
     rank_state *rk;
     size_t *todo; /* the jobs to hand out; requeued ones are pushed back on top */
     size_t ntodo, next;
@@ -191,8 +176,9 @@ typedef struct farm {
     int rec_fd;
     double last_sync;
     uint64_t *keys;
-    const ut_fault *faults;
-    size_t nfaults;
+    uint64_t *done; /* --resume: the keys already in .results, sorted */
+    size_t ndone;
+    farm_wire *wbuf; /* one TAG_RESULTS message */
     size_t nanswered, nrecorded, nlost_jobs, nwant;
     int plain_q;
     double t0;
@@ -265,31 +251,21 @@ static void send_batch(farm *f, int r)
         lose_rank(f, r, "a send to it failed");
 }
 
+/* Record the answers of a message in .results for the runner to verify
+ * and take (cache.h).  A job whose trajectory could not be written, or a
+ * test fault's, is left out: the local pool computes it again (and
+ * reports the error or gives the fault's row). */
 static void append_records(farm *f, const farm_wire *w, int n)
 {
-    run_record rec[FARM_BATCH_MAX];
+    cache_record rec[FARM_BATCH_MAX];
     int nr = 0;
-    for (int i = 0; i < n; i++) {
-        if (w[i].io_errno || ut_fault_of(f->faults, f->nfaults, w[i].job))
-            continue; /* the local pool computes it again (and reports the error) */
-        run_record *r = &rec[nr++];
-        memset(r, 0, sizeof *r); /* padding is zero: the checksum covers defined bytes */
-        r->magic = RUN_REC_MAGIC;
-        r->size = (uint32_t)sizeof *r;
-        snprintf(r->engine, sizeof r->engine, "%s", key_engine_id());
-        r->key = f->keys[w[i].job];
-        r->models = f->s->models;
-        for (int m = 0; m < SIM_NMODELS; m++)
-            if (f->s->models & SIM_MASK(m)) {
-                r->res[m] = w[i].res[m];
-                r->tsize[m] = w[i].tsize[m];
-                r->tsum[m] = w[i].tsum[m];
-            }
-        r->check = run_record_checksum(r);
-    }
+    for (int i = 0; i < n; i++)
+        if (!w[i].io_errno && !ut_fault_of(f->faults, f->nfaults, w[i].job))
+            cache_record_fill(&rec[nr++], f->keys[w[i].job], f->s->models, w[i].res, w[i].tsize,
+                              w[i].tsum);
     if (nr == 0 || f->rec_fd < 0)
         return;
-    if (run_write_all(f->rec_fd, rec, (size_t)nr * sizeof *rec) != 0) {
+    if (cache_append(f->rec_fd, rec, (size_t)nr, &f->last_sync) != 0) {
         fprintf(stderr, "saccade: mpi: cannot append to .results: %s (the local pool computes "
                         "the rest)\n", strerror(errno));
         close(f->rec_fd);
@@ -297,11 +273,6 @@ static void append_records(farm *f, const farm_wire *w, int n)
         return;
     }
     f->nrecorded += (size_t)nr;
-    double t = ut_now_mono();
-    if (t - f->last_sync >= 1.0) {
-        f->last_sync = t;
-        fdatasync(f->rec_fd);
-    }
 }
 
 /* A TAG_RESULTS message from rank r: check it against what r was given. */
@@ -334,34 +305,17 @@ static void farm_progress(farm *f)
     }
 }
 
-/* The keys of the valid records already in .results (--resume), sorted. */
+/* The keys of the valid records already in .results (--resume), sorted;
+ * a runner failure (crash, timeout, exit) is not done: the runner runs it
+ * again. */
 static size_t read_done_keys(int fd, uint64_t **out)
 {
     size_t n = 0, cap = 0;
     uint64_t *k = NULL;
-    run_record rec;
-    for (;;) {
-        size_t got = 0;
-        while (got < sizeof rec) { /* a read may return less: loop */
-            ssize_t nr = read(fd, (char *)&rec + got, sizeof rec - got);
-            if (nr < 0 && errno == EINTR)
-                continue;
-            if (nr <= 0)
-                break;
-            got += (size_t)nr;
-        }
-        if (got < sizeof rec)
-            break; /* the end (a torn tail was cut off before) */
-        if (rec.magic != RUN_REC_MAGIC || rec.size != sizeof rec ||
-            rec.check != run_record_checksum(&rec) ||
-            strncmp(rec.engine, key_engine_id(), sizeof rec.engine) != 0)
-            continue;
-        int runner_failed = 0; /* a crash or a timeout: the runner runs it again */
-        for (int m = 0; m < SIM_NMODELS; m++)
-            runner_failed |= (rec.models & SIM_MASK(m)) &&
-                             rec.res[m].status >= RUN_STATUS_CRASHED &&
-                             rec.res[m].status <= RUN_STATUS_EXITED;
-        if (runner_failed)
+    cache_record rec;
+    /* the end, or a torn tail (cut off before) */
+    while (cache_record_read(fd, &rec) > 0) {
+        if (!cache_record_valid(&rec) || cache_record_runner_failed(&rec))
             continue;
         if (n == cap) {
             size_t c2 = cap ? 2 * cap : 256;
@@ -389,86 +343,54 @@ static void end_job(int status, void *arg)
     MPI_Abort(MPI_COMM_WORLD, status);
 }
 
-/* Rewrite study.json's top-level "workers", "reused" and "wall_seconds"
- * lines (the runner wrote what it saw: 0 workers, every job reused from the
- * farm's records, its own short wall time) and add "mpi_ranks". */
-static void patch_json(const char *outdir, int workers, size_t reused, double wall)
-{
-    char path[4300], tmp[4400];
-    snprintf(path, sizeof path, "%s/study.json", outdir);
-    snprintf(tmp, sizeof tmp, "%s.tmp.mpi.%ld", path, (long)getpid());
-    FILE *in = fopen(path, "r"), *o = in ? fopen(tmp, "w") : NULL;
-    if (!in || !o) {
-        if (in)
-            fclose(in);
-        return; /* study.json keeps the runner's words */
-    }
-    char *line = NULL;
-    size_t cap = 0;
-    ssize_t len;
-    while ((len = getline(&line, &cap, in)) > 0) {
-        if (!strncmp(line, "  \"workers\": ", 13))
-            fprintf(o, "  \"workers\": %d,\n  \"mpi_ranks\": %d,\n", workers, workers + 1);
-        else if (!strncmp(line, "  \"reused\": ", 12))
-            fprintf(o, "  \"reused\": %zu,\n", reused);
-        else if (!strncmp(line, "  \"wall_seconds\": ", 18))
-            fprintf(o, "  \"wall_seconds\": %.6f,\n", wall);
-        else
-            fwrite(line, 1, (size_t)len, o);
-    }
-    free(line);
-    int bad = ferror(in) != 0 || fflush(o) != 0 || fsync(fileno(o)) != 0; /* durable first */
-    fclose(in);
-    if (fclose(o) != 0 || bad || rename(tmp, path) != 0)
-        unlink(tmp);
-}
+/* ---- the phases --------------------------------------------------------------- */
 
-int mpi_run_study(const study *s, const run_options *o, run_results **out, char *err,
-                  size_t errlen)
+/* MPI up and the options checked, on every rank.  Returns 0, or the code
+ * for mpi_run_study() to return (every rank sees the same options: all
+ * leave, nobody waits; ranks > 0 exit here). */
+static int farm_init(farm *f, char *err, size_t errlen)
 {
-    int rank = 0, nranks = 1, provided = 0, rc;
-    farm fm = {0};
-    farm *f = &fm;
-    uint64_t *done = NULL;
-    size_t ndone_keys = 0;
-    int lock_fd = -1;
-    char outdir[4200], path[4300];
-    *out = NULL;
-    if (err && errlen)
-        err[0] = '\0';
+    const run_options *o = f->o;
+    int provided = 0;
     if (MPI_Init_thread(NULL, NULL, MPI_THREAD_SINGLE, &provided) != MPI_SUCCESS) {
         snprintf(err, errlen, "MPI_Init failed");
         return RUN_EFORK;
     }
     /* errors come back as codes: a dead peer is ours to report */
     MPI_Comm_set_errhandler(MPI_COMM_WORLD, MPI_ERRORS_RETURN);
-    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-    MPI_Comm_size(MPI_COMM_WORLD, &nranks);
-    int ol = snprintf(outdir, sizeof outdir, "%s/%s", o->out_dir ? o->out_dir : "out", s->name);
-    int bad = o->shard.count != 0 || ol < 0 || ol >= (int)sizeof outdir || o->jobs < 1 ||
-              !(o->job_timeout > 0);
-    if (bad) {
-        /* every rank sees the same options: all leave, nobody waits */
-        MPI_Finalize();
-        if (rank != 0)
-            exit(0);
-        snprintf(err, errlen, "%s", o->shard.count ? "--mpi and --shard together (a shard is "
-                                                     "one rank's slice: run it without --mpi)"
-                                                   : "bad run options");
-        return RUN_EARG;
-    }
-    /* the ranks write into .cache: it must be there before the first job */
-    snprintf(path, sizeof path, "%s/.cache", outdir);
-    if (rank == 0 && ut_mkdir_p(path) != 0) {
+    MPI_Comm_rank(MPI_COMM_WORLD, &f->rank);
+    MPI_Comm_size(MPI_COMM_WORLD, &f->nranks);
+    int ol = snprintf(f->outdir, sizeof f->outdir, "%s/%s", o->out_dir ? o->out_dir : "out",
+                      f->s->name);
+    if (o->shard.count == 0 && ol >= 0 && ol < (int)sizeof f->outdir && o->jobs >= 1 &&
+        o->job_timeout > 0)
+        return 0;
+    MPI_Finalize();
+    if (f->rank != 0)
+        exit(0);
+    snprintf(err, errlen, "%s", o->shard.count ? "--mpi and --shard together (a shard is "
+                                                 "one rank's slice: run it without --mpi)"
+                                               : "bad run options");
+    return RUN_EARG;
+}
+
+/* The directory ready before the first job (the ranks write into .cache),
+ * rank 0 holding its lock; then ranks > 0 serve jobs until told to stop
+ * and never return.  A failure here ends the whole job (MPI_Abort). */
+static void farm_start(farm *f)
+{
+    char path[4300];
+    snprintf(path, sizeof path, "%s/.cache", f->outdir);
+    if (f->rank == 0 && ut_mkdir_p(path) != 0) {
         fprintf(stderr, "saccade: run: cannot create directory '%s': %s\n", path, strerror(errno));
         MPI_Abort(MPI_COMM_WORLD, 2);
     }
-    /* rank 0 holds the directory's lock for the farm and the runner after
-     * it (ro.locked): another runner there would sweep and truncate ours */
-    if (rank == 0) {
+    /* rank 0 holds the lock for the farm and the runner after it
+     * (ro.locked): another runner there would sweep and truncate ours */
+    if (f->rank == 0) {
         int code;
         char lerr[4600];
-        if ((lock_fd = run_lock(outdir, &code, lerr, sizeof lerr)) < 0) {
+        if ((f->lock_fd = run_lock(f->outdir, &code, lerr, sizeof lerr)) < 0) {
             fprintf(stderr, "saccade: run: %s\n", lerr);
             fflush(stderr);
             MPI_Abort(MPI_COMM_WORLD, 2);
@@ -477,133 +399,152 @@ int mpi_run_study(const study *s, const run_options *o, run_results **out, char 
     MPI_Barrier(MPI_COMM_WORLD);
     /* test-only; a malformed value is the runner's to report (it refuses
      * it at the end, on rank 0): here it is no fault */
-    ut_fault *faults = NULL;
-    size_t nfaults = 0;
-    if (ut_faults_parse(getenv("SACCADE_TEST_FAULT"), &faults, &nfaults) != 0)
-        nfaults = 0;
-    if (rank != 0) {
-        rank_ctx rk = {s, outdir, rank, faults, nfaults};
+    if (ut_faults_parse(getenv("SACCADE_TEST_FAULT"), &f->faults, &f->nfaults) != 0)
+        f->nfaults = 0;
+    if (f->rank != 0) {
+        rank_ctx rk = {f->s, f->outdir, f->rank, f->faults, f->nfaults};
         rank_main(&rk);
     }
-    f->faults = faults;
-    f->nfaults = nfaults;
+}
 
-    f->s = s;
-    f->o = o;
-    f->nranks = nranks;
-    f->t0 = ut_now_mono();
-    f->rec_fd = -1;
-    if (!(f->rk = calloc((size_t)nranks, sizeof *f->rk)) ||
-        !(f->todo = calloc(s->njobs, sizeof *f->todo)) ||
-        !(f->requeue = calloc(s->njobs, sizeof *f->requeue)) ||
-        !(f->keys = calloc(s->njobs, sizeof *f->keys))) {
-        snprintf(err, errlen, "out of memory");
-        rc = RUN_ENOMEM;
-        goto abort_all;
-    }
-    for (int r = 1; r < nranks; r++)
-        if (!(f->rk[r].q = calloc(QCAP, sizeof *f->rk[r].q)) ||
-            !(f->rk[r].last_of = calloc(QCAP, sizeof *f->rk[r].last_of))) {
-            snprintf(err, errlen, "out of memory");
-            rc = RUN_ENOMEM;
-            goto abort_all;
-        }
-    /* .results: kept and read with --resume, else a new cache */
-    snprintf(path, sizeof path, "%s/.results", outdir);
-    f->rec_fd = open(path, O_RDWR | O_CREAT | O_CLOEXEC | (o->resume ? 0 : O_TRUNC), 0666);
-    if (f->rec_fd < 0) {
-        snprintf(err, errlen, "cannot write '%s': %s", path, strerror(errno));
-        rc = RUN_EIO;
-        goto abort_all;
-    }
-    if (o->resume) {
+/* Open .results for appending: kept and read with --resume (its torn tail
+ * cut off), else a new cache. */
+static int open_results(farm *f, char *err, size_t errlen)
+{
+    char path[4300];
+    snprintf(path, sizeof path, "%s/.results", f->outdir);
+    f->rec_fd = open(path, O_RDWR | O_CREAT | O_CLOEXEC | (f->o->resume ? 0 : O_TRUNC), 0666);
+    if (f->rec_fd < 0)
+        goto fail;
+    if (f->o->resume) {
         /* a runner killed mid-write leaves a torn last record: cut .results
          * to whole records, or every record appended after it would be
          * misaligned (and rejected) */
         struct stat st;
         if (fstat(f->rec_fd, &st) != 0 ||
-            (st.st_size % (off_t)sizeof(run_record) &&
-             ftruncate(f->rec_fd, st.st_size - st.st_size % (off_t)sizeof(run_record)) != 0)) {
-            snprintf(err, errlen, "cannot write '%s': %s", path, strerror(errno));
-            rc = RUN_EIO;
-            goto abort_all;
-        }
-        ndone_keys = read_done_keys(f->rec_fd, &done);
+            (st.st_size % (off_t)sizeof(cache_record) &&
+             ftruncate(f->rec_fd, st.st_size - st.st_size % (off_t)sizeof(cache_record)) != 0))
+            goto fail;
+        f->ndone = read_done_keys(f->rec_fd, &f->done);
     }
-    if (lseek(f->rec_fd, 0, SEEK_END) < 0 || fcntl(f->rec_fd, F_SETFL, O_APPEND) != 0) {
-        snprintf(err, errlen, "cannot write '%s': %s", path, strerror(errno));
-        rc = RUN_EIO;
-        goto abort_all;
-    }
+    if (lseek(f->rec_fd, 0, SEEK_END) < 0 || fcntl(f->rec_fd, F_SETFL, O_APPEND) != 0)
+        goto fail;
     f->last_sync = ut_now_mono();
+    return 0;
+fail:
+    snprintf(err, errlen, "cannot write '%s': %s", path, strerror(errno));
+    return -1;
+}
+
+/* Rank 0's state: the ranks' queues, .results, the jobs to hand out (all
+ * but those --resume finds done).  Returns 0, or RUN_ENOMEM / RUN_EIO with
+ * err set. */
+static int farm_setup(farm *f, char *err, size_t errlen)
+{
+    const study *s = f->s;
+    f->t0 = ut_now_mono();
+    if (!(f->rk = calloc((size_t)f->nranks, sizeof *f->rk)) ||
+        !(f->todo = calloc(s->njobs, sizeof *f->todo)) ||
+        !(f->requeue = calloc(s->njobs, sizeof *f->requeue)) ||
+        !(f->keys = calloc(s->njobs, sizeof *f->keys)) ||
+        !(f->wbuf = malloc(FARM_BATCH_MAX * sizeof *f->wbuf)))
+        goto oom;
+    for (int r = 1; r < f->nranks; r++)
+        if (!(f->rk[r].q = calloc(QCAP, sizeof *f->rk[r].q)) ||
+            !(f->rk[r].last_of = calloc(QCAP, sizeof *f->rk[r].last_of)))
+            goto oom;
+    if (open_results(f, err, errlen) != 0)
+        return RUN_EIO;
     for (size_t i = 0; i < s->njobs; i++) {
         f->keys[i] = key_job(&s->jobs[i].cfg);
-        if (!done || !bsearch(&f->keys[i], done, ndone_keys, sizeof *done, ut_cmp_u64))
+        if (!f->done || !bsearch(&f->keys[i], f->done, f->ndone, sizeof *f->done, ut_cmp_u64))
             f->todo[f->ntodo++] = i;
     }
     f->nwant = f->ntodo;
-    if (nranks < 2)
+    if (f->nranks < 2)
         fprintf(stderr, "saccade: mpi: one rank only: every job runs in the local pool (-j %d)\n",
-                o->jobs);
+                f->o->jobs);
+    return 0;
+oom:
+    snprintf(err, errlen, "out of memory");
+    return RUN_ENOMEM;
+}
 
-    /* the farm: keep FARM_DEPTH batches at every healthy rank while jobs
-     * are left, take answers as they come, watch the deadlines */
-    const double deadline = o->job_timeout + FARM_FLUSH_SECONDS;
-    farm_wire *wbuf = malloc(FARM_BATCH_MAX * sizeof *wbuf);
-    if (!wbuf) {
-        snprintf(err, errlen, "out of memory");
-        rc = RUN_ENOMEM;
-        goto abort_all;
+/* Take one TAG_RESULTS message if one is there.  Returns 1 when one was
+ * taken (or dropped), 0 when none waits, -1 when MPI_Iprobe failed. */
+static int farm_receive(farm *f)
+{
+    int flag = 0;
+    MPI_Status st;
+    if (MPI_Iprobe(MPI_ANY_SOURCE, TAG_RESULTS, MPI_COMM_WORLD, &flag, &st) != MPI_SUCCESS)
+        return -1;
+    if (!flag)
+        return 0;
+    int r = st.MPI_SOURCE, nb = 0;
+    MPI_Get_count(&st, MPI_BYTE, &nb);
+    if (nb < 0 || nb > (int)(FARM_BATCH_MAX * sizeof *f->wbuf) || nb % (int)sizeof *f->wbuf ||
+        MPI_Recv(f->wbuf, nb, MPI_BYTE, r, TAG_RESULTS, MPI_COMM_WORLD, MPI_STATUS_IGNORE) !=
+            MPI_SUCCESS) {
+        if (!f->rk[r].lost)
+            lose_rank(f, r, "a malformed or failed message");
+        return 1;
     }
+    if (f->rk[r].lost)
+        return 1; /* too late: its jobs went elsewhere */
+    f->rk[r].heard = ut_now_mono();
+    take_results(f, r, f->wbuf, nb / (int)sizeof *f->wbuf);
+    farm_progress(f);
+    return 1;
+}
+
+/* The farm: FARM_DEPTH batches at every healthy rank while jobs are left,
+ * the answers taken as they come, the deadlines watched.  Ends when no job
+ * is outstanding: all done, or no healthy rank left (the local pool takes
+ * the rest). */
+static void farm_dispatch(farm *f)
+{
+    const double deadline = f->o->job_timeout + FARM_FLUSH_SECONDS;
     for (;;) {
-        for (int r = 1; r < nranks; r++)
+        for (int r = 1; r < f->nranks; r++)
             while (!f->rk[r].lost && f->rk[r].nbatches < FARM_DEPTH && jobs_left(f) > 0)
                 send_batch(f, r);
         int outstanding = 0;
-        for (int r = 1; r < nranks; r++)
+        for (int r = 1; r < f->nranks; r++)
             outstanding += f->rk[r].nq;
         if (!outstanding)
-            break; /* done, or no healthy rank left (the local pool takes the rest) */
-        int flag = 0;
-        MPI_Status st;
-        if (MPI_Iprobe(MPI_ANY_SOURCE, TAG_RESULTS, MPI_COMM_WORLD, &flag, &st) != MPI_SUCCESS) {
+            break;
+        int got = farm_receive(f);
+        if (got < 0) {
             fprintf(stderr, "saccade: mpi: MPI_Iprobe failed; the local pool computes the rest\n");
-            for (int r = 1; r < nranks; r++)
+            for (int r = 1; r < f->nranks; r++)
                 if (!f->rk[r].lost)
                     lose_rank(f, r, "MPI_Iprobe failed");
             break;
         }
-        if (flag) {
-            int r = st.MPI_SOURCE, nb = 0;
-            MPI_Get_count(&st, MPI_BYTE, &nb);
-            if (nb < 0 || nb > (int)(FARM_BATCH_MAX * sizeof *wbuf) || nb % (int)sizeof *wbuf ||
-                MPI_Recv(wbuf, nb, MPI_BYTE, r, TAG_RESULTS, MPI_COMM_WORLD, MPI_STATUS_IGNORE) !=
-                    MPI_SUCCESS) {
-                if (!f->rk[r].lost)
-                    lose_rank(f, r, "a malformed or failed message");
-                continue;
-            }
-            if (f->rk[r].lost)
-                continue; /* too late: its jobs went elsewhere */
-            f->rk[r].heard = ut_now_mono();
-            take_results(f, r, wbuf, nb / (int)sizeof *wbuf);
-            farm_progress(f);
+        if (got)
             continue;
-        }
         double t = ut_now_mono();
-        for (int r = 1; r < nranks; r++)
+        for (int r = 1; r < f->nranks; r++)
             if (!f->rk[r].lost && f->rk[r].nq > 0 && t - f->rk[r].heard > deadline) {
                 char why[96];
-                snprintf(why, sizeof why, "no answer for %g s, --job-timeout", o->job_timeout);
+                snprintf(why, sizeof why, "no answer for %g s, --job-timeout", f->o->job_timeout);
                 lose_rank(f, r, why);
             }
         nap(20);
     }
-    free(wbuf);
-    int nlost = nranks - 1 - healthy(f);
+}
+
+/* The ranks stopped, MPI ended (or left to end at exit), then the outputs:
+ * the runner takes the records (verifying each) and writes everything as
+ * a local run does, computing in its pool what has no record; the run
+ * options tell it what the farm did, for study.json. */
+static int farm_finish(farm *f, run_results **out, char *err, size_t errlen)
+{
+    const study *s = f->s;
+    int nlost = f->nranks - 1 - healthy(f);
     /* the healthy ranks stop; a lost one may never read it (a small
      * message: the send does not wait for it) */
-    for (int r = 1; r < nranks; r++)
+    for (int r = 1; r < f->nranks; r++)
         if (!f->rk[r].lost)
             MPI_Send(&nlost, 1, MPI_INT, r, TAG_STOP, MPI_COMM_WORLD);
     if (f->rec_fd >= 0) {
@@ -619,46 +560,33 @@ int mpi_run_study(const study *s, const run_options *o, run_results **out, char 
         MPI_Finalize();
     else
         on_exit(end_job, NULL);
-    if (!o->quiet)
+    if (!f->o->quiet)
         fprintf(stderr, "saccade: mpi: %zu jobs answered by %d rank%s in %.2f s%s\n", f->nanswered,
-                nranks - 1, nranks - 1 == 1 ? "" : "s", farm_wall,
+                f->nranks - 1, f->nranks - 1 == 1 ? "" : "s", farm_wall,
                 nlost ? "; ranks were lost (see above)" : "");
-
-    /* The outputs: the runner takes the records (verifying each) and
-     * writes everything as a local run does; what has no record it
-     * computes in its pool. */
-    run_options ro = *o;
+    run_options ro = *f->o;
     ro.resume = 1;
     ro.locked = 1;
-    rc = run_study(s, &ro, out, err, errlen);
-    run_results *res = *out;
-    if (res && rc >= 0) {
-        size_t expect = s->njobs - f->ntodo; /* jobs done before (--resume) */
-        size_t from_farm = res->nreused > expect ? res->nreused - expect : 0;
-        if (from_farm < f->nrecorded)
-            fprintf(stderr,
-                    "saccade: mpi: the runner did not accept %zu of the %zu results of the ranks "
-                    "(record format of src/mpi/farm.c out of step with src/runner.c?); they were "
-                    "computed again locally\n",
-                    f->nrecorded - from_farm, f->nrecorded);
-        res->workers = nranks - 1;
-        res->nreused = res->nreused > from_farm ? res->nreused - from_farm : 0;
-        res->wall_seconds = ut_now_mono() - f->t0;
-        patch_json(res->outdir, res->workers, res->nreused, res->wall_seconds);
-    }
-    goto out;
+    ro.mpi_ranks = f->nranks;
+    ro.mpi_prior = s->njobs - f->ntodo; /* the jobs --resume found done */
+    ro.mpi_t0 = f->t0;
+    int rc = run_study(s, &ro, out, err, errlen);
+    if (*out && rc >= 0 && (*out)->nfarmed < f->nrecorded)
+        fprintf(stderr,
+                "saccade: mpi: the runner did not accept %zu of the %zu results of the ranks "
+                "(record format of src/run/mpi/farm.c out of step with src/run/cache.c?); they "
+                "were computed again locally\n",
+                f->nrecorded - (*out)->nfarmed, f->nrecorded);
+    return rc;
+}
 
-abort_all:
-    /* nothing was handed out: end the ranks with us (MPI_Abort does not
-     * return, so the message goes out first) */
-    fprintf(stderr, "saccade: run: %s\n", err);
-    MPI_Abort(MPI_COMM_WORLD, 2);
-out:
+static void farm_free(farm *f)
+{
     if (f->rec_fd >= 0)
         close(f->rec_fd);
-    if (lock_fd >= 0)
-        close(lock_fd);
-    for (int r = 1; f->rk && r < nranks; r++) {
+    if (f->lock_fd >= 0)
+        close(f->lock_fd);
+    for (int r = 1; f->rk && r < f->nranks; r++) {
         free(f->rk[r].q);
         free(f->rk[r].last_of);
     }
@@ -666,7 +594,34 @@ out:
     free(f->todo);
     free(f->requeue);
     free(f->keys);
-    free(done);
-    free(faults);
+    free(f->done);
+    free(f->wbuf);
+    free(f->faults);
+}
+
+int mpi_run_study(const study *s, const run_options *o, run_results **out, char *err,
+                  size_t errlen)
+{
+    farm fm = {0};
+    farm *f = &fm;
+    *out = NULL;
+    if (err && errlen)
+        err[0] = '\0';
+    f->s = s;
+    f->o = o;
+    f->rec_fd = f->lock_fd = -1;
+    int rc = farm_init(f, err, errlen);
+    if (rc != 0)
+        return rc;
+    farm_start(f); /* ranks > 0 do not return */
+    if ((rc = farm_setup(f, err, errlen)) != 0) {
+        /* nothing was handed out: end the ranks with us (MPI_Abort does
+         * not return, so the message goes out first) */
+        fprintf(stderr, "saccade: run: %s\n", err);
+        MPI_Abort(MPI_COMM_WORLD, 2);
+    }
+    farm_dispatch(f);
+    rc = farm_finish(f, out, err, errlen);
+    farm_free(f);
     return rc;
 }

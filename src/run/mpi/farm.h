@@ -1,4 +1,4 @@
-/* farm.h - an MPI task farm for run_study() (issue 7, the optional MPI build).
+/* farm.h - an MPI task farm for run_study() (the optional MPI build).
  *
  * Built only with `make MPI=1` (build/mpi/saccade, -DSAC_MPI), entered by
  * `mpirun -np N build/mpi/saccade run STUDY --mpi`.  Every rank loads the
@@ -15,13 +15,13 @@
  * key_hash() of each trajectory file.  Ranks send what they finished at the
  * end of each batch and at least every FARM_FLUSH_SECONDS.
  *
- * Outputs.  Rank 0 appends every answered job to OUT/<name>/.results in the
- * runner's record format (the results cache of runner.h), then calls
- * run_study() with resume: the runner verifies every record and trajectory
- * and writes summary.csv, trajectories/, study.json and figures/ itself, so
- * the outputs are those of a local run byte for byte (study.json aside:
- * timings, host; rank 0 rewrites its "workers" and "reused" lines to say
- * what the farm did).  Any job without a record (its rank lost, a record the
+ * Outputs.  Rank 0 appends every answered job to OUT/<name>/.results as a
+ * cache_record (cache.h), then calls run_study() with resume: the runner
+ * verifies every record and trajectory and writes summary.csv,
+ * trajectories/, study.json and figures/ itself, so the outputs are those
+ * of a local run byte for byte (study.json aside: timings, host, and what
+ * the farm did, passed in the run options: "workers" the N-1 ranks,
+ * "mpi_ranks" N, "reused" only the jobs done before it).  Any job without a record (its rank lost, a record the
  * runner rejects, a test fault) is computed there by the local fork pool
  * (o->jobs workers on rank 0's node), with the local pool's fault isolation:
  * a job that crashes or hangs becomes the same crashed / timeout row a local

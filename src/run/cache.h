@@ -1,0 +1,114 @@
+/* cache.h - the results cache of a run directory: OUT/<name>/.results and
+ * OUT/<name>/.cache/.
+ *
+ *   .results                  fixed-size binary records (cache_record), one
+ *                             per finished job, appended as jobs complete
+ *                             (one write() per job or batch; fdatasync() at
+ *                             most once a second, and at the end), so that a
+ *                             killed runner loses at most the jobs in flight
+ *   .cache/<key>-<model>.csv  the trajectory of an ok run, written by the
+ *                             process that ran it under a temporary name and
+ *                             renamed (cache_write_trajectory); the files of
+ *                             trajectories/ are hard links to these
+ *
+ * A record holds the job key (jobkey.h), the engine id (key_engine_id()),
+ * every model's sim_result, the size and key_hash() of each trajectory file
+ * it relies on, and a key_hash() over all of it.  This build's layout only:
+ * the size field makes another build's record invalid.  Jobs whose worker
+ * crashed, timed out or exited are recorded with that runner status (merge
+ * takes them as the failed rows they are; --resume runs them again).
+ *
+ * Used by the runner (the functions on run_ctx at the end: resume, seeding,
+ * recording) and by the MPI farm (mpi/farm.c, which records its ranks'
+ * answers here for the runner to verify and take). */
+#ifndef RUN_CACHE_H
+#define RUN_CACHE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "job/sim.h"
+#include "plant/traj.h"
+
+#define CACHE_REC_MAGIC 0x52434153u /* "SACR" */
+
+typedef struct cache_record {
+    uint32_t magic;  /* CACHE_REC_MAGIC */
+    uint32_t size;   /* sizeof(cache_record): another layout is another format */
+    char engine[24]; /* key_engine_id(): "0.1.0+1234abcd-dirty" at most */
+    uint64_t key;    /* the job key (jobkey.h) */
+    uint32_t models; /* SIM_MASK bits */
+    uint32_t zero;
+    sim_result res[SIM_NMODELS];
+    uint64_t tsize[SIM_NMODELS]; /* the trajectory files written, bytes */
+    uint64_t tsum[SIM_NMODELS];  /* and their key_hash() */
+    uint64_t check;              /* key_hash() of every byte before it */
+} cache_record;
+
+/* Fill rec for a job of key whose models (SIM_MASK bits) gave res[] and
+ * trajectory files of tsize[]/tsum[] (NULL: none written): zeroed first, so
+ * that the checksum covers defined bytes, engine and check set. */
+void cache_record_fill(cache_record *rec, uint64_t key, unsigned models, const sim_result *res,
+                       const uint64_t *tsize, const uint64_t *tsum);
+
+/* Is rec whole and this build's (magic, size, checksum, engine id)? */
+int cache_record_valid(const cache_record *rec);
+
+/* Does rec hold a runner status (crashed, timeout, exited) for a model:
+ * a failed row for merge, no result for --resume? */
+int cache_record_runner_failed(const cache_record *rec);
+
+/* Read the next record of fd (a whole one, through short reads and EINTR).
+ * Returns 1, 0 at the end, -1 for a record cut short (a kill mid-write) or
+ * a read error. */
+int cache_record_read(int fd, cache_record *rec);
+
+/* Append n records to fd (O_APPEND) in one write(), then fdatasync() when
+ * *last_sync (ut_now_mono()) is CACHE_SYNC_SECONDS old.  0, or -1 with errno
+ * set. */
+#define CACHE_SYNC_SECONDS 1.0
+int cache_append(int fd, const cache_record *rec, size_t n, double *last_sync);
+
+/* OUTDIR/.cache/<16 hex key>-<model>.csv.  0, or -1 when it does not fit. */
+int cache_path(char *buf, size_t len, const char *outdir, uint64_t key, int m);
+
+/* The temporary name the run layer writes final under before it renames
+ * it, when not through ut_out: "FINAL.tmp.PID" for a local process,
+ * "FINAL.tmp.rRANK-PID" for MPI rank RANK >= 0 (nodes of one file system
+ * may share a pid).  The one place these names are made; the sweeps of
+ * leftovers know them by ut_is_temp_name().  0, or -1 when it does not fit. */
+int cache_tmp_path(char *buf, size_t len, const char *final, int rank);
+
+/* Write trajectory t of model m of the job of key to its cache file (a
+ * temporary name of rank, as above, then renamed, so that a file under its
+ * final name is always complete), hashing it as it goes: *size and *sum get
+ * its length and key_hash().  Not fsynced: a record names its size and sum,
+ * and a file that does not match is recomputed.  Returns 0 or an errno (the
+ * temporary removed). */
+int cache_write_trajectory(const char *outdir, uint64_t key, int m, int rank, const trj_traj *t,
+                           uint64_t *size, uint64_t *sum);
+
+/* ---- for the runner (run_impl.h) ------------------------------------------ */
+typedef struct run_ctx run_ctx;
+
+/* Set up the jobs of a run: their keys, the records taken from the caches
+ * (o->seed_dirs for merge, else OUT/<name>/.results with o->resume), each
+ * verified (see runner.h, "Resume" and "Seeding") and counted in c->r, the
+ * cache files no accepted record names removed, .results restarted with the
+ * accepted records and kept open for appending, and c->todo the jobs left
+ * to compute.  Seeding with jobs left is RUN_EMISSING naming them.  0 or -1
+ * (the error set). */
+int cache_prepare(run_ctx *c);
+
+/* Record a finished job (res[] of the study's models, trajectory files
+ * tsize[]/tsum[], NULL for none) in .results.  A failed write is RUN_EIO and
+ * closes the file. */
+void cache_record_job(run_ctx *c, size_t job, const sim_result *res, const uint64_t *tsize,
+                      const uint64_t *tsum);
+
+/* Put the file from at to: a hard link (the cache keeps its copy for a
+ * later resume), or a copy where links do not work (another file system).
+ * A stale name at to is replaced.  Returns 0 or an errno. */
+int cache_link_or_copy(const char *from, const char *to);
+
+#endif
