@@ -1,5 +1,5 @@
 #!/bin/sh
-# tests/cli_mpi.sh - run --mpi (issue 7, the MPI build): under
+# tests/cli_mpi.sh - run --mpi (the MPI build): under
 # mpirun -np 3 --oversubscribe on localhost, summary.csv and every trajectory
 # equal a local -j 2 run byte for byte (a 6-job and a 400-job study); a rank
 # that hangs is reported and its job gets the row a local run gives; a rank

@@ -1,5 +1,5 @@
 #!/bin/sh
-# tests/cli_resume.sh - the results cache and run --resume (issue 6): SIGINT
+# tests/cli_resume.sh - the results cache and run --resume: SIGINT
 # and kill -9 mid-run then --resume give the outputs of an uninterrupted run,
 # byte for byte; a damaged cache record and a truncated trajectory file are
 # detected and recomputed; a changed parameter recomputes its jobs (new key);

@@ -1,5 +1,5 @@
 #!/bin/sh
-# tests/cli_shard.sh - run --shard I/N and merge (issue 7, without MPI):
+# tests/cli_shard.sh - run --shard I/N and merge (without MPI):
 # shards 1..3 merged equal the local run (summary.csv and every trajectory
 # byte for byte); Slurm's array variables pick the shard (ids from 1 and
 # from 0); merge refuses, naming them, shards of another study, of another

@@ -203,7 +203,7 @@ int cli_run(int argc, char **argv)
             cli_error("run: this build has no MPI support (make MPI=1)");
             return 2;
 #endif
-            use_mpi = 1; /* src/mpi/farm.h; under mpirun every rank gets here */
+            use_mpi = 1; /* run/mpi/farm.h; under mpirun every rank gets here */
         } else if ((k = opt_match(argc, argv, &i, "--shard", &v))) {
             if (k < 0)
                 return 2;
