@@ -35,7 +35,7 @@
 typedef struct cache_record {
     uint32_t magic;  /* CACHE_REC_MAGIC */
     uint32_t size;   /* sizeof(cache_record): another layout is another format */
-    char engine[24]; /* key_engine_id(): "0.1.0+1234abcd-dirty" at most */
+    char engine[24]; /* key_engine_id(): "0.1.0+1234abcd.5f3a9c01" at most */
     uint64_t key;    /* the job key (jobkey.h) */
     uint32_t models; /* SIM_MASK bits */
     uint32_t zero;

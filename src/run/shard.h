@@ -12,7 +12,7 @@
  *     study NAME
  *     study_file PATH                  as given to run (relative to its cwd)
  *     study_hash HEX16                 key_hash() of the study file's bytes
- *     engine VERSION                   key_engine_id(): version+commit[-dirty]
+ *     engine VERSION                   key_engine_id(): version+commit.srchash
  *     shard I N
  *     njobs TOTAL                      jobs in the whole study
  *     job INDEX ID KEYHEX              one per job of the slice, in job order
