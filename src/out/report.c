@@ -11,6 +11,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <libfyaml.h>
+
 #include "plant/params.h"
 
 /* ---- small helpers ------------------------------------------------------ */
@@ -59,195 +61,281 @@ static void esc(FILE *f, const char *s)
         }
 }
 
-/* ---- a minimal JSON walker: calls back with dotted paths of scalars ----- */
+/* ---- study.json, read through libfyaml ----------------------------------- */
 
-typedef struct jsctx {
-    const char *p;
-    void (*fn)(void *user, const char *path, const char *str, double num, int is_str);
-    void *user;
-    int depth;
-} jsctx;
+/* Called for every scalar of the document, in document order, with its
+ * dotted path ("jobs[0].models.complete.params.r"): a string (str, is_str 1;
+ * true, false and null arrive as the strings "true", "false" and ""), or a
+ * number (num, is_str 0).  Returns 0, or -1 to stop (out of memory). */
+typedef int (*json_fn)(void *user, const char *path, const char *str, double num, int is_str);
 
-static void js_ws(jsctx *c)
+/* A path buffer that grows: keys of any length. */
+typedef struct jpath {
+    char *s;
+    size_t len, cap;
+} jpath;
+
+static int jpath_put(jpath *p, size_t at, const char *sep, const char *txt, size_t n)
 {
-    while (*c->p && isspace((unsigned char)*c->p))
-        c->p++;
+    size_t need = at + strlen(sep) + n + 1;
+    if (need > p->cap) {
+        size_t nc = p->cap ? p->cap : 256;
+        while (nc < need)
+            nc *= 2;
+        char *q = realloc(p->s, nc);
+        if (!q)
+            return -1;
+        p->s = q;
+        p->cap = nc;
+    }
+    p->len = at;
+    memcpy(p->s + p->len, sep, strlen(sep));
+    p->len += strlen(sep);
+    memcpy(p->s + p->len, txt, n);
+    p->len += n;
+    p->s[p->len] = 0;
+    return 0;
 }
 
-/* A JSON string into out (escapes decoded simply: \uXXXX becomes '?'). */
-static int js_string(jsctx *c, char *out, size_t len)
+/* A scalar's text as a C string; control characters other than tab and the
+ * line ends become '?' (they have no place in HTML, and the runner writes
+ * them as \u escapes, which the reader before libfyaml showed as '?'). */
+static char *json_text(struct fy_token *tok)
 {
-    size_t n = 0;
-    if (*c->p != '"')
-        return -1;
-    c->p++;
-    while (*c->p && *c->p != '"') {
-        char ch = *c->p++;
-        if (ch == '\\') {
-            ch = *c->p++;
-            switch (ch) {
-            case 'n': ch = '\n'; break;
-            case 't': ch = '\t'; break;
-            case 'r': ch = '\r'; break;
-            case 'b': case 'f': ch = ' '; break;
-            case 'u':
-                for (int k = 0; k < 4 && *c->p; k++)
-                    c->p++;
-                ch = '?';
-                break;
-            case 0: return -1;
-            default: break;
+    size_t n;
+    const char *t = fy_token_get_text(tok, &n);
+    char *s = malloc(n + 1);
+    if (!s || !t) {
+        free(s);
+        return NULL;
+    }
+    for (size_t i = 0; i < n; i++)
+        s[i] = (unsigned char)t[i] < 0x20 && !strchr("\t\n\r", t[i]) ? '?' : t[i];
+    s[n] = 0;
+    return s;
+}
+
+static void diag_sink(struct fy_diag *diag, void *user, const char *buf, size_t len)
+{
+    (void)diag, (void)user, (void)buf, (void)len;
+}
+
+/* One frame per open mapping or sequence. */
+typedef struct jframe {
+    int map;     /* 1 mapping, 0 sequence */
+    int want_key; /* mapping: the next event is a key */
+    long index;  /* sequence: the next element's index */
+    size_t base; /* path length of the container itself */
+} jframe;
+
+enum { JSON_MAX_DEPTH = 64 };
+
+/* Walk the JSON text with libfyaml's event parser and call fn for each
+ * scalar.  Events, not a document: a document of a large study.json takes
+ * about 50 times the file in memory, the events take none, and the scalars
+ * met before a damaged part are delivered as they were read.  Content after
+ * the first value is ignored.  Returns 0, or -1 when the text is not JSON
+ * (empty, damaged, deeper than 64 levels) or memory runs out; fn has then
+ * been called for what came before. */
+static int json_walk(const char *text, json_fn fn, void *user)
+{
+    struct fy_diag_cfg dc;
+    struct fy_parse_cfg pc;
+    struct fy_diag *diag = NULL;
+    struct fy_parser *fyp = NULL;
+    struct fy_event *ev = NULL;
+    jframe st[JSON_MAX_DEPTH];
+    int depth = 0, rc = -1;
+    jpath p = {0};
+
+    /* the library must never write to stderr: a damaged study.json is said
+     * once, on the page */
+    fy_diag_cfg_default(&dc);
+    dc.fp = NULL;
+    dc.output_fn = diag_sink;
+    dc.level = FYET_ERROR;
+    dc.colorize = false;
+    memset(&pc, 0, sizeof pc);
+    pc.flags = FYPCF_QUIET | FYPCF_JSON_FORCE;
+    if (!(diag = fy_diag_create(&dc)))
+        goto done;
+    pc.diag = diag;
+    if (!(fyp = fy_parser_create(&pc)) || fy_parser_set_string(fyp, text, strlen(text)) != 0 ||
+        jpath_put(&p, 0, "", "", 0) < 0)
+        goto done;
+    while ((ev = fy_parser_parse(fyp))) {
+        enum fy_event_type ty = ev->type;
+        jframe *top = depth ? &st[depth - 1] : NULL;
+        int done_value = 0; /* a whole value ended with this event */
+        if (ty == FYET_STREAM_START || ty == FYET_DOCUMENT_START) {
+            ;
+        } else if (top && top->map && top->want_key) {
+            /* a key (always a string in JSON), or the end of the mapping */
+            if (ty == FYET_MAPPING_END) {
+                depth--;
+                done_value = 1;
+            } else {
+                char *key = ty == FYET_SCALAR &&
+                                    fy_token_scalar_style(ev->scalar.value) == FYSS_DOUBLE_QUOTED
+                                ? json_text(ev->scalar.value)
+                                : NULL;
+                int bad = !key || jpath_put(&p, top->base, top->base ? "." : "", key,
+                                            strlen(key)) < 0;
+                free(key);
+                if (bad)
+                    goto done;
+                top->want_key = 0;
+            }
+        } else if (top && !top->map && ty == FYET_SEQUENCE_END) {
+            depth--;
+            done_value = 1;
+        } else {
+            /* a value: name its place, then a scalar or a new container */
+            if (depth + 1 > JSON_MAX_DEPTH)
+                goto done;
+            if (top && !top->map) {
+                char ix[32];
+                int n = snprintf(ix, sizeof ix, "[%ld]", top->index++);
+                if (jpath_put(&p, top->base, "", ix, (size_t)n) < 0)
+                    goto done;
+            }
+            if (ty == FYET_SCALAR) {
+                struct fy_token *tok = ev->scalar.value;
+                char *s = json_text(tok);
+                int r = -1;
+                if (s && fy_token_scalar_style(tok) == FYSS_DOUBLE_QUOTED) {
+                    r = fn(user, p.s, s, NAN, 1);
+                } else if (s && fy_token_scalar_style(tok) == FYSS_PLAIN) {
+                    /* JSON mode lets only numbers and the three literals through */
+                    char *end;
+                    double v = strtod(s, &end);
+                    if (!strcmp(s, "true") || !strcmp(s, "false"))
+                        r = fn(user, p.s, s, NAN, 1);
+                    else if (!strcmp(s, "null"))
+                        r = fn(user, p.s, "", NAN, 1);
+                    else if (end != s && !*end)
+                        r = fn(user, p.s, NULL, v, 0);
+                }
+                free(s);
+                if (r < 0)
+                    goto done;
+                done_value = 1;
+            } else if (ty == FYET_MAPPING_START || ty == FYET_SEQUENCE_START) {
+                st[depth++] = (jframe){ty == FYET_MAPPING_START, ty == FYET_MAPPING_START, 0,
+                                       p.len};
+            } else {
+                goto done; /* an alias, or the end before any value */
             }
         }
-        if (n + 1 < len)
-            out[n++] = ch;
+        fy_parser_event_free(fyp, ev);
+        ev = NULL;
+        if (done_value) {
+            if (!depth) { /* the first value is complete */
+                rc = 0;
+                break;
+            }
+            top = &st[depth - 1];
+            p.s[p.len = top->base] = 0;
+            top->want_key = top->map;
+        }
     }
-    if (*c->p != '"')
-        return -1;
-    c->p++;
-    out[n] = 0;
-    return 0;
+done:
+    if (ev)
+        fy_parser_event_free(fyp, ev);
+    if (fyp)
+        fy_parser_destroy(fyp);
+    if (diag)
+        fy_diag_destroy(diag);
+    free(p.s);
+    return rc;
 }
 
-static int js_value(jsctx *c, char *path, size_t plen);
-
-static int js_value(jsctx *c, char *path, size_t plen)
-{
-    size_t base = strlen(path);
-    char buf[4096];
-    if (++c->depth > 64)
-        return -1;
-    js_ws(c);
-    if (*c->p == '{') {
-        c->p++;
-        js_ws(c);
-        if (*c->p == '}') {
-            c->p++;
-            c->depth--;
-            return 0;
-        }
-        for (;;) {
-            js_ws(c);
-            if (js_string(c, buf, sizeof buf) < 0)
-                return -1;
-            js_ws(c);
-            if (*c->p++ != ':')
-                return -1;
-            snprintf(path + base, plen - base, "%s%s", base ? "." : "", buf);
-            if (js_value(c, path, plen) < 0)
-                return -1;
-            path[base] = 0;
-            js_ws(c);
-            if (*c->p == ',') { c->p++; continue; }
-            if (*c->p == '}') { c->p++; break; }
-            return -1;
-        }
-    } else if (*c->p == '[') {
-        c->p++;
-        js_ws(c);
-        if (*c->p == ']') {
-            c->p++;
-            c->depth--;
-            return 0;
-        }
-        for (int i = 0;; i++) {
-            snprintf(path + base, plen - base, "[%d]", i);
-            if (js_value(c, path, plen) < 0)
-                return -1;
-            path[base] = 0;
-            js_ws(c);
-            if (*c->p == ',') { c->p++; continue; }
-            if (*c->p == ']') { c->p++; break; }
-            return -1;
-        }
-    } else if (*c->p == '"') {
-        if (js_string(c, buf, sizeof buf) < 0)
-            return -1;
-        c->fn(c->user, path, buf, NAN, 1);
-    } else if (!strncmp(c->p, "true", 4) || !strncmp(c->p, "null", 4)) {
-        c->fn(c->user, path, c->p[0] == 't' ? "true" : "", NAN, 1);
-        c->p += 4;
-    } else if (!strncmp(c->p, "false", 5)) {
-        c->fn(c->user, path, "false", NAN, 1);
-        c->p += 5;
-    } else {
-        char *end;
-        double v = strtod(c->p, &end);
-        if (end == c->p)
-            return -1;
-        c->p = end;
-        c->fn(c->user, path, NULL, v, 0);
-    }
-    c->depth--;
-    return 0;
-}
-
-/* What a page needs from study.json. */
+/* What a page needs from study.json.  Strings are malloc'ed, NULL when
+ * study.json does not have them; info_free() releases them. */
 typedef struct info {
-    char name[128], title[512], description[4096], source[1024];
-    char version[64], commit[64], started[64], host[256];
+    char *title, *description, *source, *version, *commit, *started, *host;
     double wall, cpu;
     long njobs, ok, failed, workers;
     int have_params;
-    int job0_model_seen; /* the first model entry of jobs[0] */
-    char model0[32];
+    char *model0; /* the first model entry of jobs[0] with a numeric parameter */
     prm_values prm;
 } info;
 
-static void on_json(void *user, const char *path, const char *str, double num, int is_str)
+static void info_free(info *in)
 {
-    info *in = user;
-    struct { const char *key; char *dst; size_t len; } strs[] = {
-        {"name", in->name, sizeof in->name}, {"title", in->title, sizeof in->title},
-        {"description", in->description, sizeof in->description},
-        {"source", in->source, sizeof in->source}, {"engine_version", in->version, sizeof in->version},
-        {"git_commit", in->commit, sizeof in->commit}, {"started", in->started, sizeof in->started},
-        {"host", in->host, sizeof in->host}};
-    for (size_t i = 0; i < sizeof strs / sizeof strs[0]; i++)
-        if (is_str && !strcmp(path, strs[i].key)) {
-            snprintf(strs[i].dst, strs[i].len, "%s", str);
-            return;
-        }
-    if (!is_str) {
-        if (!strcmp(path, "wall_seconds")) in->wall = num;
-        else if (!strcmp(path, "njobs")) in->njobs = (long)num;
-        else if (!strcmp(path, "ok")) in->ok = (long)num;
-        else if (!strcmp(path, "failed")) in->failed = (long)num;
-        else if (!strcmp(path, "workers")) in->workers = (long)num;
-        const char *tail = strrchr(path, '.');
-        if (tail && !strcmp(tail, ".cpu_seconds") && isfinite(num))
-            in->cpu += num;
-        /* jobs[0].models.MODEL.params.KEY of the first model met */
-        if (!strncmp(path, "jobs[0].models.", 15)) {
-            const char *m = path + 15, *dot = strchr(m, '.');
-            if (dot && !strncmp(dot, ".params.", 8)) {
-                size_t ml = (size_t)(dot - m);
-                if (!in->job0_model_seen) {
-                    snprintf(in->model0, sizeof in->model0, "%.*s", (int)ml, m);
-                    in->job0_model_seen = 1;
-                }
-                if (strlen(in->model0) == ml && !strncmp(in->model0, m, ml) && isfinite(num)) {
-                    char e[256];
-                    if (prm_set(&in->prm, dot + 8, num, e, sizeof e) == 0)
-                        in->have_params = 1;
-                }
-            }
-        }
+    char **s[] = {&in->title, &in->description, &in->source, &in->version, &in->commit,
+                  &in->started, &in->host, &in->model0};
+    for (size_t i = 0; i < sizeof s / sizeof s[0]; i++) {
+        free(*s[i]);
+        *s[i] = NULL;
     }
 }
 
+/* s, or "" for a string study.json did not have */
+static const char *str_of(const char *s)
+{
+    return s ? s : "";
+}
+
+static int set_str(char **dst, const char *src, size_t n)
+{
+    char *s = strndup(src, n);
+    if (!s)
+        return -1;
+    free(*dst);
+    *dst = s;
+    return 0;
+}
+
+static int on_json(void *user, const char *path, const char *str, double num, int is_str)
+{
+    info *in = user;
+    struct { const char *key; char **dst; } strs[] = {
+        {"title", &in->title}, {"description", &in->description}, {"source", &in->source},
+        {"engine_version", &in->version}, {"git_commit", &in->commit},
+        {"started", &in->started}, {"host", &in->host}};
+    for (size_t i = 0; i < sizeof strs / sizeof strs[0]; i++)
+        if (is_str && !strcmp(path, strs[i].key))
+            return set_str(strs[i].dst, str, strlen(str));
+    if (is_str)
+        return 0;
+    if (!strcmp(path, "wall_seconds")) in->wall = num;
+    else if (!strcmp(path, "njobs")) in->njobs = (long)num;
+    else if (!strcmp(path, "ok")) in->ok = (long)num;
+    else if (!strcmp(path, "failed")) in->failed = (long)num;
+    else if (!strcmp(path, "workers")) in->workers = (long)num;
+    const char *tail = strrchr(path, '.');
+    if (tail && !strcmp(tail, ".cpu_seconds") && isfinite(num))
+        in->cpu += num;
+    /* jobs[0].models.MODEL.params.KEY of the first model met */
+    if (!strncmp(path, "jobs[0].models.", 15)) {
+        const char *m = path + 15, *dot = strchr(m, '.');
+        if (dot && !strncmp(dot, ".params.", 8)) {
+            size_t ml = (size_t)(dot - m);
+            if (!in->model0 && set_str(&in->model0, m, ml) < 0)
+                return -1;
+            if (strlen(in->model0) == ml && !strncmp(in->model0, m, ml) && isfinite(num)) {
+                char e[256];
+                if (prm_set(&in->prm, dot + 8, num, e, sizeof e) == 0)
+                    in->have_params = 1;
+            }
+        }
+    }
+    return 0;
+}
+
+/* Fill in from study.json at path: 0, or -1 when the file is missing or not
+ * JSON (what was read before the damage is kept, the rest stays unset). */
 static int read_info(const char *path, info *in)
 {
-    size_t len;
-    char *text = slurp(path, &len), jpath[1024] = "";
+    char *text = slurp(path, NULL);
     memset(in, 0, sizeof *in);
     in->wall = in->cpu = NAN;
     in->njobs = in->ok = in->failed = in->workers = -1;
     prm_defaults(&in->prm);
     if (!text)
         return -1;
-    jsctx c = {text, on_json, in, 0};
-    int rc = js_value(&c, jpath, sizeof jpath);
+    int rc = json_walk(text, on_json, in);
     free(text);
     if (in->have_params) {
         char e[256];
@@ -516,8 +604,7 @@ static int page(const char *outdir, const char *sname, info *in, char *err, size
     snprintf(dir, sizeof dir, "%s/%s", outdir, sname);
     snprintf(path, sizeof path, "%s/study.json", dir);
     int have_json = read_info(path, in) == 0;
-    if (!in->name[0])
-        snprintf(in->name, sizeof in->name, "%s", sname);
+    const char *title = in->title && *in->title ? in->title : sname;
     snprintf(html, sizeof html, "%s/report.html", dir);
     snprintf(tmp, sizeof tmp, "%s.tmp%ld", html, (long)getpid());
     FILE *f = fopen(tmp, "w");
@@ -525,13 +612,13 @@ static int page(const char *outdir, const char *sname, info *in, char *err, size
         snprintf(err, errlen, "%s: cannot write: %s", tmp, strerror(errno));
         return REP_EIO;
     }
-    head(f, in->title[0] ? in->title : sname);
+    head(f, title);
     fputs("<nav><a href=\"../report.html\">&larr; all studies</a></nav>\n<h1>", f);
-    esc(f, in->title[0] ? in->title : sname);
+    esc(f, title);
     fputs("</h1>\n<p class=\"muted\">Study <code>", f);
     esc(f, sname);
     fputs("</code></p>\n", f);
-    if (in->description[0]) {
+    if (in->description && *in->description) {
         fputs("<p>", f);
         esc(f, in->description);
         fputs("</p>\n", f);
@@ -666,7 +753,7 @@ static int page(const char *outdir, const char *sname, info *in, char *err, size
         fputs("<tr><th class=\"l\">", f);
         esc(f, prov[i].k);
         fputs("</th><td class=\"l\">", f);
-        esc(f, prov[i].v[0] ? prov[i].v : "unknown");
+        esc(f, prov[i].v && *prov[i].v ? prov[i].v : "unknown");
         fputs("</td></tr>\n", f);
     }
     if (in->njobs >= 0)
@@ -771,15 +858,15 @@ int rep_write(const char *outdir, char *err, size_t errlen)
         fputs("/report.html\">", f);
         esc(f, names[i]);
         fputs("</a></td><td class=\"l\">", f);
-        esc(f, in[i].title);
+        esc(f, str_of(in[i].title));
         if (in[i].njobs >= 0)
             fprintf(f, "</td><td>%ld</td><td>%ld</td>", in[i].njobs, in[i].failed);
         else
             fputs("</td><td></td><td></td>", f);
         fputs("<td class=\"l\">", f);
-        esc(f, in[i].started);
+        esc(f, str_of(in[i].started));
         fputs("</td><td class=\"l\"><code>", f);
-        esc(f, in[i].commit);
+        esc(f, str_of(in[i].commit));
         fputs("</code></td></tr>\n", f);
     }
     fputs("</table>\n", f);
@@ -839,8 +926,11 @@ int rep_write(const char *outdir, char *err, size_t errlen)
     f = NULL;
     rc = first;
 fail:
-    for (size_t i = 0; i < n; i++)
+    for (size_t i = 0; i < n; i++) {
         free(names[i]);
+        if (in)
+            info_free(&in[i]);
+    }
     free(names);
     free(in);
     return rc;
