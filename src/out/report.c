@@ -5,6 +5,7 @@
 #include <dirent.h>
 #include <errno.h>
 #include <math.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -14,6 +15,7 @@
 #include <libfyaml.h>
 
 #include "plant/params.h"
+#include "util/util.h"
 
 /* ---- small helpers ------------------------------------------------------ */
 
@@ -600,18 +602,18 @@ static void notes(FILE *f, const char *name, const info *in)
 
 static int page(const char *outdir, const char *sname, info *in, char *err, size_t errlen)
 {
-    char dir[4096], path[4200], tmp[4300], html[4200];
+    char dir[4096], path[4200], html[4200];
+    ut_out o;
     snprintf(dir, sizeof dir, "%s/%s", outdir, sname);
     snprintf(path, sizeof path, "%s/study.json", dir);
     int have_json = read_info(path, in) == 0;
     const char *title = in->title && *in->title ? in->title : sname;
     snprintf(html, sizeof html, "%s/report.html", dir);
-    snprintf(tmp, sizeof tmp, "%s.tmp%ld", html, (long)getpid());
-    FILE *f = fopen(tmp, "w");
-    if (!f) {
-        snprintf(err, errlen, "%s: cannot write: %s", tmp, strerror(errno));
+    if (ut_out_open(&o, html) != 0) {
+        snprintf(err, errlen, "%s: cannot write: %s", html, strerror(errno));
         return REP_EIO;
     }
+    FILE *f = o.f;
     head(f, title);
     fputs("<nav><a href=\"../report.html\">&larr; all studies</a></nav>\n<h1>", f);
     esc(f, title);
@@ -767,10 +769,8 @@ static int page(const char *outdir, const char *sname, info *in, char *err, size
         fprintf(f, "<tr><th class=\"l\">CPU time of the runs</th><td class=\"l\">%.3g s</td></tr>\n",
                 in->cpu);
     fputs("</table>\n</body></html>\n", f);
-    int bad = ferror(f);
-    if (fclose(f) != 0 || bad || rename(tmp, html) != 0) {
+    if (ut_out_commit(&o) != 0) {
         snprintf(err, errlen, "%s: cannot write: %s", html, strerror(errno));
-        remove(tmp);
         return REP_EIO;
     }
     return 0;
@@ -778,21 +778,29 @@ static int page(const char *outdir, const char *sname, info *in, char *err, size
 
 int rep_write(const char *outdir, char *err, size_t errlen)
 {
-    char dummy[8], path[4200], tmp[4300];
+    char dummy[8], path[4200];
     char **names = NULL;
     size_t n = 0, cap = 0;
     int rc = 0, first = 0;
     info *in = NULL;
-    FILE *f = NULL;
+    ut_out o;
+    struct sigaction ign, old_xfsz;
     if (!err || !errlen) {
         err = dummy;
         errlen = sizeof dummy;
     }
     err[0] = 0;
+    /* past a file size limit write() fails with EFBIG, reported, instead of
+     * SIGXFSZ killing the process with a temporary left behind (as run does) */
+    memset(&ign, 0, sizeof ign);
+    ign.sa_handler = SIG_IGN;
+    sigemptyset(&ign.sa_mask);
+    sigaction(SIGXFSZ, &ign, &old_xfsz);
     DIR *d = opendir(outdir);
     if (!d) {
         snprintf(err, errlen, "%s: cannot read: %s", outdir, strerror(errno));
-        return REP_EIO;
+        rc = REP_EIO;
+        goto fail;
     }
     struct dirent *e;
     while ((e = readdir(d))) {
@@ -840,12 +848,15 @@ int rep_write(const char *outdir, char *err, size_t errlen)
             first = r;
     }
     snprintf(path, sizeof path, "%s/report.html", outdir);
-    snprintf(tmp, sizeof tmp, "%s.tmp%ld", path, (long)getpid());
-    if (!(f = fopen(tmp, "w"))) {
-        snprintf(err, errlen, "%s: cannot write: %s", tmp, strerror(errno));
-        rc = REP_EIO;
+    /* a page's error, the first, stays the one err reports */
+    char *ierr = first ? dummy : err;
+    size_t ierrlen = first ? sizeof dummy : errlen;
+    if (ut_out_open(&o, path) != 0) {
+        snprintf(ierr, ierrlen, "%s: cannot write: %s", path, strerror(errno));
+        rc = first ? first : REP_EIO;
         goto fail;
     }
+    FILE *f = o.f;
     head(f, "Saccade studies");
     fputs("<h1>Saccade studies</h1>\n<p>Batch studies of the saccadic eye-movement plant "
           "(complete and reduced models). Each study has its own page with its figures, "
@@ -915,17 +926,14 @@ int rep_write(const char *outdir, char *err, size_t errlen)
     }
     fputs("</div>\n", f);
     fputs("</body></html>\n", f);
-    int bad = ferror(f);
-    if (fclose(f) != 0 || bad || rename(tmp, path) != 0) {
-        f = NULL;
-        snprintf(err, errlen, "%s: cannot write: %s", path, strerror(errno));
-        remove(tmp);
-        rc = REP_EIO;
+    if (ut_out_commit(&o) != 0) {
+        snprintf(ierr, ierrlen, "%s: cannot write: %s", path, strerror(errno));
+        rc = first ? first : REP_EIO;
         goto fail;
     }
-    f = NULL;
     rc = first;
 fail:
+    sigaction(SIGXFSZ, &old_xfsz, NULL);
     for (size_t i = 0; i < n; i++) {
         free(names[i]);
         if (in)
@@ -934,15 +942,4 @@ fail:
     free(names);
     free(in);
     return rc;
-}
-
-const char *rep_strerror(int code)
-{
-    switch (code) {
-    case REP_OK: return "ok";
-    case REP_EIO: return "cannot read or write the report files";
-    case REP_ENOMEM: return "out of memory";
-    case REP_ENONE: return "no study results";
-    default: return "unknown report error";
-    }
 }

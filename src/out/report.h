@@ -6,11 +6,17 @@
  * *.csv), and writes outdir/<study>/report.html for each and an index
  * outdir/report.html.  The pages are self-contained: inline CSS, no
  * scripts, relative links to the PNGs; every text from the files is
- * escaped into HTML.  Each file is written to a temporary and renamed into
- * place.  A study directory whose files are missing or unreadable gets a
+ * escaped into HTML.  Each file is written through ut_out (util.h): a
+ * temporary renamed into place, or a device or FIFO at the path written
+ * directly.  A study directory whose files are missing or unreadable gets a
  * page that says so instead of failing the whole report.
  *
- * Return codes: 0 ok, < 0 error (REP_E*), err gets one line. */
+ * Signals.  rep_write() ignores SIGXFSZ for its duration (and restores the
+ * previous disposition), so past a file size limit a write fails with
+ * EFBIG and is reported, the temporary removed, the previous page kept.
+ *
+ * Return codes: 0 ok, < 0 error (REP_E*); err gets one line, the first
+ * error's (a page that could not be written, else the index). */
 #ifndef REP_REPORT_H
 #define REP_REPORT_H
 
@@ -24,7 +30,5 @@ enum {
 };
 
 int rep_write(const char *outdir, char *err, size_t errlen);
-
-const char *rep_strerror(int code);
 
 #endif
