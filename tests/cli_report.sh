@@ -42,5 +42,42 @@ check "report.html -> /dev/null: still the symlink" [ -L "$O/report.html" ]
 check "report.html -> /dev/null: no temporary files" no_tmp "$O"
 rm "$O/report.html"
 
+# ---- links: names percent-encoded, "./" before an encoded first segment -----
+# (issue 16 item 7: a directory named javascript:... was a script link, and
+# '#', '?', '%' gave broken links)
+U=$tmp/urls
+for d in 'javascript:alert(document.cookie)' 'a#b' 'q?x' 'p%41' 'sp ace' "$(printf '\303\251')" run-one; do
+    mkdir -p "$U/$d/figures"
+    cp "$O/run-one/summary.csv" "$O/run-one/study.json" "$U/$d/"
+done
+: > "$U/javascript:alert(document.cookie)/figures/fig-x#1.png"
+: > "$U/javascript:alert(document.cookie)/figures/t?a.csv"
+$SACCADE report --out "$U" >/dev/null 2>"$tmp/u.err"; rc=$?
+check "odd names: exit 0 (got $rc: $(cat "$tmp/u.err"))" [ "$rc" = 0 ]
+I=$U/report.html
+check "no href or src with a scheme" sh -c "! grep -Eq '(href|src)=\"[A-Za-z][A-Za-z0-9+.-]*:' '$I'"
+check "javascript: encoded, ./ first" grep -q 'href="./javascript%3Aalert%28document.cookie%29/report.html"' "$I"
+check "# encoded" grep -q 'href="./a%23b/report.html"' "$I"
+check "? encoded" grep -q 'href="./q%3Fx/report.html"' "$I"
+check "% encoded" grep -q 'href="./p%2541/report.html"' "$I"
+check "space encoded" grep -q 'href="./sp%20ace/report.html"' "$I"
+check "UTF-8 bytes encoded" grep -q 'href="./%C3%A9/report.html"' "$I"
+check "a plain name as it was" grep -q 'href="run-one/report.html"' "$I"
+check "the name shown as text, escaped" grep -q '>javascript:alert(document.cookie)</a>' "$I"
+check "thumbnail: study and figure encoded" \
+    grep -q '<a href="./javascript%3Aalert%28document.cookie%29/report.html"><img src="./javascript%3Aalert%28document.cookie%29/figures/fig-x%231.png"' "$I"
+P="$U/javascript:alert(document.cookie)/report.html"
+check "study page: figure src encoded" grep -q '<img src="figures/fig-x%231.png" alt="fig-x#1.png"' "$P"
+check "study page: table href encoded" grep -q '<a href="figures/t%3Fa.csv">t?a.csv</a>' "$P"
+if command -v python3 >/dev/null 2>&1; then
+    # all 9 links of the index (7 studies, one thumbnail), decoded, name files that exist
+    check "every href and src of the index resolves" python3 -c '
+import re, sys, os.path, urllib.parse
+d = os.path.dirname(sys.argv[1])
+links = re.findall(r"(?:href|src)=\"([^\"]*)\"", open(sys.argv[1], encoding="utf-8").read())
+bad = [l for l in links if not os.path.exists(os.path.join(d, urllib.parse.unquote(l)))]
+sys.exit(1 if bad or len(links) != 9 else 0)' "$I"
+fi
+
 echo "cli_report: $pass passed, $fail failed"
 [ "$fail" = 0 ]

@@ -63,6 +63,33 @@ static void esc(FILE *f, const char *s)
         }
 }
 
+/* RFC 3986 unreserved characters: the only ones a path segment keeps as is. */
+static int unreserved(unsigned char c)
+{
+    return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') ||
+           c == '-' || c == '.' || c == '_' || c == '~';
+}
+
+/* A file or directory name as one path segment of an href or src: every
+ * byte but the unreserved ones as %XX, so '#', '?', '%' and ':' are data,
+ * not URL syntax.  first: the segment starts the URL; a name that needed
+ * encoding then gets "./" before it, so it can never read as a scheme
+ * (javascript:), and a plain name is written as it is. */
+static void url_seg(FILE *f, const char *name, int first)
+{
+    const unsigned char *s = (const unsigned char *)name;
+    size_t plain = 0;
+    while (s[plain] && unreserved(s[plain]))
+        plain++;
+    if (first && s[plain])
+        fputs("./", f);
+    for (; *s; s++)
+        if (unreserved(*s))
+            fputc(*s, f);
+        else
+            fprintf(f, "%%%02X", *s);
+}
+
 /* ---- study.json, read through libfyaml ----------------------------------- */
 
 /* Called for every scalar of the document, in document order, with its
@@ -638,7 +665,7 @@ static int page(const char *outdir, const char *sname, info *in, char *err, size
         fputs("<p class=\"muted\">No figures.</p>\n", f);
     for (size_t i = 0; i < npng; i++) {
         fputs("<figure><img src=\"figures/", f);
-        esc(f, png[i]);
+        url_seg(f, png[i], 0);
         fputs("\" alt=\"", f);
         esc(f, png[i]);
         fputs("\" loading=\"lazy\"><figcaption>", f);
@@ -649,7 +676,7 @@ static int page(const char *outdir, const char *sname, info *in, char *err, size
         fputs("<p>Tables beside the figures: ", f);
         for (size_t i = 0; i < ncsv; i++) {
             fputs(i ? ", <a href=\"figures/" : "<a href=\"figures/", f);
-            esc(f, csvs[i]);
+            url_seg(f, csvs[i], 0);
             fputs("\">", f);
             esc(f, csvs[i]);
             fputs("</a>", f);
@@ -865,7 +892,7 @@ int rep_write(const char *outdir, char *err, size_t errlen)
           "<th class=\"l\">commit</th></tr>\n", f);
     for (size_t i = 0; i < n; i++) {
         fputs("<tr><td class=\"l\"><a href=\"", f);
-        esc(f, names[i]);
+        url_seg(f, names[i], 1);
         fputs("/report.html\">", f);
         esc(f, names[i]);
         fputs("</a></td><td class=\"l\">", f);
@@ -911,11 +938,11 @@ int rep_write(const char *outdir, char *err, size_t errlen)
     for (size_t k = 0; k < nth; k++) {
         const char *study = names[th[k].study];
         fputs("<figure><a href=\"", f);
-        esc(f, study);
+        url_seg(f, study, 1);
         fputs("/report.html\"><img src=\"", f);
-        esc(f, study);
+        url_seg(f, study, 1);
         fputs("/figures/", f);
-        esc(f, th[k].name);
+        url_seg(f, th[k].name, 0);
         fputs("\" alt=\"", f);
         esc(f, th[k].name);
         fputs("\" loading=\"lazy\"></a><figcaption>", f);
