@@ -252,6 +252,162 @@ static void test_long_text(void)
     free(p), free(ix), free(want), free(d), free(t), free(js), free(warn);
 }
 
+/* ---- notes: paragraphs, emphasis, placeholders ---------------------------- */
+
+/* A JSON string of the C string s (quotes, backslashes, newlines escaped). */
+static char *jstr(const char *s)
+{
+    char *o = malloc(2 * strlen(s) + 3), *q = o;
+    *q++ = '"';
+    for (; *s; s++) {
+        if (*s == '"' || *s == '\\')
+            *q++ = '\\', *q++ = *s;
+        else if (*s == '\n')
+            *q++ = '\\', *q++ = 'n';
+        else if (*s == '\t')
+            *q++ = '\\', *q++ = 't';
+        else
+            *q++ = *s;
+    }
+    *q++ = '"';
+    *q = 0;
+    return o;
+}
+
+/* The page of study dir with notes text, and what was said on stderr. */
+static char *notes_page(const char *dir, const char *text, int params, char **warn)
+{
+    char err[512], rel[128], *js, *q = jstr(text);
+    size_t n = strlen(q) + 32;
+    char *extra = malloc(n);
+    snprintf(extra, n, "  \"notes\": %s,\n", q);
+    js = study_json(extra);
+    if (!params) { /* no parameters anywhere: cut the jobs */
+        char *jobs = strstr(js, "  \"jobs\"");
+        strcpy(jobs, "  \"jobs\": []\n}\n");
+    }
+    snprintf(rel, sizeof rel, "%s/study.json", dir);
+    put(rel, js);
+    snprintf(rel, sizeof rel, "%s/summary.csv", dir);
+    put(rel, summary);
+    int rc = report(err, sizeof err, warn);
+    CHECK(rc == 0, "%s: report %d %s", dir, rc, err);
+    snprintf(rel, sizeof rel, "%s/report.html", dir);
+    free(q), free(extra), free(js);
+    return get(rel);
+}
+
+/* Each placeholder alone in a paragraph: want is the paragraph's HTML. */
+static void one(const char *ph, const char *want, const char *warn_has)
+{
+    char *warn, para[600];
+    char *p = notes_page("one", ph, 1, &warn);
+    snprintf(para, sizeof para, "<p class=\"note\">%s</p>\n", want);
+    CHECK(has(p, para), "%s: want %s", ph, para);
+    if (warn_has)
+        CHECK(has(warn, warn_has), "%s: warning with '%s', got '%s'", ph, warn_has,
+              warn ? warn : "");
+    else
+        CHECK(!warn || !*warn, "%s: no warning, got '%s'", ph, warn);
+    free(p), free(warn);
+}
+
+/* A placeholder alone that must be shown as missing, warned with why. */
+static void missing(const char *ph, const char *why)
+{
+    char want[600];
+    snprintf(want, sizeof want, "<span class=\"fail\">[?%.*s]</span>", (int)strlen(ph) - 2, ph + 1);
+    one(ph, want, why);
+}
+
+static void test_notes(void)
+{
+    char *warn, want[700];
+    /* the summary's values (see summary[] above) */
+    one("{max:peak_velocity:model=complete|0f} deg/s", "474 deg/s", NULL);
+    one("{max:peak_velocity:model=reduced}", "406", NULL); /* the failed row is skipped */
+    one("{min:peak_velocity}", "372", NULL);
+    one("{min:peak_velocity|4g}", "371.9", NULL);
+    one("{value:amplitude_target:job=002}", "9", NULL);
+    one("{value:amplitude_target:job=2}", "9", NULL); /* numbers compare as numbers */
+    one("{value:pulse_width:job=001,model=complete|ms}", "11.6", NULL);
+    one("{value:peak_velocity:job!=001,model=complete|0f}", "474", NULL);
+    one("{value:message:model=reduced,status=failed}", "no matched width", NULL);
+    one("{reach:input.amplitude:peak_velocity:0.99:model=complete}", "9", NULL);
+    one("{reach:input.amplitude:peak_velocity:0.5}", "5", NULL);
+    /* study.json: the first job's parameters (M set, Bg_reduced derived) and input */
+    one("{param:tau_act|ms} ms", "9 ms", NULL);
+    one("{param:M}", "0.5", NULL);
+    one("{param:Bg_reduced|4g}", "0.1358", NULL);
+    one("{input:pulse_ag}", "1", NULL);
+    one("{input:pulse_width}", "matched", NULL);
+    one("{relation:Fpe(lmp):printed}", "3", NULL);
+    one("{relation:Fpe(lmp):derived|2f}", "2.31", NULL);
+    one("{relation:Fact(lmp):residual|3g}", "1.33", NULL);
+    one("{rest:1:0|1f}", "36.0", NULL);
+    one("{rest:0.17:0.17|1f}", "0.0", NULL); /* equal activations rest at primary position */
+    /* missing values and mistakes: shown and warned, never dropped */
+    one("a {value:peak_velocity:model=complete|0f} b",
+        "a <span class=\"fail\">[?value:peak_velocity:model=complete|0f]</span> b",
+        "notes: {value:peak_velocity:model=complete|0f}: the rows that match differ ('406', '474')");
+    missing("{value:peak_velocity:job=003}", "differ");
+    missing("{value:peak_velocity:job=004}", "no row matches");
+    missing("{bogus:x}", "unknown kind 'bogus'");
+    missing("{}", "unknown kind ''");
+    missing("{max:nocol}", "no column 'nocol' in summary.csv");
+    missing("{max:peak_velocity:nocol=1}", "no column 'nocol'");
+    missing("{max:peak_velocity:model}", "bad filter 'model'");
+    missing("{max:peak_velocity|zz}", "bad format 'zz'");
+    missing("{max}", "max takes 1 to 2 arguments");
+    missing("{max:message}", "no number in column");
+    missing("{param:nope}", "no parameter 'nope'");
+    missing("{input:nope}", "no jobs[0].input.nope");
+    missing("{relation:l:derived}", "more than one relation");
+    missing("{relation:Fpe:size}", "not printed, derived or residual");
+    missing("{rest:2:0}", "activations must be numbers");
+    missing("{reach:input.amplitude:peak_velocity:2}", "FRACTION '2'");
+    one("end {max:peak", "end <span class=\"fail\">[?max:peak]</span>", "no closing '}'");
+    /* the warning names the study.json */
+    snprintf(want, sizeof want, "saccade: report: %s/one/study.json: notes: {bogus:x}: ", root);
+    missing("{bogus:x}", want);
+    /* Markdown-ish text: paragraphs, emphasis, escapes, HTML escaped */
+    one("a *b* c", "a <em>b</em> c", NULL);
+    one("2 * 3 = 6", "2 * 3 = 6", NULL);
+    one("\\*not\\* \\{literal\\} a\\\\b", "*not* {literal} a\\b", NULL);
+    one("<b>&amp;\"'", "&lt;b&gt;&amp;amp;&quot;&#39;", NULL);
+    one("{max:peak_velocity:model=complete|0f}<script>", "474&lt;script&gt;", NULL);
+    char *p = notes_page("paras", "  line one\nline two  \n\n \t\npara *two*\n\n\n", 1, &warn);
+    CHECK(has(p, "<h2>Notes</h2>\n<p class=\"note fail\">1 run(s) failed;"), "failed note first");
+    CHECK(has(p, "<p class=\"note\">line one line two</p>\n<p class=\"note\">para <em>two</em></p>\n"
+                 "<h2>Summary</h2>"), "two paragraphs, then the summary");
+    CHECK(!has(p, "No notes for this study"), "no legacy text with notes");
+    free(p), free(warn);
+    /* parameters the study.json does not have: missing, warned */
+    p = notes_page("noparams", "{param:M} {rest:1:0}", 0, &warn);
+    CHECK(has(p, "<span class=\"fail\">[?param:M]</span> <span class=\"fail\">[?rest:1:0]</span>"),
+          "no params: both missing");
+    CHECK(has(warn, "study.json has no parameters"), "no params: warned");
+    free(p), free(warn);
+    /* empty notes: the section only for the failed runs; without failures none */
+    p = notes_page("empty", " \n", 1, &warn);
+    CHECK(has(p, "<h2>Notes</h2>\n<p class=\"note fail\">1 run(s) failed;"), "empty: failed note");
+    free(p), free(warn);
+    char *js = study_json("  \"notes\": \"\",\n");
+    char *f = strstr(js, "\"failed\": 1");
+    f[10] = '0';
+    put("empty/study.json", js);
+    char err[512];
+    report(err, sizeof err, &warn);
+    p = get("empty/report.html");
+    CHECK(p && !has(p, "<h2>Notes</h2>"), "empty notes, no failures: no section");
+    free(p), free(warn), free(js);
+    /* no "notes" key: the legacy notes (until the runner writes them) */
+    p = get("fields/report.html");
+    CHECK(has(p, "<h2>Notes</h2>\n<p class=\"note fail\">1 run(s) failed;") &&
+              has(p, "No notes for this study."), "no notes key: the legacy section");
+    free(p);
+}
+
 int main(void)
 {
     if (!mkdtemp(root)) {
@@ -262,6 +418,7 @@ int main(void)
     test_odd_fields();
     test_damaged();
     test_long_text();
+    test_notes();
     char cmd[600];
     snprintf(cmd, sizeof cmd, "rm -rf '%s'", root);
     if (getenv("KEEP")) return check_done("unit_report");

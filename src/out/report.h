@@ -11,6 +11,39 @@
  * directly.  A study directory whose files are missing or unreadable gets a
  * page that says so instead of failing the whole report.
  *
+ * Links.  Study directory and figure names in href and src are
+ * percent-encoded path segments (RFC 3986: A-Z a-z 0-9 - . _ ~ kept, every
+ * other byte %XX); a study link whose name needed encoding starts "./".
+ *
+ * Notes.  A study.json with a string "notes" (the study file's notes:) gets
+ * a Notes section rendered from it: paragraphs split at blank lines (the
+ * lines of one joined by a space), *emphasis*, \ before \ { } * for the
+ * character itself, all other text HTML-escaped, and placeholders filled
+ * from the run (summary.csv, study.json's first job):
+ *
+ *   {max:COL[:FILTER]}   {min:COL[:FILTER]}   largest / smallest number in
+ *                        column COL over the rows FILTER selects
+ *   {value:COL[:FILTER]} COL in the selected rows, which must all show the
+ *                        same (after FORMAT); text cells as they are
+ *   {reach:X:Y:FRACTION[:FILTER]}  the smallest X at which Y reaches
+ *                        FRACTION (0, 1] of its largest value
+ *   {param:KEY}          the first job's parameter, as the Parameters table
+ *   {input:KEY}          the first job's input (study.json jobs[0].input.KEY)
+ *   {relation:PREFIX:printed|derived|residual}  the derived relation whose
+ *                        text starts with PREFIX
+ *   {rest:A1:A2}         the globe's rest position (deg) with activations
+ *                        A1, A2 under the first job's parameters (eq_rest)
+ *
+ * FILTER is COL=VALUE or COL!=VALUE joined by ',' (equal as text or as
+ * numbers); a "|FORMAT" after the arguments is ms (times 1000), Nf (N
+ * decimals) or Ng (N significant digits, the default 3g), joined by ','.
+ * A placeholder that cannot be filled (unknown kind, no such column, rows
+ * that differ, study.json without parameters, ...) is shown as [?TEXT] in
+ * the page and warned on stderr, "saccade: report: DIR/study.json: notes:
+ * {TEXT}: why"; the page is still written.  Without "notes" the section
+ * holds the notes typed into report.c (until the runner writes "notes");
+ * with empty notes there is a section only to list failed runs.
+ *
  * Signals.  rep_write() ignores SIGXFSZ for its duration (and restores the
  * previous disposition), so past a file size limit a write fails with
  * EFBIG and is reported, the temporary removed, the previous page kept.
