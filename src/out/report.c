@@ -446,8 +446,8 @@ static int csv_read(const char *path, csv *t)
         char **row = NULL;
         size_t nf = 0, fcap = 0;
         for (;;) {
-            /* measure the field first: a buffer the size of the rest of the
-             * file per field made memory grow with the square of the file */
+            /* measure the field first, so its buffer is the field's size,
+             * not the rest of the file's (memory linear in the file) */
             const char *end = p;
             if (*end == '"') {
                 for (end++; *end && !(*end == '"' && end[1] != '"'); end++)
@@ -1042,11 +1042,6 @@ static void head(FILE *f, const char *title)
     fprintf(f, "</title>\n<style>%s</style></head><body>\n", css);
 }
 
-static int cmp_str(const void *a, const void *b)
-{
-    return strcmp(*(char *const *)a, *(char *const *)b);
-}
-
 /* Sorted names in dir ending with ext; caller frees. */
 static char **list_dir(const char *dir, const char *ext, size_t *n)
 {
@@ -1074,7 +1069,7 @@ static char **list_dir(const char *dir, const char *ext, size_t *n)
     }
     closedir(d);
     if (v)
-        qsort(v, *n, sizeof *v, cmp_str);
+        qsort(v, *n, sizeof *v, ut_cmp_str);
     return v;
 }
 
@@ -1373,87 +1368,53 @@ done:
     return rc;
 }
 
-int rep_write(const char *outdir, char *err, size_t errlen)
+/* The sorted names of outdir's study directories (those with a summary.csv);
+ * 0, or REP_EIO / REP_ENOMEM with err set.  *names is the caller's to free. */
+static int study_dirs(const char *outdir, char ***names, size_t *n, char *err, size_t errlen)
 {
-    char dummy[8], path[4200];
-    char **names = NULL;
-    size_t n = 0, cap = 0;
-    int rc = 0, first = 0;
-    info *in = NULL;
-    ut_out o;
-    struct sigaction ign, old_xfsz;
-    if (!err || !errlen) {
-        err = dummy;
-        errlen = sizeof dummy;
-    }
-    err[0] = 0;
-    /* past a file size limit write() fails with EFBIG, reported, instead of
-     * SIGXFSZ killing the process with a temporary left behind (as run does) */
-    memset(&ign, 0, sizeof ign);
-    ign.sa_handler = SIG_IGN;
-    sigemptyset(&ign.sa_mask);
-    sigaction(SIGXFSZ, &ign, &old_xfsz);
+    char path[4200];
+    size_t cap = 0;
+    int rc = 0;
     DIR *d = opendir(outdir);
+    *names = NULL;
+    *n = 0;
     if (!d) {
         snprintf(err, errlen, "%s: cannot read: %s", outdir, strerror(errno));
-        rc = REP_EIO;
-        goto fail;
+        return REP_EIO;
     }
-    struct dirent *e;
-    while ((e = readdir(d))) {
+    for (struct dirent *e; (e = readdir(d));) {
         struct stat st;
         if (e->d_name[0] == '.')
             continue;
         snprintf(path, sizeof path, "%s/%s/summary.csv", outdir, e->d_name);
         if (stat(path, &st) != 0)
             continue;
-        if (n + 1 > cap) {
+        if (*n + 1 > cap) {
             cap = cap ? cap * 2 : 16;
-            char **q = realloc(names, cap * sizeof *q);
+            char **q = realloc(*names, cap * sizeof *q);
             if (!q) {
                 rc = REP_ENOMEM;
                 break;
             }
-            names = q;
+            *names = q;
         }
-        if (!(names[n] = strdup(e->d_name))) {
+        if (!((*names)[*n] = strdup(e->d_name))) {
             rc = REP_ENOMEM;
             break;
         }
-        n++;
+        (*n)++;
     }
     closedir(d);
-    if (rc < 0) {
+    if (rc < 0)
         snprintf(err, errlen, "report: out of memory");
-        goto fail;
-    }
-    if (!n) {
-        snprintf(err, errlen, "%s: no study results (no */summary.csv)", outdir);
-        rc = REP_ENONE;
-        goto fail;
-    }
-    qsort(names, n, sizeof *names, cmp_str);
-    if (!(in = calloc(n, sizeof *in))) {
-        snprintf(err, errlen, "report: out of memory");
-        rc = REP_ENOMEM;
-        goto fail;
-    }
-    for (size_t i = 0; i < n; i++) {
-        char msg[1024];
-        int r = page(outdir, names[i], &in[i], first ? msg : err, first ? sizeof msg : errlen);
-        if (r < 0 && !first)
-            first = r;
-    }
-    snprintf(path, sizeof path, "%s/report.html", outdir);
-    /* a page's error, the first, stays the one err reports */
-    if (ut_out_open(&o, path) != 0) {
-        if (!first)
-            snprintf(err, errlen, "%s: cannot write: %s", path, strerror(errno));
-        rc = first ? first : REP_EIO;
-        goto fail;
-    }
-    FILE *f = o.f;
-    head(f, "Saccade studies");
+    else if (*n)
+        qsort(*names, *n, sizeof **names, ut_cmp_str);
+    return rc;
+}
+
+/* The index's table: one row per study with its link, title and counts. */
+static void index_table(FILE *f, char **names, const info *in, size_t n)
+{
     fputs("<h1>Saccade studies</h1>\n<p>Batch studies of the saccadic eye-movement plant "
           "(complete and reduced models). Each study has its own page with its figures, "
           "summary table, parameters and provenance.</p>\n<table><tr><th class=\"l\">study</th>"
@@ -1477,15 +1438,19 @@ int rep_write(const char *outdir, char *err, size_t errlen)
         fputs("</code></td></tr>\n", f);
     }
     fputs("</table>\n", f);
-    /* the thesis figures at a glance, in the thesis's order (fig-3-1 ...),
-     * whichever study drew them */
-    fputs("<h2>Thesis figures</h2>\n<div class=\"grid\">\n", f);
+}
+
+/* The thesis figures at a glance, in the thesis's order (fig-3-1 ...),
+ * whichever study drew them. */
+static void index_thumbs(FILE *f, const char *outdir, char **names, size_t n)
+{
     typedef struct thumb {
         char name[256];
         size_t study;
     } thumb;
     thumb th[64];
     size_t nth = 0;
+    fputs("<h2>Thesis figures</h2>\n<div class=\"grid\">\n", f);
     for (size_t i = 0; i < n; i++) {
         size_t np = 0;
         char fd[4200];
@@ -1521,7 +1486,60 @@ int rep_write(const char *outdir, char *err, size_t errlen)
         fputs(")</figcaption></figure>\n", f);
     }
     fputs("</div>\n", f);
-    fputs("</body></html>\n", f);
+}
+
+int rep_write(const char *outdir, char *err, size_t errlen)
+{
+    char dummy[8], path[4200];
+    char **names = NULL;
+    size_t n = 0;
+    int rc = 0, first = 0;
+    info *in = NULL;
+    ut_out o;
+    struct sigaction ign, old_xfsz;
+    if (!err || !errlen) {
+        err = dummy;
+        errlen = sizeof dummy;
+    }
+    err[0] = 0;
+    /* past a file size limit write() fails with EFBIG, reported, instead of
+     * SIGXFSZ killing the process with a temporary left behind (as run does) */
+    memset(&ign, 0, sizeof ign);
+    ign.sa_handler = SIG_IGN;
+    sigemptyset(&ign.sa_mask);
+    sigaction(SIGXFSZ, &ign, &old_xfsz);
+    if ((rc = study_dirs(outdir, &names, &n, err, errlen)) < 0)
+        goto fail;
+    if (!n) {
+        snprintf(err, errlen, "%s: no study results (no */summary.csv)", outdir);
+        rc = REP_ENONE;
+        goto fail;
+    }
+    if (!(in = calloc(n, sizeof *in))) {
+        snprintf(err, errlen, "report: out of memory");
+        rc = REP_ENOMEM;
+        goto fail;
+    }
+    /* every page, even after one failed: the others are still worth having */
+    for (size_t i = 0; i < n; i++) {
+        char msg[1024];
+        int r = page(outdir, names[i], &in[i], first ? msg : err, first ? sizeof msg : errlen);
+        if (r < 0 && !first)
+            first = r;
+    }
+    /* the index last, from what the pages read; a page's error, the first,
+     * stays the one err reports */
+    snprintf(path, sizeof path, "%s/report.html", outdir);
+    if (ut_out_open(&o, path) != 0) {
+        if (!first)
+            snprintf(err, errlen, "%s: cannot write: %s", path, strerror(errno));
+        rc = first ? first : REP_EIO;
+        goto fail;
+    }
+    head(o.f, "Saccade studies");
+    index_table(o.f, names, in, n);
+    index_thumbs(o.f, outdir, names, n);
+    fputs("</body></html>\n", o.f);
     if (ut_out_commit(&o) != 0) {
         if (!first)
             snprintf(err, errlen, "%s: cannot write: %s", path, strerror(errno));
