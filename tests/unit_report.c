@@ -142,7 +142,7 @@ static void test_odd_fields(void)
     put("odd/summary.csv", summary);
     put("arr/study.json", "[1, 2, {\"title\": \"nested\"}]");
     put("arr/summary.csv", summary);
-    put("nul/study.json", "{\"title\": null, \"failed\": 2, \"host\": \"a\\u0001b\\u00e9\"}");
+    put("nul/study.json", "{\"title\": null, \"failed\": 2, \"host\": \"a\\u0001b\\u00e9\\u0000c\"}");
     put("nul/summary.csv", summary);
     int rc = report(err, sizeof err, &warn);
     CHECK(rc == 0, "report: %d %s", rc, err);
@@ -163,7 +163,7 @@ static void test_odd_fields(void)
     CHECK(has(p, "<title>nul</title>"), "title null: the directory's name");
     CHECK(has(p, "2 run(s) failed"), "failed count");
     /* a control character shows as '?', other escapes decode to UTF-8 */
-    CHECK(has(p, "<td class=\"l\">a?b\xc3\xa9</td>"), "escapes in strings");
+    CHECK(has(p, "<td class=\"l\">a?b\xc3\xa9?c</td>"), "escapes in strings (NUL too)");
     free(p), free(warn);
 }
 

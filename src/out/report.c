@@ -132,22 +132,21 @@ static int jpath_put(jpath *p, size_t at, const char *sep, const char *txt, size
     return 0;
 }
 
-/* A scalar's text as a C string; control characters other than tab and the
+/* A scalar's text as a C string in buf (valid until its next use); control characters other than tab and the
  * line ends become '?' (they have no place in HTML, and the runner writes
  * them as \u escapes, which the reader before libfyaml showed as '?'). */
-static char *json_text(struct fy_token *tok)
+static const char *json_text(struct fy_token *tok, jpath *buf)
 {
     size_t n;
     const char *t = fy_token_get_text(tok, &n);
-    char *s = malloc(n + 1);
-    if (!s || !t) {
-        free(s);
+    if (!t || jpath_put(buf, 0, "", t, n) < 0)
         return NULL;
+    for (size_t i = 0; i < n; i++) {
+        unsigned char c = (unsigned char)t[i];
+        if (c < 0x20 && c != '\t' && c != '\n' && c != '\r')
+            buf->s[i] = '?';
     }
-    for (size_t i = 0; i < n; i++)
-        s[i] = (unsigned char)t[i] < 0x20 && !strchr("\t\n\r", t[i]) ? '?' : t[i];
-    s[n] = 0;
-    return s;
+    return buf->s;
 }
 
 static void diag_sink(struct fy_diag *diag, void *user, const char *buf, size_t len)
@@ -181,7 +180,7 @@ static int json_walk(const char *text, json_fn fn, void *user)
     struct fy_event *ev = NULL;
     jframe st[JSON_MAX_DEPTH];
     int depth = 0, rc = -1;
-    jpath p = {0};
+    jpath p = {0}, txt = {0}; /* the path, and a scalar's text */
 
     /* the library must never write to stderr: a damaged study.json is said
      * once, on the page */
@@ -210,14 +209,11 @@ static int json_walk(const char *text, json_fn fn, void *user)
                 depth--;
                 done_value = 1;
             } else {
-                char *key = ty == FYET_SCALAR &&
-                                    fy_token_scalar_style(ev->scalar.value) == FYSS_DOUBLE_QUOTED
-                                ? json_text(ev->scalar.value)
-                                : NULL;
-                int bad = !key || jpath_put(&p, top->base, top->base ? "." : "", key,
-                                            strlen(key)) < 0;
-                free(key);
-                if (bad)
+                const char *key =
+                    ty == FYET_SCALAR && fy_token_scalar_style(ev->scalar.value) == FYSS_DOUBLE_QUOTED
+                        ? json_text(ev->scalar.value, &txt)
+                        : NULL;
+                if (!key || jpath_put(&p, top->base, top->base ? "." : "", key, strlen(key)) < 0)
                     goto done;
                 top->want_key = 0;
             }
@@ -236,7 +232,7 @@ static int json_walk(const char *text, json_fn fn, void *user)
             }
             if (ty == FYET_SCALAR) {
                 struct fy_token *tok = ev->scalar.value;
-                char *s = json_text(tok);
+                const char *s = json_text(tok, &txt);
                 int r = -1;
                 if (s && fy_token_scalar_style(tok) == FYSS_DOUBLE_QUOTED) {
                     r = fn(user, p.s, s, NAN, 1);
@@ -251,7 +247,6 @@ static int json_walk(const char *text, json_fn fn, void *user)
                     else if (end != s && !*end)
                         r = fn(user, p.s, NULL, v, 0);
                 }
-                free(s);
                 if (r < 0)
                     goto done;
                 done_value = 1;
@@ -282,6 +277,7 @@ done:
     if (diag)
         fy_diag_destroy(diag);
     free(p.s);
+    free(txt.s);
     return rc;
 }
 
