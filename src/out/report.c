@@ -1,17 +1,20 @@
 /* report.c - static HTML pages of finished studies (see report.h). */
 #include "out/report.h"
 
-#include <ctype.h>
 #include <dirent.h>
 #include <errno.h>
 #include <math.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
-#include <unistd.h>
 
+#include <libfyaml.h>
+
+#include "plant/equil.h"
 #include "plant/params.h"
+#include "util/util.h"
 
 /* ---- small helpers ------------------------------------------------------ */
 
@@ -46,9 +49,10 @@ static char *slurp(const char *path, size_t *len)
     return buf;
 }
 
-static void esc(FILE *f, const char *s)
+/* n bytes of s into HTML text or an attribute value */
+static void escn(FILE *f, const char *s, size_t n)
 {
-    for (; s && *s; s++)
+    for (const char *e = s + n; s && s < e; s++)
         switch (*s) {
         case '<': fputs("&lt;", f); break;
         case '>': fputs("&gt;", f); break;
@@ -59,195 +63,346 @@ static void esc(FILE *f, const char *s)
         }
 }
 
-/* ---- a minimal JSON walker: calls back with dotted paths of scalars ----- */
-
-typedef struct jsctx {
-    const char *p;
-    void (*fn)(void *user, const char *path, const char *str, double num, int is_str);
-    void *user;
-    int depth;
-} jsctx;
-
-static void js_ws(jsctx *c)
+static void esc(FILE *f, const char *s)
 {
-    while (*c->p && isspace((unsigned char)*c->p))
-        c->p++;
+    if (s)
+        escn(f, s, strlen(s));
 }
 
-/* A JSON string into out (escapes decoded simply: \uXXXX becomes '?'). */
-static int js_string(jsctx *c, char *out, size_t len)
+/* RFC 3986 unreserved characters: the only ones a path segment keeps as is. */
+static int unreserved(unsigned char c)
 {
-    size_t n = 0;
-    if (*c->p != '"')
-        return -1;
-    c->p++;
-    while (*c->p && *c->p != '"') {
-        char ch = *c->p++;
-        if (ch == '\\') {
-            ch = *c->p++;
-            switch (ch) {
-            case 'n': ch = '\n'; break;
-            case 't': ch = '\t'; break;
-            case 'r': ch = '\r'; break;
-            case 'b': case 'f': ch = ' '; break;
-            case 'u':
-                for (int k = 0; k < 4 && *c->p; k++)
-                    c->p++;
-                ch = '?';
-                break;
-            case 0: return -1;
-            default: break;
+    return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') ||
+           c == '-' || c == '.' || c == '_' || c == '~';
+}
+
+/* A file or directory name as one path segment of an href or src: every
+ * byte but the unreserved ones as %XX, so '#', '?', '%' and ':' are data,
+ * not URL syntax.  first: the segment starts the URL; a name that needed
+ * encoding then gets "./" before it, so it can never read as a scheme
+ * (javascript:), and a plain name is written as it is. */
+static void url_seg(FILE *f, const char *name, int first)
+{
+    const unsigned char *s = (const unsigned char *)name;
+    size_t plain = 0;
+    while (s[plain] && unreserved(s[plain]))
+        plain++;
+    if (first && s[plain])
+        fputs("./", f);
+    for (; *s; s++)
+        if (unreserved(*s))
+            fputc(*s, f);
+        else
+            fprintf(f, "%%%02X", *s);
+}
+
+/* ---- study.json, read through libfyaml ----------------------------------- */
+
+/* Called for every scalar of the document, in document order, with its
+ * dotted path ("jobs[0].models.complete.params.r"): a string (str, is_str 1;
+ * true, false and null arrive as the strings "true", "false" and ""), or a
+ * number (num, is_str 0).  Returns 0, or -1 to stop (out of memory). */
+typedef int (*json_fn)(void *user, const char *path, const char *str, double num, int is_str);
+
+/* A path buffer that grows: keys of any length. */
+typedef struct jpath {
+    char *s;
+    size_t len, cap;
+} jpath;
+
+static int jpath_put(jpath *p, size_t at, const char *sep, const char *txt, size_t n)
+{
+    size_t need = at + strlen(sep) + n + 1;
+    if (need > p->cap) {
+        size_t nc = p->cap ? p->cap : 256;
+        while (nc < need)
+            nc *= 2;
+        char *q = realloc(p->s, nc);
+        if (!q)
+            return -1;
+        p->s = q;
+        p->cap = nc;
+    }
+    p->len = at;
+    memcpy(p->s + p->len, sep, strlen(sep));
+    p->len += strlen(sep);
+    memcpy(p->s + p->len, txt, n);
+    p->len += n;
+    p->s[p->len] = 0;
+    return 0;
+}
+
+/* A scalar's text as a C string in buf (valid until its next use); control characters other than tab and the
+ * line ends become '?' (they have no place in HTML, and the runner writes
+ * them as \u escapes, which the reader before libfyaml showed as '?'). */
+static const char *json_text(struct fy_token *tok, jpath *buf)
+{
+    size_t n;
+    const char *t = fy_token_get_text(tok, &n);
+    if (!t || jpath_put(buf, 0, "", t, n) < 0)
+        return NULL;
+    for (size_t i = 0; i < n; i++) {
+        unsigned char c = (unsigned char)t[i];
+        if (c < 0x20 && c != '\t' && c != '\n' && c != '\r')
+            buf->s[i] = '?';
+    }
+    return buf->s;
+}
+
+static void diag_sink(struct fy_diag *diag, void *user, const char *buf, size_t len)
+{
+    (void)diag, (void)user, (void)buf, (void)len;
+}
+
+/* One frame per open mapping or sequence. */
+typedef struct jframe {
+    int map;     /* 1 mapping, 0 sequence */
+    int want_key; /* mapping: the next event is a key */
+    long index;  /* sequence: the next element's index */
+    size_t base; /* path length of the container itself */
+} jframe;
+
+enum { JSON_MAX_DEPTH = 64 };
+
+/* Walk the JSON text with libfyaml's event parser and call fn for each
+ * scalar.  Events, not a document: a document of a large study.json takes
+ * about 50 times the file in memory, the events take none, and the scalars
+ * met before a damaged part are delivered as they were read.  Content after
+ * the first value is ignored.  Returns 0, or -1 when the text is not JSON
+ * (empty, damaged, deeper than 64 levels) or memory runs out; fn has then
+ * been called for what came before. */
+static int json_walk(const char *text, json_fn fn, void *user)
+{
+    struct fy_diag_cfg dc;
+    struct fy_parse_cfg pc;
+    struct fy_diag *diag = NULL;
+    struct fy_parser *fyp = NULL;
+    struct fy_event *ev = NULL;
+    jframe st[JSON_MAX_DEPTH];
+    int depth = 0, rc = -1;
+    jpath p = {0}, txt = {0}; /* the path, and a scalar's text */
+
+    /* the library must never write to stderr: a damaged study.json is said
+     * once, on the page */
+    fy_diag_cfg_default(&dc);
+    dc.fp = NULL;
+    dc.output_fn = diag_sink;
+    dc.level = FYET_ERROR;
+    dc.colorize = false;
+    memset(&pc, 0, sizeof pc);
+    pc.flags = FYPCF_QUIET | FYPCF_JSON_FORCE;
+    if (!(diag = fy_diag_create(&dc)))
+        goto done;
+    pc.diag = diag;
+    if (!(fyp = fy_parser_create(&pc)) || fy_parser_set_string(fyp, text, strlen(text)) != 0 ||
+        jpath_put(&p, 0, "", "", 0) < 0)
+        goto done;
+    while ((ev = fy_parser_parse(fyp))) {
+        enum fy_event_type ty = ev->type;
+        jframe *top = depth ? &st[depth - 1] : NULL;
+        int done_value = 0; /* a whole value ended with this event */
+        if (ty == FYET_STREAM_START || ty == FYET_DOCUMENT_START) {
+            ;
+        } else if (top && top->map && top->want_key) {
+            /* a key (always a string in JSON), or the end of the mapping */
+            if (ty == FYET_MAPPING_END) {
+                depth--;
+                done_value = 1;
+            } else {
+                const char *key =
+                    ty == FYET_SCALAR && fy_token_scalar_style(ev->scalar.value) == FYSS_DOUBLE_QUOTED
+                        ? json_text(ev->scalar.value, &txt)
+                        : NULL;
+                if (!key || jpath_put(&p, top->base, top->base ? "." : "", key, strlen(key)) < 0)
+                    goto done;
+                top->want_key = 0;
+            }
+        } else if (top && !top->map && ty == FYET_SEQUENCE_END) {
+            depth--;
+            done_value = 1;
+        } else {
+            /* a value: name its place, then a scalar or a new container */
+            if (depth + 1 > JSON_MAX_DEPTH)
+                goto done;
+            if (top && !top->map) {
+                char ix[32];
+                int n = snprintf(ix, sizeof ix, "[%ld]", top->index++);
+                if (jpath_put(&p, top->base, "", ix, (size_t)n) < 0)
+                    goto done;
+            }
+            if (ty == FYET_SCALAR) {
+                struct fy_token *tok = ev->scalar.value;
+                const char *s = json_text(tok, &txt);
+                int r = -1;
+                if (s && fy_token_scalar_style(tok) == FYSS_DOUBLE_QUOTED) {
+                    r = fn(user, p.s, s, NAN, 1);
+                } else if (s && fy_token_scalar_style(tok) == FYSS_PLAIN) {
+                    /* JSON mode lets only numbers and the three literals through */
+                    char *end;
+                    double v = strtod(s, &end);
+                    if (!strcmp(s, "true") || !strcmp(s, "false"))
+                        r = fn(user, p.s, s, NAN, 1);
+                    else if (!strcmp(s, "null"))
+                        r = fn(user, p.s, "", NAN, 1);
+                    else if (end != s && !*end)
+                        r = fn(user, p.s, NULL, v, 0);
+                }
+                if (r < 0)
+                    goto done;
+                done_value = 1;
+            } else if (ty == FYET_MAPPING_START || ty == FYET_SEQUENCE_START) {
+                st[depth++] = (jframe){ty == FYET_MAPPING_START, ty == FYET_MAPPING_START, 0,
+                                       p.len};
+            } else {
+                goto done; /* an alias, or the end before any value */
             }
         }
-        if (n + 1 < len)
-            out[n++] = ch;
+        fy_parser_event_free(fyp, ev);
+        ev = NULL;
+        if (done_value) {
+            if (!depth) { /* the first value is complete */
+                rc = 0;
+                break;
+            }
+            top = &st[depth - 1];
+            p.s[p.len = top->base] = 0;
+            top->want_key = top->map;
+        }
     }
-    if (*c->p != '"')
-        return -1;
-    c->p++;
-    out[n] = 0;
-    return 0;
+done:
+    if (ev)
+        fy_parser_event_free(fyp, ev);
+    if (fyp)
+        fy_parser_destroy(fyp);
+    if (diag)
+        fy_diag_destroy(diag);
+    free(p.s);
+    free(txt.s);
+    return rc;
 }
 
-static int js_value(jsctx *c, char *path, size_t plen);
+/* What a page needs from study.json.  Strings are malloc'ed, NULL when
+ * study.json does not have them; info_free() releases them. */
+typedef struct jinput { /* one scalar of jobs[0].input */
+    char *key, *str; /* str NULL: a number */
+    double num;
+} jinput;
 
-static int js_value(jsctx *c, char *path, size_t plen)
-{
-    size_t base = strlen(path);
-    char buf[4096];
-    if (++c->depth > 64)
-        return -1;
-    js_ws(c);
-    if (*c->p == '{') {
-        c->p++;
-        js_ws(c);
-        if (*c->p == '}') {
-            c->p++;
-            c->depth--;
-            return 0;
-        }
-        for (;;) {
-            js_ws(c);
-            if (js_string(c, buf, sizeof buf) < 0)
-                return -1;
-            js_ws(c);
-            if (*c->p++ != ':')
-                return -1;
-            snprintf(path + base, plen - base, "%s%s", base ? "." : "", buf);
-            if (js_value(c, path, plen) < 0)
-                return -1;
-            path[base] = 0;
-            js_ws(c);
-            if (*c->p == ',') { c->p++; continue; }
-            if (*c->p == '}') { c->p++; break; }
-            return -1;
-        }
-    } else if (*c->p == '[') {
-        c->p++;
-        js_ws(c);
-        if (*c->p == ']') {
-            c->p++;
-            c->depth--;
-            return 0;
-        }
-        for (int i = 0;; i++) {
-            snprintf(path + base, plen - base, "[%d]", i);
-            if (js_value(c, path, plen) < 0)
-                return -1;
-            path[base] = 0;
-            js_ws(c);
-            if (*c->p == ',') { c->p++; continue; }
-            if (*c->p == ']') { c->p++; break; }
-            return -1;
-        }
-    } else if (*c->p == '"') {
-        if (js_string(c, buf, sizeof buf) < 0)
-            return -1;
-        c->fn(c->user, path, buf, NAN, 1);
-    } else if (!strncmp(c->p, "true", 4) || !strncmp(c->p, "null", 4)) {
-        c->fn(c->user, path, c->p[0] == 't' ? "true" : "", NAN, 1);
-        c->p += 4;
-    } else if (!strncmp(c->p, "false", 5)) {
-        c->fn(c->user, path, "false", NAN, 1);
-        c->p += 5;
-    } else {
-        char *end;
-        double v = strtod(c->p, &end);
-        if (end == c->p)
-            return -1;
-        c->p = end;
-        c->fn(c->user, path, NULL, v, 0);
-    }
-    c->depth--;
-    return 0;
-}
-
-/* What a page needs from study.json. */
 typedef struct info {
-    char name[128], title[512], description[4096], source[1024];
-    char version[64], commit[64], started[64], host[256];
+    char *title, *description, *source, *version, *commit, *started, *host;
+    char *notes; /* the study's notes text (report.h), NULL when study.json has none */
     double wall, cpu;
     long njobs, ok, failed, workers;
     int have_params;
-    int job0_model_seen; /* the first model entry of jobs[0] */
-    char model0[32];
+    char *model0; /* the first model entry of jobs[0] with a numeric parameter */
     prm_values prm;
+    jinput *input; /* the first job's input, for the notes */
+    size_t ninput;
 } info;
 
-static void on_json(void *user, const char *path, const char *str, double num, int is_str)
+static void info_free(info *in)
+{
+    char **s[] = {&in->title, &in->description, &in->source, &in->version, &in->commit,
+                  &in->started, &in->host, &in->notes, &in->model0};
+    for (size_t i = 0; i < sizeof s / sizeof s[0]; i++) {
+        free(*s[i]);
+        *s[i] = NULL;
+    }
+    for (size_t i = 0; i < in->ninput; i++) {
+        free(in->input[i].key);
+        free(in->input[i].str);
+    }
+    free(in->input);
+    in->input = NULL;
+    in->ninput = 0;
+}
+
+/* Keep jobs[0].input.KEY (a scalar directly under input). */
+static int add_input(info *in, const char *key, const char *str, double num)
+{
+    jinput *q = realloc(in->input, (in->ninput + 1) * sizeof *q);
+    if (!q)
+        return -1;
+    in->input = q;
+    jinput *e = &q[in->ninput];
+    *e = (jinput){strdup(key), str ? strdup(str) : NULL, num};
+    if (!e->key || (str && !e->str)) {
+        free(e->key);
+        free(e->str);
+        return -1;
+    }
+    in->ninput++;
+    return 0;
+}
+
+/* s, or "" for a string study.json did not have */
+static const char *str_of(const char *s)
+{
+    return s ? s : "";
+}
+
+static int set_str(char **dst, const char *src, size_t n)
+{
+    char *s = strndup(src, n);
+    if (!s)
+        return -1;
+    free(*dst);
+    *dst = s;
+    return 0;
+}
+
+static int on_json(void *user, const char *path, const char *str, double num, int is_str)
 {
     info *in = user;
-    struct { const char *key; char *dst; size_t len; } strs[] = {
-        {"name", in->name, sizeof in->name}, {"title", in->title, sizeof in->title},
-        {"description", in->description, sizeof in->description},
-        {"source", in->source, sizeof in->source}, {"engine_version", in->version, sizeof in->version},
-        {"git_commit", in->commit, sizeof in->commit}, {"started", in->started, sizeof in->started},
-        {"host", in->host, sizeof in->host}};
+    struct { const char *key; char **dst; } strs[] = {
+        {"title", &in->title}, {"description", &in->description}, {"source", &in->source},
+        {"engine_version", &in->version}, {"git_commit", &in->commit},
+        {"started", &in->started}, {"host", &in->host}, {"notes", &in->notes}};
     for (size_t i = 0; i < sizeof strs / sizeof strs[0]; i++)
-        if (is_str && !strcmp(path, strs[i].key)) {
-            snprintf(strs[i].dst, strs[i].len, "%s", str);
-            return;
-        }
-    if (!is_str) {
-        if (!strcmp(path, "wall_seconds")) in->wall = num;
-        else if (!strcmp(path, "njobs")) in->njobs = (long)num;
-        else if (!strcmp(path, "ok")) in->ok = (long)num;
-        else if (!strcmp(path, "failed")) in->failed = (long)num;
-        else if (!strcmp(path, "workers")) in->workers = (long)num;
-        const char *tail = strrchr(path, '.');
-        if (tail && !strcmp(tail, ".cpu_seconds") && isfinite(num))
-            in->cpu += num;
-        /* jobs[0].models.MODEL.params.KEY of the first model met */
-        if (!strncmp(path, "jobs[0].models.", 15)) {
-            const char *m = path + 15, *dot = strchr(m, '.');
-            if (dot && !strncmp(dot, ".params.", 8)) {
-                size_t ml = (size_t)(dot - m);
-                if (!in->job0_model_seen) {
-                    snprintf(in->model0, sizeof in->model0, "%.*s", (int)ml, m);
-                    in->job0_model_seen = 1;
-                }
-                if (strlen(in->model0) == ml && !strncmp(in->model0, m, ml) && isfinite(num)) {
-                    char e[256];
-                    if (prm_set(&in->prm, dot + 8, num, e, sizeof e) == 0)
-                        in->have_params = 1;
-                }
+        if (is_str && !strcmp(path, strs[i].key))
+            return set_str(strs[i].dst, str, strlen(str));
+    if (!strncmp(path, "jobs[0].input.", 14) && !strpbrk(path + 14, ".[") &&
+        add_input(in, path + 14, is_str ? str : NULL, num) < 0)
+        return -1;
+    if (is_str)
+        return 0;
+    if (!strcmp(path, "wall_seconds")) in->wall = num;
+    else if (!strcmp(path, "njobs")) in->njobs = (long)num;
+    else if (!strcmp(path, "ok")) in->ok = (long)num;
+    else if (!strcmp(path, "failed")) in->failed = (long)num;
+    else if (!strcmp(path, "workers")) in->workers = (long)num;
+    const char *tail = strrchr(path, '.');
+    if (tail && !strcmp(tail, ".cpu_seconds") && isfinite(num))
+        in->cpu += num;
+    /* jobs[0].models.MODEL.params.KEY of the first model met */
+    if (!strncmp(path, "jobs[0].models.", 15)) {
+        const char *m = path + 15, *dot = strchr(m, '.');
+        if (dot && !strncmp(dot, ".params.", 8)) {
+            size_t ml = (size_t)(dot - m);
+            if (!in->model0 && set_str(&in->model0, m, ml) < 0)
+                return -1;
+            if (strlen(in->model0) == ml && !strncmp(in->model0, m, ml) && isfinite(num)) {
+                char e[256];
+                if (prm_set(&in->prm, dot + 8, num, e, sizeof e) == 0)
+                    in->have_params = 1;
             }
         }
     }
+    return 0;
 }
 
+/* Fill in from study.json at path: 0, or -1 when the file is missing or not
+ * JSON (what was read before the damage is kept, the rest stays unset). */
 static int read_info(const char *path, info *in)
 {
-    size_t len;
-    char *text = slurp(path, &len), jpath[1024] = "";
+    char *text = slurp(path, NULL);
     memset(in, 0, sizeof *in);
     in->wall = in->cpu = NAN;
     in->njobs = in->ok = in->failed = in->workers = -1;
     prm_defaults(&in->prm);
     if (!text)
         return -1;
-    jsctx c = {text, on_json, in, 0};
-    int rc = js_value(&c, jpath, sizeof jpath);
+    int rc = json_walk(text, on_json, in);
     free(text);
     if (in->have_params) {
         char e[256];
@@ -287,8 +442,8 @@ static int csv_read(const char *path, csv *t)
         char **row = NULL;
         size_t nf = 0, fcap = 0;
         for (;;) {
-            /* measure the field first: a buffer the size of the rest of the
-             * file per field made memory grow with the square of the file */
+            /* measure the field first, so its buffer is the field's size,
+             * not the rest of the file's (memory linear in the file) */
             const char *end = p;
             if (*end == '"') {
                 for (end++; *end && !(*end == '"' && end[1] != '"'); end++)
@@ -375,6 +530,483 @@ static void cell_out(FILE *f, const char *s)
         esc(f, s);
 }
 
+/* ---- notes: the study's prose, its numbers filled from the run ----------- */
+
+/* What the placeholders of a study's notes read (grammar in report.h). */
+typedef struct nctx {
+    const info *in;
+    const csv *t;      /* summary.csv; nrows 0 when missing */
+    const char *where; /* study.json's path, for the warnings */
+} nctx;
+
+typedef struct nfmt {
+    double scale; /* ms: 1000 */
+    int prec;
+    char conv; /* 'g' significant digits, 'f' decimals */
+} nfmt;
+
+enum { NOTE_MAX_ARGS = 6, NOTE_MAX_CONDS = 8 };
+
+/* FORMAT: comma-separated "ms", "Nf", "Ng"; 0 or -1. */
+static int parse_fmt(char *s, nfmt *fm)
+{
+    char *save = NULL;
+    *fm = (nfmt){1, 3, 'g'};
+    for (char *tok = s ? strtok_r(s, ",", &save) : NULL; tok; tok = strtok_r(NULL, ",", &save)) {
+        char *end;
+        long n = strtol(tok, &end, 10);
+        if (!strcmp(tok, "ms"))
+            fm->scale = 1000;
+        else if (end != tok && n >= 0 && n <= 12 && (*end == 'f' || *end == 'g') && !end[1])
+            fm->prec = (int)n, fm->conv = *end;
+        else
+            return -1;
+    }
+    return 0;
+}
+
+static void fmt_num(char *out, size_t len, double v, const nfmt *fm)
+{
+    snprintf(out, len, fm->conv == 'f' ? "%.*f" : "%.*g", fm->prec, v * fm->scale);
+    if (out[0] == '-' && strspn(out + 1, "0.") == strlen(out + 1))
+        memmove(out, out + 1, strlen(out)); /* no "-0" from a tiny negative */
+}
+
+/* The whole of s is a finite number. */
+static int num_of(const char *s, double *v)
+{
+    char *end;
+    if (!*s)
+        return 0;
+    *v = strtod(s, &end);
+    return !*end && isfinite(*v);
+}
+
+/* Row r's cell in column k, "" past the row's end. */
+static const char *cell(const csv *t, size_t r, long k)
+{
+    for (long i = 0; i <= k; i++)
+        if (!t->cell[r][i])
+            return "";
+    return t->cell[r][k];
+}
+
+static long column(const csv *t, const char *name)
+{
+    for (long k = 0; t->nrows && t->cell[0][k]; k++)
+        if (!strcmp(t->cell[0][k], name))
+            return k;
+    return -1;
+}
+
+/* A FILTER, COL=TEXT or COL!=TEXT joined by ','; TEXT equal as text or as numbers. */
+typedef struct nfilter {
+    long col[NOTE_MAX_CONDS];
+    const char *val[NOTE_MAX_CONDS];
+    int neg[NOTE_MAX_CONDS], n;
+} nfilter;
+
+static int parse_filter(const csv *t, char *s, nfilter *fl, char *why, size_t len)
+{
+    char *save = NULL;
+    fl->n = 0;
+    for (char *tok = s ? strtok_r(s, ",", &save) : NULL; tok; tok = strtok_r(NULL, ",", &save)) {
+        char *eq = strchr(tok, '=');
+        if (!eq || eq == tok || fl->n == NOTE_MAX_CONDS) {
+            snprintf(why, len, "bad filter '%s' (COL=VALUE or COL!=VALUE, at most %d)", tok,
+                     NOTE_MAX_CONDS);
+            return -1;
+        }
+        int neg = eq[-1] == '!';
+        eq[-neg] = 0;
+        if ((fl->col[fl->n] = column(t, tok)) < 0) {
+            snprintf(why, len, "no column '%s' in summary.csv", tok);
+            return -1;
+        }
+        fl->val[fl->n] = eq + 1;
+        fl->neg[fl->n++] = neg;
+    }
+    return 0;
+}
+
+static int row_matches(const csv *t, size_t r, const nfilter *fl)
+{
+    for (int i = 0; i < fl->n; i++) {
+        const char *c = cell(t, r, fl->col[i]);
+        double a, b;
+        int eq = !strcmp(c, fl->val[i]) || (num_of(c, &a) && num_of(fl->val[i], &b) && a == b);
+        if (eq == fl->neg[i])
+            return 0;
+    }
+    return 1;
+}
+
+/* The columns named by arg[0..ncol-1] and the filter in arg[ncol] (optional). */
+static int select_cols(const nctx *c, char **arg, int narg, int ncol, long *k, nfilter *fl,
+                       char *why, size_t len)
+{
+    if (!c->t->nrows) {
+        snprintf(why, len, "summary.csv is missing or unreadable");
+        return -1;
+    }
+    for (int i = 0; i < ncol; i++)
+        if ((k[i] = column(c->t, arg[i])) < 0) {
+            snprintf(why, len, "no column '%s' in summary.csv", arg[i]);
+            return -1;
+        }
+    return parse_filter(c->t, narg > ncol ? arg[ncol] : NULL, fl, why, len);
+}
+
+/* Every kind fills out (len bytes) and returns 0, or writes why it cannot
+ * into out and returns -1. */
+typedef int (*nkind_fn)(const nctx *c, const char *kind, char **arg, int narg, const nfmt *fm,
+                        char *out, size_t len);
+
+/* max:COL[:FILTER], min:COL[:FILTER] */
+static int nk_extreme(const nctx *c, const char *kind, char **arg, int narg, const nfmt *fm,
+                      char *out, size_t len)
+{
+    long k;
+    nfilter fl;
+    double best = NAN, v;
+    if (select_cols(c, arg, narg, 1, &k, &fl, out, len) < 0)
+        return -1;
+    for (size_t r = 1; r < c->t->nrows; r++)
+        if (row_matches(c->t, r, &fl) && num_of(cell(c->t, r, k), &v) &&
+            (isnan(best) || (kind[1] == 'a' ? v > best : v < best)))
+            best = v;
+    if (isnan(best)) {
+        snprintf(out, len, "no number in column '%s' of the rows that match", arg[0]);
+        return -1;
+    }
+    fmt_num(out, len, best, fm);
+    return 0;
+}
+
+/* value:COL[:FILTER]: what every matching row shows (formatted), or missing */
+static int nk_value(const nctx *c, const char *kind, char **arg, int narg, const nfmt *fm,
+                    char *out, size_t len)
+{
+    long k;
+    nfilter fl;
+    char one[128];
+    int n = 0;
+    (void)kind;
+    if (select_cols(c, arg, narg, 1, &k, &fl, out, len) < 0)
+        return -1;
+    for (size_t r = 1; r < c->t->nrows; r++) {
+        if (!row_matches(c->t, r, &fl))
+            continue;
+        const char *s = cell(c->t, r, k);
+        double v;
+        if (num_of(s, &v))
+            fmt_num(one, sizeof one, v, fm);
+        else
+            snprintf(one, sizeof one, "%s", s);
+        if (n++ && strcmp(one, out)) {
+            char first[128];
+            snprintf(first, sizeof first, "%s", out);
+            snprintf(out, len, "the rows that match differ ('%s', '%s')", first, one);
+            return -1;
+        }
+        snprintf(out, len, "%s", one);
+    }
+    if (!n) {
+        snprintf(out, len, "no row matches");
+        return -1;
+    }
+    if (!*out) {
+        snprintf(out, len, "column '%s' is empty in the rows that match", arg[0]);
+        return -1;
+    }
+    return 0;
+}
+
+/* reach:X:Y:FRACTION[:FILTER]: the smallest X at which Y reaches FRACTION
+ * of its largest value over the matching rows */
+static int nk_reach(const nctx *c, const char *kind, char **arg, int narg, const nfmt *fm,
+                    char *out, size_t len)
+{
+    long k[2];
+    nfilter fl;
+    double frac, ymax = NAN, best = NAN, x, y;
+    (void)kind;
+    if (!num_of(arg[2], &frac) || frac <= 0 || frac > 1) {
+        snprintf(out, len, "FRACTION '%s' is not a number in (0, 1]", arg[2]);
+        return -1;
+    }
+    char *filt[NOTE_MAX_ARGS] = {arg[0], arg[1], narg > 3 ? arg[3] : NULL};
+    if (select_cols(c, filt, narg > 3 ? 3 : 2, 2, k, &fl, out, len) < 0)
+        return -1;
+    for (int pass = 0; pass < 2; pass++)
+        for (size_t r = 1; r < c->t->nrows; r++)
+            if (row_matches(c->t, r, &fl) && num_of(cell(c->t, r, k[0]), &x) &&
+                num_of(cell(c->t, r, k[1]), &y)) {
+                if (!pass && (isnan(ymax) || y > ymax))
+                    ymax = y;
+                if (pass && y >= frac * ymax && (isnan(best) || x < best))
+                    best = x;
+            }
+    if (isnan(best)) {
+        snprintf(out, len, "no row with numbers in '%s' and '%s' matches", arg[0], arg[1]);
+        return -1;
+    }
+    fmt_num(out, len, best, fm);
+    return 0;
+}
+
+/* Kinds that read the first job's parameters need study.json to have them. */
+static int need_params(const nctx *c, char *out, size_t len)
+{
+    if (c->in->have_params)
+        return 0;
+    snprintf(out, len, "study.json has no parameters of a first job");
+    return -1;
+}
+
+/* param:KEY, as the Parameters table shows it */
+static int nk_param(const nctx *c, const char *kind, char **arg, int narg, const nfmt *fm,
+                    char *out, size_t len)
+{
+    const prm_info *pi = prm_find(arg[0]);
+    (void)kind, (void)narg;
+    if (need_params(c, out, len) < 0)
+        return -1;
+    if (!pi) {
+        snprintf(out, len, "no parameter '%s'", arg[0]);
+        return -1;
+    }
+    double v = prm_get(&c->in->prm, pi);
+    if (!strcmp(pi->key, "Bg_reduced") && !c->in->prm.bg_reduced_set)
+        v = c->in->prm.Bg_red_eff;
+    fmt_num(out, len, v, fm);
+    return 0;
+}
+
+/* input:KEY of the first job (jobs[0].input.KEY); the last one wins */
+static int nk_input(const nctx *c, const char *kind, char **arg, int narg, const nfmt *fm,
+                    char *out, size_t len)
+{
+    (void)kind, (void)narg;
+    for (size_t i = c->in->ninput; i-- > 0;) {
+        const jinput *e = &c->in->input[i];
+        if (strcmp(e->key, arg[0]))
+            continue;
+        if (e->str && !*e->str) {
+            snprintf(out, len, "jobs[0].input.%s is null", arg[0]);
+            return -1;
+        }
+        if (e->str)
+            snprintf(out, len, "%s", e->str);
+        else
+            fmt_num(out, len, e->num, fm);
+        return 0;
+    }
+    snprintf(out, len, "study.json has no jobs[0].input.%s", arg[0]);
+    return -1;
+}
+
+/* relation:PREFIX:printed|derived|residual, a row of the derived relations */
+static int nk_relation(const nctx *c, const char *kind, char **arg, int narg, const nfmt *fm,
+                       char *out, size_t len)
+{
+    prm_residual res[16];
+    int nres = prm_residuals(&c->in->prm, res, 16), hit = -1;
+    (void)kind, (void)narg;
+    if (need_params(c, out, len) < 0)
+        return -1;
+    for (int i = 0; i < nres; i++)
+        if (!strncmp(res[i].relation, arg[0], strlen(arg[0]))) {
+            if (hit >= 0) {
+                snprintf(out, len, "more than one relation starts with '%s'", arg[0]);
+                return -1;
+            }
+            hit = i;
+        }
+    if (hit < 0) {
+        snprintf(out, len, "no relation starts with '%s'", arg[0]);
+        return -1;
+    }
+    const prm_residual *r = &res[hit];
+    if (!strcmp(arg[1], "printed"))
+        fmt_num(out, len, r->printed, fm);
+    else if (!strcmp(arg[1], "derived"))
+        fmt_num(out, len, r->derived, fm);
+    else if (!strcmp(arg[1], "residual"))
+        fmt_num(out, len, r->residual, fm);
+    else {
+        snprintf(out, len, "'%s' is not printed, derived or residual", arg[1]);
+        return -1;
+    }
+    return 0;
+}
+
+/* rest:A1:A2, the globe's rest position (deg) with those activations */
+static int nk_rest(const nctx *c, const char *kind, char **arg, int narg, const nfmt *fm,
+                   char *out, size_t len)
+{
+    double a1, a2, theta;
+    (void)kind, (void)narg;
+    if (need_params(c, out, len) < 0)
+        return -1;
+    if (!num_of(arg[0], &a1) || !num_of(arg[1], &a2) || a1 < 0 || a1 > 1 || a2 < 0 || a2 > 1) {
+        snprintf(out, len, "activations must be numbers in [0, 1]");
+        return -1;
+    }
+    if (eq_rest(&c->in->prm, a1, a2, &theta) != EQ_OK) {
+        snprintf(out, len, "no rest position with these activations");
+        return -1;
+    }
+    fmt_num(out, len, theta, fm);
+    return 0;
+}
+
+/* The placeholder kinds: a new one is a row and its function. */
+static const struct nkind {
+    const char *name;
+    int min, max; /* arguments after the kind */
+    nkind_fn fn;
+} nkinds[] = {
+    {"max", 1, 2, nk_extreme},   {"min", 1, 2, nk_extreme},  {"value", 1, 2, nk_value},
+    {"reach", 3, 4, nk_reach},   {"param", 1, 1, nk_param},  {"input", 1, 1, nk_input},
+    {"relation", 2, 2, nk_relation}, {"rest", 2, 2, nk_rest},
+};
+
+/* One placeholder's text (between the braces, n bytes) into the page: its
+ * value, or "[?text]" marked and a warning on stderr. */
+static void placeholder(FILE *f, const nctx *c, const char *spec, size_t n)
+{
+    char buf[512], out[512], *arg[NOTE_MAX_ARGS + 1];
+    int narg = 0, rc = -1;
+    nfmt fm;
+    if (n >= sizeof buf) {
+        snprintf(out, sizeof out, "too long");
+        goto shown;
+    }
+    memcpy(buf, spec, n);
+    buf[n] = 0;
+    char *bar = strchr(buf, '|');
+    if (bar)
+        *bar++ = 0;
+    if (parse_fmt(bar, &fm) < 0) {
+        snprintf(out, sizeof out, "bad format '%s' (ms, Nf, Ng, comma-separated)", bar);
+        goto shown;
+    }
+    /* KIND:ARG:...: the kind, then its arguments */
+    for (char *p = buf; p && narg <= NOTE_MAX_ARGS; narg++) {
+        arg[narg] = p;
+        if ((p = strchr(p, ':')))
+            *p++ = 0;
+    }
+    for (size_t i = 0; i < sizeof nkinds / sizeof nkinds[0]; i++) {
+        const struct nkind *k = &nkinds[i];
+        if (strcmp(arg[0], k->name))
+            continue;
+        if (narg - 1 < k->min || narg - 1 > k->max) {
+            snprintf(out, sizeof out, "%s takes %d to %d arguments", k->name, k->min, k->max);
+            goto shown;
+        }
+        rc = k->fn(c, k->name, arg + 1, narg - 1, &fm, out, sizeof out);
+        goto shown;
+    }
+    snprintf(out, sizeof out, "unknown kind '%s' (max, min, value, reach, param, input, "
+                              "relation, rest)", arg[0]);
+shown:
+    if (rc == 0) {
+        esc(f, out);
+        return;
+    }
+    fprintf(stderr, "saccade: report: %s: notes: {%.*s}: %s\n", c->where, (int)n, spec, out);
+    fputs("<span class=\"fail\">[?", f);
+    escn(f, spec, n);
+    fputs("]</span>", f);
+}
+
+/* Is there a closing '*' (not escaped) after s? */
+static int star_closes(const char *s)
+{
+    for (; *s; s++)
+        if (*s == '\\' && s[1])
+            s++;
+        else if (*s == '*')
+            return 1;
+    return 0;
+}
+
+/* One paragraph: HTML escaped, *emphasis*, placeholders, \ escapes. */
+static void note_para(FILE *f, const char *s, const nctx *c)
+{
+    int em = 0;
+    fputs("<p class=\"note\">", f);
+    for (; *s; s++) {
+        if (*s == '\\' && s[1] && strchr("\\{}*", s[1])) {
+            escn(f, ++s, 1);
+        } else if (*s == '{') {
+            const char *e = strchr(s + 1, '}');
+            if (!e) {
+                fprintf(stderr, "saccade: report: %s: notes: '{%s': no closing '}'\n", c->where,
+                        s + 1);
+                fputs("<span class=\"fail\">[?", f);
+                esc(f, s + 1);
+                fputs("]</span>", f);
+                break;
+            }
+            placeholder(f, c, s + 1, (size_t)(e - s - 1));
+            s = e;
+        } else if (*s == '*' && (em || star_closes(s + 1))) {
+            fputs(em ? "</em>" : "<em>", f);
+            em = !em;
+        } else {
+            escn(f, s, 1);
+        }
+    }
+    fputs("</p>\n", f);
+}
+
+/* The notes text: paragraphs split at blank lines, the lines of one joined
+ * by a space.  Returns 0, or -1 when out of memory. */
+static int render_notes(FILE *f, const char *text, const nctx *c)
+{
+    char *para = malloc(strlen(text) + 1);
+    size_t n = 0;
+    if (!para)
+        return -1;
+    for (const char *p = text;;) {
+        const char *eol = strchr(p, '\n');
+        size_t l = eol ? (size_t)(eol - p) : strlen(p);
+        size_t a = 0, b = l;
+        while (a < b && strchr(" \t\r", p[a]))
+            a++;
+        while (b > a && strchr(" \t\r", p[b - 1]))
+            b--;
+        if (a < b) { /* a line of the paragraph */
+            if (n)
+                para[n++] = ' ';
+            memcpy(para + n, p + a, b - a);
+            n += b - a;
+        }
+        if ((a == b || !eol) && n) { /* a blank line or the end closes it */
+            para[n] = 0;
+            note_para(f, para, c);
+            n = 0;
+        }
+        if (!eol)
+            break;
+        p = eol + 1;
+    }
+    free(para);
+    return 0;
+}
+
+/* One line per failed run count: the gaps in the tables and plots. */
+static void failed_note(FILE *f, const info *in)
+{
+    if (in->failed > 0)
+        fprintf(f, "<p class=\"note fail\">%ld run(s) failed; they are the empty rows of the "
+                   "summary and the gaps in the metric plots (see study.json for the messages).</p>\n",
+                in->failed);
+}
+
 /* ---- the pages ---------------------------------------------------------- */
 
 static const char css[] =
@@ -406,11 +1038,6 @@ static void head(FILE *f, const char *title)
     fprintf(f, "</title>\n<style>%s</style></head><body>\n", css);
 }
 
-static int cmp_str(const void *a, const void *b)
-{
-    return strcmp(*(char *const *)a, *(char *const *)b);
-}
-
 /* Sorted names in dir ending with ext; caller frees. */
 static char **list_dir(const char *dir, const char *ext, size_t *n)
 {
@@ -438,7 +1065,7 @@ static char **list_dir(const char *dir, const char *ext, size_t *n)
     }
     closedir(d);
     if (v)
-        qsort(v, *n, sizeof *v, cmp_str);
+        qsort(v, *n, sizeof *v, ut_cmp_str);
     return v;
 }
 
@@ -449,15 +1076,15 @@ static void free_list(char **v, size_t n)
     free(v);
 }
 
-/* Honest notes per study: where the model departs from the thesis or the
- * empirical main sequence. */
+/* LEGACY: the notes per study as they were typed in, shown while study.json
+ * has no "notes" (the runner does not write them yet).  Their text, with the
+ * numbers as placeholders, is in notes-draft.yaml for the study files; once
+ * the runner writes "notes", delete this function and its call in
+ * notes_section(). */
 static void notes(FILE *f, const char *name, const info *in)
 {
     fputs("<h2>Notes</h2>\n", f);
-    if (in->failed > 0)
-        fprintf(f, "<p class=\"note fail\">%ld run(s) failed; they are the empty rows of the "
-                   "summary and the gaps in the metric plots (see study.json for the messages).</p>\n",
-                in->failed);
+    failed_note(f, in);
     if (!strcmp(name, "saccades"))
         fputs("<p class=\"note\">As the thesis says (chapter 6), the reduced model is over-damped: "
               "without muscle mass and muscle viscosity its globe viscosity is raised "
@@ -510,36 +1137,44 @@ static void notes(FILE *f, const char *name, const info *in)
         fputs("<p class=\"muted\">No notes for this study.</p>\n", f);
 }
 
-static int page(const char *outdir, const char *sname, info *in, char *err, size_t errlen)
+/* The Notes section: the failed runs, then the study's notes. */
+static int notes_section(FILE *f, const char *sname, const info *in, const csv *t,
+                         const char *where)
 {
-    char dir[4096], path[4200], tmp[4300], html[4200];
-    snprintf(dir, sizeof dir, "%s/%s", outdir, sname);
-    snprintf(path, sizeof path, "%s/study.json", dir);
-    int have_json = read_info(path, in) == 0;
-    if (!in->name[0])
-        snprintf(in->name, sizeof in->name, "%s", sname);
-    snprintf(html, sizeof html, "%s/report.html", dir);
-    snprintf(tmp, sizeof tmp, "%s.tmp%ld", html, (long)getpid());
-    FILE *f = fopen(tmp, "w");
-    if (!f) {
-        snprintf(err, errlen, "%s: cannot write: %s", tmp, strerror(errno));
-        return REP_EIO;
+    if (!in->notes) { /* LEGACY: delete with notes() once the runner writes "notes" */
+        notes(f, sname, in);
+        return 0;
     }
-    head(f, in->title[0] ? in->title : sname);
+    int blank = !in->notes || strspn(in->notes, " \t\r\n") == strlen(in->notes);
+    if (blank && in->failed <= 0)
+        return 0; /* nothing to say, no section */
+    fputs("<h2>Notes</h2>\n", f);
+    failed_note(f, in);
+    nctx c = {in, t, where};
+    return blank ? 0 : render_notes(f, in->notes, &c);
+}
+
+/* Title, the study's name and description, and whether study.json was read. */
+static void page_top(FILE *f, const char *sname, const char *title, const info *in, int have_json)
+{
+    head(f, title);
     fputs("<nav><a href=\"../report.html\">&larr; all studies</a></nav>\n<h1>", f);
-    esc(f, in->title[0] ? in->title : sname);
+    esc(f, title);
     fputs("</h1>\n<p class=\"muted\">Study <code>", f);
     esc(f, sname);
     fputs("</code></p>\n", f);
-    if (in->description[0]) {
+    if (in->description && *in->description) {
         fputs("<p>", f);
         esc(f, in->description);
         fputs("</p>\n", f);
     }
     if (!have_json)
         fputs("<p class=\"note fail\">study.json is missing or unreadable: no provenance.</p>\n", f);
+}
 
-    /* figures */
+/* Every PNG of figures/ in name order, then links to the CSV tables there. */
+static void page_figures(FILE *f, const char *dir)
+{
     char figdir[4200];
     size_t npng = 0, ncsv = 0;
     snprintf(figdir, sizeof figdir, "%s/figures", dir);
@@ -549,7 +1184,7 @@ static int page(const char *outdir, const char *sname, info *in, char *err, size
         fputs("<p class=\"muted\">No figures.</p>\n", f);
     for (size_t i = 0; i < npng; i++) {
         fputs("<figure><img src=\"figures/", f);
-        esc(f, png[i]);
+        url_seg(f, png[i], 0);
         fputs("\" alt=\"", f);
         esc(f, png[i]);
         fputs("\" loading=\"lazy\"><figcaption>", f);
@@ -560,7 +1195,7 @@ static int page(const char *outdir, const char *sname, info *in, char *err, size
         fputs("<p>Tables beside the figures: ", f);
         for (size_t i = 0; i < ncsv; i++) {
             fputs(i ? ", <a href=\"figures/" : "<a href=\"figures/", f);
-            esc(f, csvs[i]);
+            url_seg(f, csvs[i], 0);
             fputs("\">", f);
             esc(f, csvs[i]);
             fputs("</a>", f);
@@ -569,45 +1204,47 @@ static int page(const char *outdir, const char *sname, info *in, char *err, size
     }
     free_list(png, npng);
     free_list(csvs, ncsv);
+}
 
-    notes(f, sname, in);
-
-    /* summary */
-    csv t;
-    snprintf(path, sizeof path, "%s/summary.csv", dir);
+/* summary.csv as a table, numbers rounded for reading, 400 rows at most. */
+static void page_summary(FILE *f, const csv *t)
+{
     fputs("<h2>Summary</h2>\n", f);
-    if (csv_read(path, &t) == 0 && t.nrows) {
-        size_t shown = t.nrows > 401 ? 401 : t.nrows;
-        fprintf(f, "<p class=\"muted\">%zu rows, numbers to 4 significant digits "
-                   "(full precision in <a href=\"summary.csv\">summary.csv</a>); times in s, "
-                   "angles in deg, velocities in deg/s, forces in gt.</p>\n",
-                t.nrows - 1);
-        fputs("<div class=\"scroll\"><table>\n", f);
-        for (size_t r = 0; r < shown; r++) {
-            fputs("<tr>", f);
-            for (size_t k = 0; t.cell[r][k]; k++) {
-                const char *c = t.cell[r][k];
-                int text = r == 0 || strspn(c, "0123456789.eE+-") != strlen(c) || !*c;
-                fputs(r == 0 ? "<th" : "<td", f);
-                if (text && r)
-                    fputs(" class=\"l\"", f);
-                fputs(">", f);
-                if (r == 0)
-                    esc(f, c);
-                else
-                    cell_out(f, c);
-                fputs(r == 0 ? "</th>" : "</td>", f);
-            }
-            fputs("</tr>\n", f);
-        }
-        fputs("</table></div>\n", f);
-        if (shown < t.nrows)
-            fprintf(f, "<p class=\"muted\">First 400 rows shown.</p>\n");
-        csv_free(&t);
-    } else
+    if (!t->nrows) {
         fputs("<p class=\"note fail\">summary.csv is missing or unreadable.</p>\n", f);
+        return;
+    }
+    size_t shown = t->nrows > 401 ? 401 : t->nrows;
+    fprintf(f, "<p class=\"muted\">%zu rows, numbers to 4 significant digits "
+               "(full precision in <a href=\"summary.csv\">summary.csv</a>); times in s, "
+               "angles in deg, velocities in deg/s, forces in gt.</p>\n",
+            t->nrows - 1);
+    fputs("<div class=\"scroll\"><table>\n", f);
+    for (size_t r = 0; r < shown; r++) {
+        fputs("<tr>", f);
+        for (size_t k = 0; t->cell[r][k]; k++) {
+            const char *c = t->cell[r][k];
+            int text = r == 0 || strspn(c, "0123456789.eE+-") != strlen(c) || !*c;
+            fputs(r == 0 ? "<th" : "<td", f);
+            if (text && r)
+                fputs(" class=\"l\"", f);
+            fputs(">", f);
+            if (r == 0)
+                esc(f, c);
+            else
+                cell_out(f, c);
+            fputs(r == 0 ? "</th>" : "</td>", f);
+        }
+        fputs("</tr>\n", f);
+    }
+    fputs("</table></div>\n", f);
+    if (shown < t->nrows)
+        fprintf(f, "<p class=\"muted\">First 400 rows shown.</p>\n");
+}
 
-    /* parameters and residuals */
+/* The first job's parameters against Table 4.1, and the derived relations. */
+static void page_params(FILE *f, info *in)
+{
     fputs("<h2>Parameters</h2>\n", f);
     fputs("<p class=\"muted\">Of the first job", f);
     if (in->have_params) {
@@ -656,8 +1293,11 @@ static int page(const char *outdir, const char *sname, info *in, char *err, size
         fputs("</td></tr>\n", f);
     }
     fputs("</table></div>\n", f);
+}
 
-    /* provenance */
+/* Engine, commit, date, host, study file, job counts and times. */
+static void page_provenance(FILE *f, const info *in)
+{
     fputs("<h2>Provenance</h2>\n<table>\n", f);
     struct { const char *k, *v; } prov[] = {{"engine version", in->version}, {"git commit", in->commit},
                                             {"started", in->started}, {"host", in->host},
@@ -666,7 +1306,7 @@ static int page(const char *outdir, const char *sname, info *in, char *err, size
         fputs("<tr><th class=\"l\">", f);
         esc(f, prov[i].k);
         fputs("</th><td class=\"l\">", f);
-        esc(f, prov[i].v[0] ? prov[i].v : "unknown");
+        esc(f, prov[i].v && *prov[i].v ? prov[i].v : "unknown");
         fputs("</td></tr>\n", f);
     }
     if (in->njobs >= 0)
@@ -680,86 +1320,97 @@ static int page(const char *outdir, const char *sname, info *in, char *err, size
         fprintf(f, "<tr><th class=\"l\">CPU time of the runs</th><td class=\"l\">%.3g s</td></tr>\n",
                 in->cpu);
     fputs("</table>\n</body></html>\n", f);
-    int bad = ferror(f);
-    if (fclose(f) != 0 || bad || rename(tmp, html) != 0) {
-        snprintf(err, errlen, "%s: cannot write: %s", html, strerror(errno));
-        remove(tmp);
-        return REP_EIO;
-    }
-    return 0;
 }
 
-int rep_write(const char *outdir, char *err, size_t errlen)
+/* outdir/sname/report.html; in is filled from study.json for the index. */
+static int page(const char *outdir, const char *sname, info *in, char *err, size_t errlen)
 {
-    char dummy[8], path[4200], tmp[4300];
-    char **names = NULL;
-    size_t n = 0, cap = 0;
-    int rc = 0, first = 0;
-    info *in = NULL;
-    FILE *f = NULL;
-    if (!err || !errlen) {
-        err = dummy;
-        errlen = sizeof dummy;
+    char dir[4096], json[4200], path[4200], html[4200];
+    ut_out o;
+    csv t;
+    int rc = 0;
+    /* both inputs first: a page is written whatever is missing, and the
+     * notes' placeholders need the summary before its section */
+    snprintf(dir, sizeof dir, "%s/%s", outdir, sname);
+    snprintf(json, sizeof json, "%s/study.json", dir);
+    int have_json = read_info(json, in) == 0;
+    snprintf(path, sizeof path, "%s/summary.csv", dir);
+    if (csv_read(path, &t) != 0)
+        memset(&t, 0, sizeof t);
+    snprintf(html, sizeof html, "%s/report.html", dir);
+    if (ut_out_open(&o, html) != 0) {
+        snprintf(err, errlen, "%s: cannot write: %s", html, strerror(errno));
+        rc = REP_EIO;
+        goto done;
     }
-    err[0] = 0;
+    /* the sections in reading order */
+    page_top(o.f, sname, in->title && *in->title ? in->title : sname, in, have_json);
+    page_figures(o.f, dir);
+    if (notes_section(o.f, sname, in, &t, json) < 0) {
+        snprintf(err, errlen, "%s: out of memory", html);
+        ut_out_abort(&o);
+        rc = REP_ENOMEM;
+        goto done;
+    }
+    page_summary(o.f, &t);
+    page_params(o.f, in);
+    page_provenance(o.f, in);
+    if (ut_out_commit(&o) != 0) {
+        snprintf(err, errlen, "%s: cannot write: %s", html, strerror(errno));
+        rc = REP_EIO;
+    }
+done:
+    csv_free(&t);
+    return rc;
+}
+
+/* The sorted names of outdir's study directories (those with a summary.csv);
+ * 0, or REP_EIO / REP_ENOMEM with err set.  *names is the caller's to free. */
+static int study_dirs(const char *outdir, char ***names, size_t *n, char *err, size_t errlen)
+{
+    char path[4200];
+    size_t cap = 0;
+    int rc = 0;
     DIR *d = opendir(outdir);
+    *names = NULL;
+    *n = 0;
     if (!d) {
         snprintf(err, errlen, "%s: cannot read: %s", outdir, strerror(errno));
         return REP_EIO;
     }
-    struct dirent *e;
-    while ((e = readdir(d))) {
+    for (struct dirent *e; (e = readdir(d));) {
         struct stat st;
         if (e->d_name[0] == '.')
             continue;
         snprintf(path, sizeof path, "%s/%s/summary.csv", outdir, e->d_name);
         if (stat(path, &st) != 0)
             continue;
-        if (n + 1 > cap) {
+        if (*n + 1 > cap) {
             cap = cap ? cap * 2 : 16;
-            char **q = realloc(names, cap * sizeof *q);
+            char **q = realloc(*names, cap * sizeof *q);
             if (!q) {
                 rc = REP_ENOMEM;
                 break;
             }
-            names = q;
+            *names = q;
         }
-        if (!(names[n] = strdup(e->d_name))) {
+        if (!((*names)[*n] = strdup(e->d_name))) {
             rc = REP_ENOMEM;
             break;
         }
-        n++;
+        (*n)++;
     }
     closedir(d);
-    if (rc < 0) {
+    if (rc < 0)
         snprintf(err, errlen, "report: out of memory");
-        goto fail;
-    }
-    if (!n) {
-        snprintf(err, errlen, "%s: no study results (no */summary.csv)", outdir);
-        rc = REP_ENONE;
-        goto fail;
-    }
-    qsort(names, n, sizeof *names, cmp_str);
-    if (!(in = calloc(n, sizeof *in))) {
-        snprintf(err, errlen, "report: out of memory");
-        rc = REP_ENOMEM;
-        goto fail;
-    }
-    for (size_t i = 0; i < n; i++) {
-        char msg[1024];
-        int r = page(outdir, names[i], &in[i], first ? msg : err, first ? sizeof msg : errlen);
-        if (r < 0 && !first)
-            first = r;
-    }
-    snprintf(path, sizeof path, "%s/report.html", outdir);
-    snprintf(tmp, sizeof tmp, "%s.tmp%ld", path, (long)getpid());
-    if (!(f = fopen(tmp, "w"))) {
-        snprintf(err, errlen, "%s: cannot write: %s", tmp, strerror(errno));
-        rc = REP_EIO;
-        goto fail;
-    }
-    head(f, "Saccade studies");
+    else if (*n)
+        qsort(*names, *n, sizeof **names, ut_cmp_str);
+    return rc;
+}
+
+/* The index's table: one row per study with its link, title and counts. */
+static void index_table(FILE *f, char **names, const info *in, size_t n)
+{
     fputs("<h1>Saccade studies</h1>\n<p>Batch studies of the saccadic eye-movement plant "
           "(complete and reduced models). Each study has its own page with its figures, "
           "summary table, parameters and provenance.</p>\n<table><tr><th class=\"l\">study</th>"
@@ -767,31 +1418,35 @@ int rep_write(const char *outdir, char *err, size_t errlen)
           "<th class=\"l\">commit</th></tr>\n", f);
     for (size_t i = 0; i < n; i++) {
         fputs("<tr><td class=\"l\"><a href=\"", f);
-        esc(f, names[i]);
+        url_seg(f, names[i], 1);
         fputs("/report.html\">", f);
         esc(f, names[i]);
         fputs("</a></td><td class=\"l\">", f);
-        esc(f, in[i].title);
+        esc(f, str_of(in[i].title));
         if (in[i].njobs >= 0)
             fprintf(f, "</td><td>%ld</td><td>%ld</td>", in[i].njobs, in[i].failed);
         else
             fputs("</td><td></td><td></td>", f);
         fputs("<td class=\"l\">", f);
-        esc(f, in[i].started);
+        esc(f, str_of(in[i].started));
         fputs("</td><td class=\"l\"><code>", f);
-        esc(f, in[i].commit);
+        esc(f, str_of(in[i].commit));
         fputs("</code></td></tr>\n", f);
     }
     fputs("</table>\n", f);
-    /* the thesis figures at a glance, in the thesis's order (fig-3-1 ...),
-     * whichever study drew them */
-    fputs("<h2>Thesis figures</h2>\n<div class=\"grid\">\n", f);
+}
+
+/* The thesis figures at a glance, in the thesis's order (fig-3-1 ...),
+ * whichever study drew them. */
+static void index_thumbs(FILE *f, const char *outdir, char **names, size_t n)
+{
     typedef struct thumb {
         char name[256];
         size_t study;
     } thumb;
     thumb th[64];
     size_t nth = 0;
+    fputs("<h2>Thesis figures</h2>\n<div class=\"grid\">\n", f);
     for (size_t i = 0; i < n; i++) {
         size_t np = 0;
         char fd[4200];
@@ -813,11 +1468,11 @@ int rep_write(const char *outdir, char *err, size_t errlen)
     for (size_t k = 0; k < nth; k++) {
         const char *study = names[th[k].study];
         fputs("<figure><a href=\"", f);
-        esc(f, study);
+        url_seg(f, study, 1);
         fputs("/report.html\"><img src=\"", f);
-        esc(f, study);
+        url_seg(f, study, 1);
         fputs("/figures/", f);
-        esc(f, th[k].name);
+        url_seg(f, th[k].name, 0);
         fputs("\" alt=\"", f);
         esc(f, th[k].name);
         fputs("\" loading=\"lazy\"></a><figcaption>", f);
@@ -827,32 +1482,75 @@ int rep_write(const char *outdir, char *err, size_t errlen)
         fputs(")</figcaption></figure>\n", f);
     }
     fputs("</div>\n", f);
-    fputs("</body></html>\n", f);
-    int bad = ferror(f);
-    if (fclose(f) != 0 || bad || rename(tmp, path) != 0) {
-        f = NULL;
-        snprintf(err, errlen, "%s: cannot write: %s", path, strerror(errno));
-        remove(tmp);
-        rc = REP_EIO;
+}
+
+int rep_write(const char *outdir, char *err, size_t errlen)
+{
+    char dummy[8], path[4200];
+    char **names = NULL;
+    size_t n = 0;
+    int rc = 0, first = 0;
+    info *in = NULL;
+    ut_out o;
+    struct sigaction ign, old_xfsz;
+    if (!err || !errlen) {
+        err = dummy;
+        errlen = sizeof dummy;
+    }
+    err[0] = 0;
+    /* past a file size limit write() fails with EFBIG, reported, instead of
+     * SIGXFSZ killing the process with a temporary left behind (as run does) */
+    memset(&ign, 0, sizeof ign);
+    ign.sa_handler = SIG_IGN;
+    sigemptyset(&ign.sa_mask);
+    sigaction(SIGXFSZ, &ign, &old_xfsz);
+    if ((rc = study_dirs(outdir, &names, &n, err, errlen)) < 0)
+        goto fail;
+    if (!n) {
+        snprintf(err, errlen, "%s: no study results (no */summary.csv)", outdir);
+        rc = REP_ENONE;
         goto fail;
     }
-    f = NULL;
+    if (!(in = calloc(n, sizeof *in))) {
+        snprintf(err, errlen, "report: out of memory");
+        rc = REP_ENOMEM;
+        goto fail;
+    }
+    /* every page, even after one failed: the others are still worth having */
+    for (size_t i = 0; i < n; i++) {
+        char msg[1024];
+        int r = page(outdir, names[i], &in[i], first ? msg : err, first ? sizeof msg : errlen);
+        if (r < 0 && !first)
+            first = r;
+    }
+    /* the index last, from what the pages read; a page's error, the first,
+     * stays the one err reports */
+    snprintf(path, sizeof path, "%s/report.html", outdir);
+    if (ut_out_open(&o, path) != 0) {
+        if (!first)
+            snprintf(err, errlen, "%s: cannot write: %s", path, strerror(errno));
+        rc = first ? first : REP_EIO;
+        goto fail;
+    }
+    head(o.f, "Saccade studies");
+    index_table(o.f, names, in, n);
+    index_thumbs(o.f, outdir, names, n);
+    fputs("</body></html>\n", o.f);
+    if (ut_out_commit(&o) != 0) {
+        if (!first)
+            snprintf(err, errlen, "%s: cannot write: %s", path, strerror(errno));
+        rc = first ? first : REP_EIO;
+        goto fail;
+    }
     rc = first;
 fail:
-    for (size_t i = 0; i < n; i++)
+    sigaction(SIGXFSZ, &old_xfsz, NULL);
+    for (size_t i = 0; i < n; i++) {
         free(names[i]);
+        if (in)
+            info_free(&in[i]);
+    }
     free(names);
     free(in);
     return rc;
-}
-
-const char *rep_strerror(int code)
-{
-    switch (code) {
-    case REP_OK: return "ok";
-    case REP_EIO: return "cannot read or write the report files";
-    case REP_ENOMEM: return "out of memory";
-    case REP_ENONE: return "no study results";
-    default: return "unknown report error";
-    }
 }
