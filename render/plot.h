@@ -228,10 +228,11 @@ void rnd_series_set_marker_every(rnd_series *s, size_t every);
  * RND_ENOMEM, RND_EGL, RND_ESIZE, RND_EFONT; rnd_ctx_errmsg tells more. */
 int rnd_fig_render(rnd_ctx *ctx, const rnd_fig *fig, rnd_canvas *out);
 
-/* Render and write a PNG file atomically (png.h: a temporary in the same
- * directory, renamed into place).  meta may be NULL; a NULL meta->title
- * uses the figure title.  Errors: those of rnd_fig_render and
- * rnd_png_write_file (RND_EIO with errno). */
+/* Render and write a PNG file with rnd_png_write_file (png.h: a plain
+ * write, not atomic; to write into place, render with rnd_fig_render and
+ * encode with rnd_png_write into a sink that does).  meta may be NULL; a
+ * NULL meta->title uses the figure title.  Errors: those of rnd_fig_render
+ * and rnd_png_write_file (RND_EIO with errno). */
 int rnd_fig_write_png(rnd_ctx *ctx, const rnd_fig *fig, const char *path, const rnd_png_meta *meta);
 
 /* Where things went in the last figure ctx rendered, for tests and for

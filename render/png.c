@@ -80,16 +80,21 @@ static void png_text_entry(png_text *t, const char *key, const char *value)
     t->lang_key = NULL;
 }
 
+/* The arguments rnd_png_write refuses with RND_EINVAL (all but a missing sink). */
+static int png_args_ok(const rnd_canvas *c, const rnd_png_opts *opts)
+{
+    return c && c->pixels && c->w >= 1 && c->h >= 1 && c->stride >= 3 * c->w &&
+           !(opts && opts->level > 9);
+}
+
 int rnd_png_write(const rnd_canvas *c, const rnd_png_meta *meta, const rnd_png_opts *opts,
                   rnd_png_write_fn fn, void *user)
 {
-    if (!c || !c->pixels || c->w < 1 || c->h < 1 || c->stride < 3 * c->w || !fn)
+    if (!png_args_ok(c, opts) || !fn)
         return RND_EINVAL;
     int level = opts && opts->level >= 0 ? opts->level : PNG_DEFAULT_LEVEL;
     int filters = opts && opts->filters ? opts->filters : PNG_FILTER_NONE;
     int strategy = opts && opts->strategy >= 0 ? opts->strategy : Z_DEFAULT_STRATEGY;
-    if (level > 9)
-        return RND_EINVAL;
 
     png_err err = {RND_EPNG};
     png_sink sink = {fn, user, &err};
@@ -158,53 +163,18 @@ static int png_file_write(void *user, const void *data, size_t len)
 int rnd_png_write_file(const char *path, const rnd_canvas *c, const rnd_png_meta *meta,
                        const rnd_png_opts *opts)
 {
-    if (!path || !*path)
+    /* refuse bad arguments before path is created or truncated */
+    if (!path || !*path || !png_args_ok(c, opts))
         return RND_EINVAL;
-    int rc = RND_OK, saved_errno = 0;
-    size_t plen = strlen(path);
-    char *tmp = malloc(plen + 40);
-    png_file_sink sink = {-1};
-    if (!tmp)
-        return RND_ENOMEM;
-    /* same directory as path, so rename() is atomic (no cross-device move);
-     * O_EXCL with a pid+counter name: concurrent workers never collide */
-    static unsigned counter;
-    for (int attempt = 0; attempt < 100 && sink.fd < 0; attempt++) {
-        snprintf(tmp, plen + 40, "%s.tmp%ld.%u", path, (long)getpid(), counter++);
-        sink.fd = open(tmp, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-        if (sink.fd < 0 && errno != EEXIST)
-            break;
-    }
-    if (sink.fd < 0) {
+    png_file_sink sink = {open(path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666)};
+    if (sink.fd < 0)
+        return RND_EIO;
+    int rc = rnd_png_write(c, meta, opts, png_file_write, &sink);
+    int saved_errno = errno; /* write()'s, when the sink refused */
+    if (close(sink.fd) != 0 && rc == RND_OK) {
         saved_errno = errno;
         rc = RND_EIO;
-        goto done;
     }
-    rc = rnd_png_write(c, meta, opts, png_file_write, &sink);
-    if (rc) {
-        saved_errno = errno;
-        goto fail;
-    }
-    if (close(sink.fd) != 0) {
-        sink.fd = -1;
-        saved_errno = errno;
-        rc = RND_EIO;
-        goto fail;
-    }
-    sink.fd = -1;
-    if (rename(tmp, path) != 0) {
-        saved_errno = errno;
-        rc = RND_EIO;
-        goto fail;
-    }
-    goto done;
-
-fail:
-    if (sink.fd >= 0)
-        close(sink.fd);
-    unlink(tmp);
-done:
-    free(tmp);
     if (rc)
         errno = saved_errno;
     return rc;

@@ -44,10 +44,14 @@ typedef int (*rnd_png_write_fn)(void *user, const void *data, size_t len);
 int rnd_png_write(const rnd_canvas *c, const rnd_png_meta *meta, const rnd_png_opts *opts,
                   rnd_png_write_fn fn, void *user);
 
-/* Encode c into the file path: written to a temporary file in the same
- * directory (mode 0666 less umask), then rename()d over path, so readers
- * never see half a PNG and a failure leaves no temporary behind.  Errors:
- * as rnd_png_write, RND_EIO with errno set for open/write/close/rename. */
+/* Encode c into the file path, for tests and tools: a plain write
+ * (open with O_WRONLY | O_CREAT | O_TRUNC, mode 0666 less umask; write;
+ * close), with NO atomicity: a reader may see part of the file while it is
+ * written, and after an error path may be left truncated or holding part
+ * of a PNG.  Writing into place (temporary name, fsync, rename) is the
+ * caller's business: give rnd_png_write a sink that does it.  Errors:
+ * RND_EINVAL (as rnd_png_write, or an empty path) before path is touched;
+ * RND_EPNG, RND_ENOMEM; RND_EIO with errno set for open/write/close. */
 int rnd_png_write_file(const char *path, const rnd_canvas *c, const rnd_png_meta *meta,
                        const rnd_png_opts *opts);
 

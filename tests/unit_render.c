@@ -503,7 +503,7 @@ static void check_png(void)
     CHECK(rnd_png_read(mb.p, 100, &back, NULL, NULL) == RND_EPNG, "truncated PNG refused");
     CHECK(rnd_png_read("not a png at all", 16, &back, NULL, NULL) == RND_EPNG, "non-PNG refused");
 
-    /* to a file: atomically, nothing left behind */
+    /* to a file */
     char dir[] = "/tmp/unit_render.XXXXXX";
     if (!mkdtemp(dir)) {
         CHECK(0, "mkdtemp: %s", strerror(errno));
@@ -517,6 +517,28 @@ static void check_png(void)
     memset(&t, 0, sizeof t);
     CHECK(rnd_png_read_file(path, &back, on_text, &t) == 0 && back.w == 400, "file reads back");
     CHECK(!strcmp(t.study, "unit-test study"), "file metadata");
+    /* a plain writer: over a longer file, exactly the encoder's bytes */
+    FILE *fp = fopen(path, "wb");
+    for (int k = 0; fp && k < 3; k++)
+        fwrite(mb.p, 1, mb.n, fp);
+    if (fp)
+        fclose(fp);
+    rc = rnd_png_write_file(path, &c, &meta, NULL);
+    CHECK(rc == 0, "rnd_png_write_file over a file: %s", rnd_strerror(rc));
+    unsigned char *got = malloc(mb.n + 1);
+    size_t ngot = 0;
+    if (got && (fp = fopen(path, "rb"))) {
+        ngot = fread(got, 1, mb.n + 1, fp);
+        fclose(fp);
+    }
+    CHECK(got && ngot == mb.n && memcmp(got, mb.p, mb.n) == 0,
+          "file truncated and equal to the PNG in memory (%zu bytes, %zu expected)", ngot, mb.n);
+    free(got);
+    /* bad arguments and a missing directory create nothing */
+    rnd_canvas none = {0};
+    snprintf(path, sizeof path, "%s/empty.png", dir);
+    CHECK(rnd_png_write_file(path, &none, NULL, NULL) == RND_EINVAL && access(path, F_OK) != 0,
+          "empty canvas: RND_EINVAL, no file");
     snprintf(path, sizeof path, "%s/no/such/dir/fig.png", dir);
     errno = 0;
     CHECK(rnd_png_write_file(path, &c, NULL, NULL) == RND_EIO && errno == ENOENT, "missing directory: RND_EIO, ENOENT");
@@ -528,7 +550,7 @@ static void check_png(void)
             entries++;
     if (d)
         closedir(d);
-    CHECK(entries == 1, "only fig.png in the directory (%d entries): no temporaries left", entries);
+    CHECK(entries == 1, "only fig.png in the directory (%d entries)", entries);
     snprintf(path, sizeof path, "%s/fig.png", dir);
     unlink(path);
     rmdir(dir);
