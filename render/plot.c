@@ -377,12 +377,6 @@ void rnd_series_set_color(rnd_series *s, rnd_color c)
     }
 }
 
-void rnd_series_set_alpha(rnd_series *s, double a)
-{
-    if (s && a >= 0.0 && a <= 1.0)
-        s->alpha = a;
-}
-
 void rnd_series_set_width(rnd_series *s, double w)
 {
     if (s && w >= 0.0 && w <= 50.0)

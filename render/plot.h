@@ -200,7 +200,7 @@ rnd_series *rnd_panel_line(rnd_panel *p, const double *x, const double *y, size_
 
 /* A shaded band between ylo[i*stride] and yhi[i*stride] over x[i*stride]
  * (either may be the larger): an empirical range, a confidence band.
- * Default grey at 30 % opacity; drawn beneath lines.  Kept, not copied. */
+ * Grey by default, always at 30 % opacity; drawn beneath lines.  Kept, not copied. */
 rnd_series *rnd_panel_band(rnd_panel *p, const double *x, const double *ylo, const double *yhi,
                            size_t n, size_t stride, const char *label);
 
@@ -211,7 +211,6 @@ rnd_series *rnd_panel_vline(rnd_panel *p, double x, const char *label);
 
 /* Style; all accept NULL.  Width in pixels at scale 1 (lines: 0.5..50). */
 void rnd_series_set_color(rnd_series *s, rnd_color c);
-void rnd_series_set_alpha(rnd_series *s, double alpha); /* 0..1 */
 void rnd_series_set_width(rnd_series *s, double width);
 void rnd_series_set_dash(rnd_series *s, rnd_dash dash);
 /* size: radius in pixels at scale 1 (default 4); every: draw a marker on
