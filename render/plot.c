@@ -22,6 +22,8 @@
 /* pixels of data line an automatic legend may hide before it moves out */
 #define PL_LEGEND_HIDE_MAX 12.0
 
+/* ---- colours -------------------------------------------------------------------- */
+
 static const rnd_color pl_palette[] = {RND_BLUE, RND_VERMILLION, RND_GREEN, RND_ORANGE,
                                        RND_PURPLE, RND_SKYBLUE, RND_BLACK, RND_YELLOW};
 
@@ -55,6 +57,8 @@ rnd_color rnd_colormap(double t)
     }
     return out;
 }
+
+/* ---- the description ---------------------------------------------------------- */
 
 static void fig_record(rnd_fig *f, int code)
 {
@@ -418,28 +422,25 @@ static double pl_now_ms(void)
     return (double)t.tv_sec * 1e3 + (double)t.tv_nsec * 1e-6;
 }
 
-/* Layout and geometry of the whole figure into c's vertex arrays.  The
- * legend mode of each panel comes in pp[i].legend_mode (the rest of pp is
- * rebuilt). */
-static int fig_build(rnd_ctx *c, const rnd_fig *f, pl_panel *pp, const pl_style *st, int W, int H)
+/* The figure title, centred on top; returns the height it takes. */
+static double fig_title(rnd_ctx *c, const rnd_fig *f, const pl_style *st, int W)
 {
-    int np = f->rows * f->cols;
-    c->nv = c->ni = c->nc = 0;
-    c->clip = -1;
-    c->rc = RND_OK;
-    pl_geo_clip(c, NULL);
+    if (!f->title)
+        return 0.0;
+    rnd_text_metrics tm = {0};
+    rnd_text_measure(c->font, RND_FACE_BOLD, st->fs_fig, "", &tm);
+    char buf[512];
+    const char *t = pl_text_fit(c, RND_FACE_BOLD, st->fs_fig, f->title, W - 2 * st->pad_out, buf, sizeof buf);
+    double w = pl_text_w(c, RND_FACE_BOLD, st->fs_fig, t);
+    pl_draw_text(c, RND_FACE_BOLD, st->fs_fig, t, 0.5 * (W - w), st->pad_out + tm.ascent, 0, PL_COL_TEXT, NULL);
+    return st->pad_out + tm.ascent + tm.descent;
+}
 
-    /* figure title and the grid of cells */
-    double top = 0;
-    if (f->title) {
-        rnd_text_metrics tm = {0};
-        rnd_text_measure(c->font, RND_FACE_BOLD, st->fs_fig, "", &tm);
-        char buf[512];
-        const char *t = pl_text_fit(c, RND_FACE_BOLD, st->fs_fig, f->title, W - 2 * st->pad_out, buf, sizeof buf);
-        double w = pl_text_w(c, RND_FACE_BOLD, st->fs_fig, t);
-        pl_draw_text(c, RND_FACE_BOLD, st->fs_fig, t, 0.5 * (W - w), st->pad_out + tm.ascent, 0, PL_COL_TEXT, NULL);
-        top = st->pad_out + tm.ascent + tm.descent;
-    }
+/* Each panel's cell below the title, its data ranges and the margins that
+ * do not depend on tick labels; the rest of pp but the legend mode is cleared. */
+static void layout_cells(rnd_ctx *c, const rnd_fig *f, pl_panel *pp, const pl_style *st, int W, int H,
+                         double top)
+{
     double cw = (double)W / f->cols, chh = (H - top) / f->rows;
     for (int r = 0; r < f->rows; r++)
         for (int k = 0; k < f->cols; k++) {
@@ -456,7 +457,12 @@ static int fig_build(rnd_ctx *c, const rnd_fig *f, pl_panel *pp, const pl_style 
             pl_panel_ranges(q->p, &q->xa.lo, &q->xa.hi, &q->ya.lo, &q->ya.hi);
             pl_panel_vmargins(c, st, q);
         }
-    /* rows share top and bottom margins, so plot areas line up */
+}
+
+/* Rows share top and bottom margins, so plot areas line up; then the y
+ * ticks, whose label widths, with the legend outside, set L and R. */
+static void layout_rows(rnd_ctx *c, const rnd_fig *f, pl_panel *pp, const pl_style *st)
+{
     for (int r = 0; r < f->rows; r++) {
         double T = 0, B = 0;
         for (int k = 0; k < f->cols; k++) {
@@ -480,8 +486,12 @@ static int fig_build(rnd_ctx *c, const rnd_fig *f, pl_panel *pp, const pl_style 
                 q->R += q->legend_w + st->pad;
         }
     }
-    /* columns share left and right margins; then x ticks, whose last label
-     * may hang over the right edge: widen R once if it does */
+}
+
+/* Columns share left and right margins; then the x ticks, whose last label
+ * may hang over the right edge: widen R once if it does. */
+static void layout_cols(rnd_ctx *c, const rnd_fig *f, pl_panel *pp, const pl_style *st)
+{
     for (int pass = 0; pass < 2; pass++) {
         for (int k = 0; k < f->cols; k++) {
             double L = 0, R = 0;
@@ -510,78 +520,40 @@ static int fig_build(rnd_ctx *c, const rnd_fig *f, pl_panel *pp, const pl_style 
             }
         }
     }
-    for (int i = 0; i < np && !c->rc; i++) {
+}
+
+/* Layout and geometry of the whole figure into c's vertex arrays.  The
+ * legend mode of each panel comes in pp[i].legend_mode (the rest of pp is
+ * rebuilt). */
+static int fig_build(rnd_ctx *c, const rnd_fig *f, pl_panel *pp, const pl_style *st, int W, int H)
+{
+    /* empty arrays, opened by a command without scissor */
+    int np = f->rows * f->cols;
+    c->nv = c->ni = c->nc = 0;
+    c->clip = -1;
+    c->rc = RND_OK;
+    pl_geo_clip(c, NULL);
+    /* the layout: vertical margins first, since the y ticks' count (and so
+     * their labels' widths, the left margin) depends on the plot height */
+    layout_cells(c, f, pp, st, W, H, fig_title(c, f, st, W));
+    layout_rows(c, f, pp, st);
+    layout_cols(c, f, pp, st);
+    /* the geometry, panel by panel, until the first error */
+    for (int i = 0; i < np && !c->rc; i++)
         draw_panel(c, st, &pp[i], W, H);
-    }
     if (c->rc && !c->errmsg[0])
         pl_ctx_fail(c, "building geometry: %s", rnd_strerror(c->rc));
     return c->rc;
 }
 
-int rnd_fig_render(rnd_ctx *c, const rnd_fig *f, rnd_canvas *out)
+/* Keep the layout of the render for rnd_fig_layout and rnd_fig_map. */
+static int keep_layout(rnd_ctx *c, const rnd_fig *f, const pl_panel *pp)
 {
-    if (!c || !f || !out || !c->gl || !c->font || !c->prog)
-        return RND_EINVAL;
-    c->errmsg[0] = '\0';
-    c->lay_valid = 0;
-    if (f->status) {
-        pl_ctx_fail(c, "figure was built with an error: %s", rnd_strerror(f->status));
-        return f->status;
-    }
-    int rc = RND_OK;
-    int W = f->w, H = f->h, np = f->rows * f->cols;
-    pl_panel *pp = calloc((size_t)np, sizeof *pp);
-    if (!pp)
-        return RND_ENOMEM;
-    if ((rc = rnd_canvas_alloc(out, W, H)) != RND_OK)
-        goto done;
-    if ((rc = rnd_gl_begin(c->gl, W, H)) != RND_OK) {
-        pl_ctx_fail(c, "rnd_gl_begin: %s", rnd_gl_errmsg(c->gl));
-        goto done;
-    }
-    double t0 = pl_now_ms();
-    rnd_font_frame_begin(c->font);
-    double s = f->scale;
-    if (!(s > 0)) {
-        s = sqrt((double)W / f->cols * ((double)H / f->rows) / (PL_DEFAULT_PANEL_W * PL_DEFAULT_PANEL_H));
-        s = fmin(fmax(s, 0.5), 4.0);
-    }
-    pl_style st;
-    style_init(&st, s);
-    for (int i = 0; i < np; i++)
-        pp[i].legend_mode = f->panels[i].legend;
-    if ((rc = fig_build(c, f, pp, &st, W, H)) != RND_OK)
-        goto done;
-    /* An automatic legend that could only hide data inside the plot goes
-     * to the right of it instead; that changes the layout, so build again
-     * (rare, and 1-2 ms). */
-    int again = 0;
-    for (int i = 0; i < np; i++) {
-        pl_panel *q = &pp[i];
-        if (q->legend_mode == RND_LEGEND_AUTO && q->nlegend && q->legend_score > PL_LEGEND_HIDE_MAX &&
-            q->legend_w < 0.4 * (q->cx1 - q->cx0)) {
-            q->legend_mode = RND_LEGEND_OUTSIDE;
-            again = 1;
-        }
-    }
-    if (again && (rc = fig_build(c, f, pp, &st, W, H)) != RND_OK)
-        goto done;
-    double t1 = pl_now_ms();
-    if ((rc = pl_gl_draw(c, W, H)) != RND_OK)
-        goto done;
-    double t2 = pl_now_ms();
-    if ((rc = rnd_gl_read(c->gl, out)) != RND_OK) {
-        pl_ctx_fail(c, "rnd_gl_read: %s", rnd_gl_errmsg(c->gl));
-        goto done;
-    }
-
-    /* keep the layout for rnd_fig_layout / rnd_fig_map */
+    int np = f->rows * f->cols;
     if (c->lay_rows * c->lay_cols < np) {
         rnd_panel_layout *nl = realloc(c->lay, (size_t)np * sizeof *nl);
-        if (!nl) {
-            rc = RND_ENOMEM;
-            goto done;
-        }
+        if (!nl)
+            return RND_ENOMEM;
         c->lay = nl;
     }
     c->lay_rows = f->rows;
@@ -601,6 +573,78 @@ int rnd_fig_render(rnd_ctx *c, const rnd_fig *f, rnd_canvas *out)
         l->nyticks = pp[i].ya.n;
     }
     c->lay_valid = 1;
+    return RND_OK;
+}
+
+/* The figure's scale, or the automatic one from the panel size. */
+static double fig_scale(const rnd_fig *f)
+{
+    if (f->scale > 0)
+        return f->scale;
+    double s = sqrt((double)f->w / f->cols * ((double)f->h / f->rows) / (PL_DEFAULT_PANEL_W * PL_DEFAULT_PANEL_H));
+    return fmin(fmax(s, 0.5), 4.0);
+}
+
+int rnd_fig_render(rnd_ctx *c, const rnd_fig *f, rnd_canvas *out)
+{
+    if (!c || !f || !out || !c->gl || !c->font || !c->prog)
+        return RND_EINVAL;
+    c->errmsg[0] = '\0';
+    c->lay_valid = 0;
+    if (f->status) {
+        pl_ctx_fail(c, "figure was built with an error: %s", rnd_strerror(f->status));
+        return f->status;
+    }
+    /* the panels' layouts, the canvas and a GL frame of the figure's size */
+    int rc = RND_OK;
+    int W = f->w, H = f->h, np = f->rows * f->cols;
+    pl_panel *pp = calloc((size_t)np, sizeof *pp);
+    if (!pp)
+        return RND_ENOMEM;
+    if ((rc = rnd_canvas_alloc(out, W, H)) != RND_OK)
+        goto done;
+    if ((rc = rnd_gl_begin(c->gl, W, H)) != RND_OK) {
+        pl_ctx_fail(c, "rnd_gl_begin: %s", rnd_gl_errmsg(c->gl));
+        goto done;
+    }
+
+    /* layout and geometry on the CPU, timed apart from GL */
+    double t0 = pl_now_ms();
+    rnd_font_frame_begin(c->font);
+    pl_style st;
+    style_init(&st, fig_scale(f));
+    for (int i = 0; i < np; i++)
+        pp[i].legend_mode = f->panels[i].legend;
+    if ((rc = fig_build(c, f, pp, &st, W, H)) != RND_OK)
+        goto done;
+    /* An automatic legend that could only hide data inside the plot goes
+     * to the right of it instead; that changes the layout, so build again
+     * (rare, and cheap beside the draw). */
+    int again = 0;
+    for (int i = 0; i < np; i++) {
+        pl_panel *q = &pp[i];
+        if (q->legend_mode == RND_LEGEND_AUTO && q->nlegend && q->legend_score > PL_LEGEND_HIDE_MAX &&
+            q->legend_w < 0.4 * (q->cx1 - q->cx0)) {
+            q->legend_mode = RND_LEGEND_OUTSIDE;
+            again = 1;
+        }
+    }
+    if (again && (rc = fig_build(c, f, pp, &st, W, H)) != RND_OK)
+        goto done;
+
+    /* GL: upload and draw, then read the frame back into out */
+    double t1 = pl_now_ms();
+    if ((rc = pl_gl_draw(c, W, H)) != RND_OK)
+        goto done;
+    double t2 = pl_now_ms();
+    if ((rc = rnd_gl_read(c->gl, out)) != RND_OK) {
+        pl_ctx_fail(c, "rnd_gl_read: %s", rnd_gl_errmsg(c->gl));
+        goto done;
+    }
+
+    /* what rnd_fig_layout, rnd_fig_map and rnd_ctx_timing report */
+    if ((rc = keep_layout(c, f, pp)) != RND_OK)
+        goto done;
     c->timing.layout_ms = t1 - t0;
     c->timing.draw_ms = t2 - t1;
     c->timing.read_ms = pl_now_ms() - t2;

@@ -46,10 +46,10 @@
  *
  * Look: white background, light grid, dark frame with outward ticks on
  * 1-2-5 steps chosen so tick labels never overlap, DejaVu Sans; lines
- * anti-aliased analytically in the fragment shader (no multisampling, which
- * cost 20 ms a figure here in resolve alone); dense series are thinned on
- * screen to within 0.05 px of the data before drawing (a 2,000-point
- * saccade keeps a few hundred vertices).  Sizes below are in pixels at
+ * anti-aliased analytically in the fragment shader (no multisampling,
+ * whose resolve alone costs llvmpipe more than the whole fringe); dense
+ * series are thinned on screen to within 0.05 px of the data before
+ * drawing (a 2,000-point saccade keeps a few hundred vertices).  Sizes below are in pixels at
  * scale 1; the scale (default: automatic from the panel size, 1 for
  * 800 x 600 pixels a panel, i.e. 1600 x 1200 for 2 x 2) multiplies fonts,
  * line widths, marker sizes and paddings. */
@@ -122,14 +122,15 @@ typedef struct rnd_ctx rnd_ctx;
 
 /* A GL context (gl.h; LP_NUM_THREADS defaults to 1), the DejaVu fonts, the
  * shader and reusable buffers: make one per process and pass it to every
- * render (about 60 ms, and the first render another 60-90 ms while
- * llvmpipe compiles).  Owner: the caller; rnd_ctx_free.  Errors:
- * RND_EINVAL, RND_ENOMEM, RND_EGL, RND_EFONT, with *out NULL and, when
- * errmsg is not NULL, the failed call named in errmsg[0..errlen-1].
+ * render (creating it costs several figures' time, and so does the first
+ * render, while llvmpipe compiles; bench_render measures both).  Owner:
+ * the caller; rnd_ctx_free.  Errors: RND_EINVAL, RND_ENOMEM, RND_EGL,
+ * RND_EFONT, with *out NULL and, when errmsg is not NULL, the failed
+ * call named in errmsg[0..errlen-1].
  * Process-wide side effect (with glibc): malloc keeps up to 16 MB of freed
  * memory instead of returning it to the kernel after every figure
- * (mallopt M_TRIM_THRESHOLD 16 MB, M_MMAP_THRESHOLD 8 MB; 20 % of the
- * time of a figure went into page faults without it), unless the
+ * (mallopt M_TRIM_THRESHOLD 16 MB, M_MMAP_THRESHOLD 8 MB, so the next
+ * figure does not fault the same pages in again), unless the
  * environment sets MALLOC_TRIM_THRESHOLD_ / MALLOC_MMAP_THRESHOLD_. */
 int rnd_ctx_new(rnd_ctx **out, char *errmsg, size_t errlen);
 

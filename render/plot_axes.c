@@ -307,7 +307,8 @@ void pl_axes_draw(rnd_ctx *c, const pl_style *st, pl_panel *pp)
 {
     const rnd_panel *p = pp->p;
     pl_map m = panel_map(pp);
-    /* frame and outward ticks */
+    /* frame, then outward ticks with their labels (the digits' ink sets
+     * where the x labels hang) */
     int aw = st->aw;
     pl_rgba fc = pl_col(PL_COL_FRAME, 1.0);
     pl_geo_rect(c, pp->x0 - aw, pp->y0 - aw, pp->x1 + aw, pp->y0, fc);
@@ -352,6 +353,7 @@ void pl_axes_draw(rnd_ctx *c, const pl_style *st, pl_panel *pp)
         pl_draw_text(c, RND_FACE_REGULAR, st->fs_tick, pp->xa.mult, pp->x1 - w, xlab_base, 0, PL_COL_TICKTEXT, NULL);
     }
 
+    /* axis labels, centred on the plot, cut to the room they have */
     char buf[512];
     double pw = pp->x1 - pp->x0, ph = pp->y1 - pp->y0;
     if (p->xlabel) {

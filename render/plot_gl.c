@@ -136,6 +136,7 @@ static int ctx_shader(rnd_ctx *c, GLenum type, const char *src, GLuint *out)
 static int ctx_gl_setup(rnd_ctx *c)
 {
     const rnd_glapi *gl = c->api;
+    /* the program; its shaders are freed with it */
     GLuint vs = 0, fs = 0;
     int rc = ctx_shader(c, GL_VERTEX_SHADER, pl_vs, &vs);
     if (rc)
@@ -164,6 +165,7 @@ static int ctx_gl_setup(rnd_ctx *c)
         pl_ctx_fail(c, "glLinkProgram: %s", log);
         return RND_EGL;
     }
+    /* its uniforms, then the vertex format of plot_impl.h's pl_vtx */
     c->u_size = gl->GetUniformLocation(c->prog, "u_size");
     c->u_atlas = gl->GetUniformLocation(c->prog, "u_atlas");
     if (c->u_size < 0 || c->u_atlas < 0) {
@@ -189,8 +191,7 @@ static int ctx_gl_setup(rnd_ctx *c)
 /* Every figure allocates and frees a few megabytes (llvmpipe's binned
  * scene, zlib's deflate state), and glibc's defaults hand that memory back
  * to the kernel each time: the next figure faults it in again, page by
- * page, which cost 5 of 24 ms a figure here (a VM, where faults are dear).
- * Keeping up to 16 MB at the top of the heap, and serving blocks up to
+ * page (dear in a VM).  Keeping up to 16 MB at the top of the heap, and serving blocks up to
  * 8 MB from it, removes that.  The user's MALLOC_*_THRESHOLD_ wins. */
 static void ctx_tune_malloc(void)
 {
@@ -272,12 +273,14 @@ const char *rnd_ctx_describe(const rnd_ctx *c) { return c && c->gl ? rnd_gl_desc
 int pl_gl_draw(rnd_ctx *c, int w, int h)
 {
     const rnd_glapi *gl = c->api;
+    /* glyphs rasterised since the last frame go up first: the quads use them */
     unsigned tex = 0;
     int rc = rnd_font_sync(c->font, gl, &tex);
     if (rc) {
         pl_ctx_fail(c, "rnd_font_sync: glyph atlas upload failed");
         return rc;
     }
+    /* the white background, the whole frame */
     gl->ClearColor(1.0f, 1.0f, 1.0f, 1.0f);
     gl->Disable(GL_SCISSOR_TEST);
     gl->Clear(GL_COLOR_BUFFER_BIT);
@@ -289,9 +292,9 @@ int pl_gl_draw(rnd_ctx *c, int w, int h)
     gl->BindVertexArray(c->vao);
     gl->BindBuffer(GL_ARRAY_BUFFER, c->vbo);
     /* Reallocate only to grow, then overwrite in place: orphaning with
-     * glBufferData every frame made llvmpipe allocate fresh pages each
-     * time, and page faults were a third of the frame.  In-place writes do
-     * not stall here: the last frame was read back, so the GPU is idle. */
+     * glBufferData every frame makes llvmpipe allocate, and fault in,
+     * fresh pages each time.  In-place writes do not stall here: the last
+     * frame was read back, so the GPU is idle. */
     size_t vb = c->nv * sizeof *c->v, ib = c->ni * sizeof *c->idx;
     if (vb > c->vbo_cap) {
         c->vbo_cap = vb + vb / 2;
@@ -308,6 +311,7 @@ int pl_gl_draw(rnd_ctx *c, int w, int h)
         c->vbo_cap = c->ibo_cap = 0;
         return rc;
     }
+    /* one draw call per scissor change, blended in painter's order */
     gl->Enable(GL_BLEND);
     gl->BlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
     for (size_t i = 0; i < c->nc; i++) {

@@ -92,19 +92,17 @@ static double ink_under(const rnd_ctx *c, double x0, double y0, double x1, doubl
     return sum;
 }
 
-void pl_legend_draw(rnd_ctx *c, const pl_style *st, pl_panel *pp, const rnd_color *cols, int canvas_w,
-                    int canvas_h)
+/* Top left corner (*bx, *by) of a w x h legend: right of the plot, a
+ * fixed corner, or (AUTO) the place hiding the least data, whose score
+ * goes into pp->legend_score. */
+static void legend_place(const rnd_ctx *c, const pl_style *st, pl_panel *pp, double w, double h, double *bx,
+                         double *by)
 {
-    const rnd_panel *p = pp->p;
-    if (!pp->nlegend)
-        return;
-    double w = ceil(pp->legend_w), h = ceil(pp->legend_h);
     double inset = 10.0 * st->s;
-    double bx = 0, by = 0;
     pp->legend_score = 0.0;
     if (pp->legend_mode == RND_LEGEND_OUTSIDE) {
-        bx = pp->x1 + st->aw + st->pad;
-        by = pp->y0;
+        *bx = pp->x1 + st->aw + st->pad;
+        *by = pp->y0;
     } else {
         /* candidates on a 5 x 5 grid of positions inside the plot area;
          * AUTO takes the one hiding the least data, corners preferred,
@@ -142,18 +140,31 @@ void pl_legend_draw(rnd_ctx *c, const pl_style *st, pl_panel *pp, const rnd_colo
         }
         default: break;
         }
-        bx = cand[pick][0];
-        by = cand[pick][1];
+        *bx = cand[pick][0];
+        *by = cand[pick][1];
     }
+}
+
+void pl_legend_draw(rnd_ctx *c, const pl_style *st, pl_panel *pp, const rnd_color *cols, int canvas_w,
+                    int canvas_h)
+{
+    const rnd_panel *p = pp->p;
+    if (!pp->nlegend)
+        return;
+    double w = ceil(pp->legend_w), h = ceil(pp->legend_h);
+    double bx = 0, by = 0;
+    legend_place(c, st, pp, w, h, &bx, &by);
     /* never clipped: inside the canvas whatever the plot area's size */
     bx = floor(fmax(0.0, fmin(bx, canvas_w - w)));
     by = floor(fmax(0.0, fmin(by, canvas_h - h)));
+    /* the box: a grey frame round nearly opaque white, over the data */
     int box[4] = {(int)bx, (int)by, (int)(bx + w), (int)(by + h)};
     pl_geo_clip(c, NULL);
     pl_geo_rect(c, box[0], box[1], box[2], box[3], pl_col(0xbdbdbd, 1.0));
     pl_geo_rect(c, box[0] + 1, box[1] + 1, box[2] - 1, box[3] - 1, pl_col(0xffffff, 0.92));
     memcpy(pp->out.legend, box, sizeof box);
 
+    /* the title, then the entries down each column in the series' order */
     double rowh = pl_text_h(c, st->fs_legend) * 1.15;
     rnd_text_metrics dm;
     double mid_off = 0;

@@ -109,6 +109,8 @@ static void draw_series_line(rnd_ctx *c, const pl_style *st, const pl_panel *pp,
     int have_prev = 0, in_run = 0;
     double prx = 0, pry = 0, kx = 0, ky = 0;
     c->nrun = 0;
+    /* the line: a run ends at a gap, where a segment leaves the clip
+     * rectangle, and at the end; each run is thinned and drawn on its own */
     if (s->width > 0.0) {
         for (size_t i = 0; i < s->n && !c->rc; i++) {
             double x = ser_x(s, i), y = s->y[i * s->stride];
@@ -161,6 +163,7 @@ static void draw_series_line(rnd_ctx *c, const pl_style *st, const pl_panel *pp,
         if (in_run)
             run_flush(c, &ls, dot);
     }
+    /* markers over the line, only those that can show in the plot area */
     if (s->marker != RND_MARKER_NONE) {
         double rad = s->msize * st->s;
         double ow = fmax(1.0, 1.5 * st->s);

@@ -224,7 +224,7 @@ int pl_geo_glyph(void *user, const rnd_glyph_quad *q)
  * Saalfeld): from the last kept point A, the directions of rays passing
  * within tol of every point seen since form a cone; a point outside the
  * cone, or one turning back towards A, ends the segment at the point before
- * it.  llvmpipe pays about a microsecond a triangle whatever its size, and
+ * it.  llvmpipe pays a fixed cost a triangle whatever its size, and
  * a smooth curve sampled every half pixel needs a vertex only every few
  * pixels for a 0.2 px error, so this saves most of the draw time of dense
  * series (and of bands, whose thin slivers also shade whole 4x4 blocks). */

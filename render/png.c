@@ -96,6 +96,7 @@ int rnd_png_write(const rnd_canvas *c, const rnd_png_meta *meta, const rnd_png_o
     int filters = opts && opts->filters ? opts->filters : PNG_FILTER_NONE;
     int strategy = opts && opts->strategy >= 0 ? opts->strategy : Z_DEFAULT_STRATEGY;
 
+    /* libpng's structs; an error inside libpng lands at the setjmp */
     png_err err = {RND_EPNG};
     png_sink sink = {fn, user, &err};
     png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &err, png_on_error, png_on_warning);
@@ -111,6 +112,7 @@ int rnd_png_write(const rnd_canvas *c, const rnd_png_meta *meta, const rnd_png_o
         return err.code;
     }
 
+    /* the format and the encoder settings */
     png_set_write_fn(png, &sink, png_sink_write, png_sink_flush);
     png_set_IHDR(png, info, (png_uint_32)c->w, (png_uint_32)c->h, 8, PNG_COLOR_TYPE_RGB,
                  PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
@@ -120,6 +122,7 @@ int rnd_png_write(const rnd_canvas *c, const rnd_png_meta *meta, const rnd_png_o
     /* one big deflate buffer: fewer IDAT chunks and sink calls */
     png_set_compression_buffer_size(png, 1u << 18);
 
+    /* metadata before the pixels, where readers look first */
     png_text text[4];
     int ntext = 0;
     const char *software = meta && meta->software ? meta->software : "saccade " SAC_VERSION;
@@ -132,6 +135,7 @@ int rnd_png_write(const rnd_canvas *c, const rnd_png_meta *meta, const rnd_png_o
         png_text_entry(&text[ntext++], "Description", meta->description);
     png_set_text(png, info, text, ntext);
 
+    /* header, rows top first (the canvas's order too), end */
     png_write_info(png, info);
     for (int y = 0; y < c->h; y++)
         png_write_row(png, c->pixels + (size_t)y * (size_t)c->stride);
@@ -202,6 +206,7 @@ int rnd_png_read(const void *data, size_t len, rnd_canvas *out, rnd_png_text_fn 
         return RND_EINVAL;
     if (len < 8 || png_sig_cmp(data, 0, 8) != 0)
         return RND_EPNG;
+    /* libpng's structs; an error inside libpng lands at the setjmp */
     png_err err = {RND_EPNG};
     png_src src = {data, len, 0};
     png_bytep *volatile rows = NULL;
@@ -250,6 +255,7 @@ int rnd_png_read(const void *data, size_t len, rnd_canvas *out, rnd_png_text_fn 
         png_error(png, "unexpected row size after conversion");
     }
 
+    /* decode straight into the canvas rows */
     int rc = rnd_canvas_alloc(out, (int)w, (int)h);
     if (rc) {
         err.code = rc;

@@ -1,11 +1,10 @@
 /* png.h - PNG in and out of a canvas (libpng), behind one small interface.
  *
  * Writing: 8-bit RGB, no alpha, no interlace; zlib level 3 with no row
- * filter by default, measured on our figures (mostly flat white with thin
- * lines; bench_render, 1600x1200): 11.5 ms and 164 KB against 47 ms and
- * 117 KB for libpng's defaults (level 6, adaptive filters).  Level 1-2 or
- * Z_RLE save under a millisecond for 5-15 % more bytes, the "up" filter
- * saves 10 % of bytes for 1.5 ms, adaptive filtering triples the time.  Text metadata goes
+ * filter by default: on our figures (mostly flat white with thin lines)
+ * several times faster than libpng's defaults (level 6, adaptive filters)
+ * for about 40 % more bytes, and filters cost more time than the bytes
+ * they save (bench_render compares the settings).  Text metadata goes
  * into tEXt chunks (iTXt, UTF-8, when a value is not plain ASCII, since
  * tEXt is Latin-1 only).  Output to a callback (memory, tests) or to a file.
  *
