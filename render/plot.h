@@ -46,10 +46,10 @@
  *
  * Look: white background, light grid, dark frame with outward ticks on
  * 1-2-5 steps chosen so tick labels never overlap, DejaVu Sans; lines
- * anti-aliased analytically in the fragment shader (no multisampling, which
- * cost 20 ms a figure here in resolve alone); dense series are thinned on
- * screen to within 0.05 px of the data before drawing (a 2,000-point
- * saccade keeps a few hundred vertices).  Sizes below are in pixels at
+ * anti-aliased analytically in the fragment shader (no multisampling,
+ * whose resolve alone costs llvmpipe more than the whole fringe); dense
+ * series are thinned on screen to within 0.05 px of the data before
+ * drawing (a 2,000-point saccade keeps a few hundred vertices).  Sizes below are in pixels at
  * scale 1; the scale (default: automatic from the panel size, 1 for
  * 800 x 600 pixels a panel, i.e. 1600 x 1200 for 2 x 2) multiplies fonts,
  * line widths, marker sizes and paddings. */
@@ -122,14 +122,15 @@ typedef struct rnd_ctx rnd_ctx;
 
 /* A GL context (gl.h; LP_NUM_THREADS defaults to 1), the DejaVu fonts, the
  * shader and reusable buffers: make one per process and pass it to every
- * render (about 60 ms, and the first render another 60-90 ms while
- * llvmpipe compiles).  Owner: the caller; rnd_ctx_free.  Errors:
- * RND_EINVAL, RND_ENOMEM, RND_EGL, RND_EFONT, with *out NULL and, when
- * errmsg is not NULL, the failed call named in errmsg[0..errlen-1].
+ * render (creating it costs several figures' time, and so does the first
+ * render, while llvmpipe compiles; bench_render measures both).  Owner:
+ * the caller; rnd_ctx_free.  Errors: RND_EINVAL, RND_ENOMEM, RND_EGL,
+ * RND_EFONT, with *out NULL and, when errmsg is not NULL, the failed
+ * call named in errmsg[0..errlen-1].
  * Process-wide side effect (with glibc): malloc keeps up to 16 MB of freed
  * memory instead of returning it to the kernel after every figure
- * (mallopt M_TRIM_THRESHOLD 16 MB, M_MMAP_THRESHOLD 8 MB; 20 % of the
- * time of a figure went into page faults without it), unless the
+ * (mallopt M_TRIM_THRESHOLD 16 MB, M_MMAP_THRESHOLD 8 MB, so the next
+ * figure does not fault the same pages in again), unless the
  * environment sets MALLOC_TRIM_THRESHOLD_ / MALLOC_MMAP_THRESHOLD_. */
 int rnd_ctx_new(rnd_ctx **out, char *errmsg, size_t errlen);
 
@@ -200,7 +201,7 @@ rnd_series *rnd_panel_line(rnd_panel *p, const double *x, const double *y, size_
 
 /* A shaded band between ylo[i*stride] and yhi[i*stride] over x[i*stride]
  * (either may be the larger): an empirical range, a confidence band.
- * Default grey at 30 % opacity; drawn beneath lines.  Kept, not copied. */
+ * Grey by default, always at 30 % opacity; drawn beneath lines.  Kept, not copied. */
 rnd_series *rnd_panel_band(rnd_panel *p, const double *x, const double *ylo, const double *yhi,
                            size_t n, size_t stride, const char *label);
 
@@ -211,7 +212,6 @@ rnd_series *rnd_panel_vline(rnd_panel *p, double x, const char *label);
 
 /* Style; all accept NULL.  Width in pixels at scale 1 (lines: 0.5..50). */
 void rnd_series_set_color(rnd_series *s, rnd_color c);
-void rnd_series_set_alpha(rnd_series *s, double alpha); /* 0..1 */
 void rnd_series_set_width(rnd_series *s, double width);
 void rnd_series_set_dash(rnd_series *s, rnd_dash dash);
 /* size: radius in pixels at scale 1 (default 4); every: draw a marker on
@@ -228,10 +228,11 @@ void rnd_series_set_marker_every(rnd_series *s, size_t every);
  * RND_ENOMEM, RND_EGL, RND_ESIZE, RND_EFONT; rnd_ctx_errmsg tells more. */
 int rnd_fig_render(rnd_ctx *ctx, const rnd_fig *fig, rnd_canvas *out);
 
-/* Render and write a PNG file atomically (png.h: a temporary in the same
- * directory, renamed into place).  meta may be NULL; a NULL meta->title
- * uses the figure title.  Errors: those of rnd_fig_render and
- * rnd_png_write_file (RND_EIO with errno). */
+/* Render and write a PNG file with rnd_png_write_file (png.h: a plain
+ * write, not atomic; to write into place, render with rnd_fig_render and
+ * encode with rnd_png_write into a sink that does).  meta may be NULL; a
+ * NULL meta->title uses the figure title.  Errors: those of rnd_fig_render
+ * and rnd_png_write_file (RND_EIO with errno). */
 int rnd_fig_write_png(rnd_ctx *ctx, const rnd_fig *fig, const char *path, const rnd_png_meta *meta);
 
 /* Where things went in the last figure ctx rendered, for tests and for

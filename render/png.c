@@ -80,17 +80,23 @@ static void png_text_entry(png_text *t, const char *key, const char *value)
     t->lang_key = NULL;
 }
 
+/* The arguments rnd_png_write refuses with RND_EINVAL (all but a missing sink). */
+static int png_args_ok(const rnd_canvas *c, const rnd_png_opts *opts)
+{
+    return c && c->pixels && c->w >= 1 && c->h >= 1 && c->stride >= 3 * c->w &&
+           !(opts && opts->level > 9);
+}
+
 int rnd_png_write(const rnd_canvas *c, const rnd_png_meta *meta, const rnd_png_opts *opts,
                   rnd_png_write_fn fn, void *user)
 {
-    if (!c || !c->pixels || c->w < 1 || c->h < 1 || c->stride < 3 * c->w || !fn)
+    if (!png_args_ok(c, opts) || !fn)
         return RND_EINVAL;
     int level = opts && opts->level >= 0 ? opts->level : PNG_DEFAULT_LEVEL;
     int filters = opts && opts->filters ? opts->filters : PNG_FILTER_NONE;
     int strategy = opts && opts->strategy >= 0 ? opts->strategy : Z_DEFAULT_STRATEGY;
-    if (level > 9)
-        return RND_EINVAL;
 
+    /* libpng's structs; an error inside libpng lands at the setjmp */
     png_err err = {RND_EPNG};
     png_sink sink = {fn, user, &err};
     png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &err, png_on_error, png_on_warning);
@@ -106,6 +112,7 @@ int rnd_png_write(const rnd_canvas *c, const rnd_png_meta *meta, const rnd_png_o
         return err.code;
     }
 
+    /* the format and the encoder settings */
     png_set_write_fn(png, &sink, png_sink_write, png_sink_flush);
     png_set_IHDR(png, info, (png_uint_32)c->w, (png_uint_32)c->h, 8, PNG_COLOR_TYPE_RGB,
                  PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
@@ -115,6 +122,7 @@ int rnd_png_write(const rnd_canvas *c, const rnd_png_meta *meta, const rnd_png_o
     /* one big deflate buffer: fewer IDAT chunks and sink calls */
     png_set_compression_buffer_size(png, 1u << 18);
 
+    /* metadata before the pixels, where readers look first */
     png_text text[4];
     int ntext = 0;
     const char *software = meta && meta->software ? meta->software : "saccade " SAC_VERSION;
@@ -127,6 +135,7 @@ int rnd_png_write(const rnd_canvas *c, const rnd_png_meta *meta, const rnd_png_o
         png_text_entry(&text[ntext++], "Description", meta->description);
     png_set_text(png, info, text, ntext);
 
+    /* header, rows top first (the canvas's order too), end */
     png_write_info(png, info);
     for (int y = 0; y < c->h; y++)
         png_write_row(png, c->pixels + (size_t)y * (size_t)c->stride);
@@ -158,53 +167,18 @@ static int png_file_write(void *user, const void *data, size_t len)
 int rnd_png_write_file(const char *path, const rnd_canvas *c, const rnd_png_meta *meta,
                        const rnd_png_opts *opts)
 {
-    if (!path || !*path)
+    /* refuse bad arguments before path is created or truncated */
+    if (!path || !*path || !png_args_ok(c, opts))
         return RND_EINVAL;
-    int rc = RND_OK, saved_errno = 0;
-    size_t plen = strlen(path);
-    char *tmp = malloc(plen + 40);
-    png_file_sink sink = {-1};
-    if (!tmp)
-        return RND_ENOMEM;
-    /* same directory as path, so rename() is atomic (no cross-device move);
-     * O_EXCL with a pid+counter name: concurrent workers never collide */
-    static unsigned counter;
-    for (int attempt = 0; attempt < 100 && sink.fd < 0; attempt++) {
-        snprintf(tmp, plen + 40, "%s.tmp%ld.%u", path, (long)getpid(), counter++);
-        sink.fd = open(tmp, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-        if (sink.fd < 0 && errno != EEXIST)
-            break;
-    }
-    if (sink.fd < 0) {
+    png_file_sink sink = {open(path, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666)};
+    if (sink.fd < 0)
+        return RND_EIO;
+    int rc = rnd_png_write(c, meta, opts, png_file_write, &sink);
+    int saved_errno = errno; /* write()'s, when the sink refused */
+    if (close(sink.fd) != 0 && rc == RND_OK) {
         saved_errno = errno;
         rc = RND_EIO;
-        goto done;
     }
-    rc = rnd_png_write(c, meta, opts, png_file_write, &sink);
-    if (rc) {
-        saved_errno = errno;
-        goto fail;
-    }
-    if (close(sink.fd) != 0) {
-        sink.fd = -1;
-        saved_errno = errno;
-        rc = RND_EIO;
-        goto fail;
-    }
-    sink.fd = -1;
-    if (rename(tmp, path) != 0) {
-        saved_errno = errno;
-        rc = RND_EIO;
-        goto fail;
-    }
-    goto done;
-
-fail:
-    if (sink.fd >= 0)
-        close(sink.fd);
-    unlink(tmp);
-done:
-    free(tmp);
     if (rc)
         errno = saved_errno;
     return rc;
@@ -232,6 +206,7 @@ int rnd_png_read(const void *data, size_t len, rnd_canvas *out, rnd_png_text_fn 
         return RND_EINVAL;
     if (len < 8 || png_sig_cmp(data, 0, 8) != 0)
         return RND_EPNG;
+    /* libpng's structs; an error inside libpng lands at the setjmp */
     png_err err = {RND_EPNG};
     png_src src = {data, len, 0};
     png_bytep *volatile rows = NULL;
@@ -280,6 +255,7 @@ int rnd_png_read(const void *data, size_t len, rnd_canvas *out, rnd_png_text_fn 
         png_error(png, "unexpected row size after conversion");
     }
 
+    /* decode straight into the canvas rows */
     int rc = rnd_canvas_alloc(out, (int)w, (int)h);
     if (rc) {
         err.code = rc;

@@ -1,11 +1,10 @@
 /* png.h - PNG in and out of a canvas (libpng), behind one small interface.
  *
  * Writing: 8-bit RGB, no alpha, no interlace; zlib level 3 with no row
- * filter by default, measured on our figures (mostly flat white with thin
- * lines; bench_render, 1600x1200): 11.5 ms and 164 KB against 47 ms and
- * 117 KB for libpng's defaults (level 6, adaptive filters).  Level 1-2 or
- * Z_RLE save under a millisecond for 5-15 % more bytes, the "up" filter
- * saves 10 % of bytes for 1.5 ms, adaptive filtering triples the time.  Text metadata goes
+ * filter by default: on our figures (mostly flat white with thin lines)
+ * several times faster than libpng's defaults (level 6, adaptive filters)
+ * for about 40 % more bytes, and filters cost more time than the bytes
+ * they save (bench_render compares the settings).  Text metadata goes
  * into tEXt chunks (iTXt, UTF-8, when a value is not plain ASCII, since
  * tEXt is Latin-1 only).  Output to a callback (memory, tests) or to a file.
  *
@@ -44,10 +43,14 @@ typedef int (*rnd_png_write_fn)(void *user, const void *data, size_t len);
 int rnd_png_write(const rnd_canvas *c, const rnd_png_meta *meta, const rnd_png_opts *opts,
                   rnd_png_write_fn fn, void *user);
 
-/* Encode c into the file path: written to a temporary file in the same
- * directory (mode 0666 less umask), then rename()d over path, so readers
- * never see half a PNG and a failure leaves no temporary behind.  Errors:
- * as rnd_png_write, RND_EIO with errno set for open/write/close/rename. */
+/* Encode c into the file path, for tests and tools: a plain write
+ * (open with O_WRONLY | O_CREAT | O_TRUNC, mode 0666 less umask; write;
+ * close), with NO atomicity: a reader may see part of the file while it is
+ * written, and after an error path may be left truncated or holding part
+ * of a PNG.  Writing into place (temporary name, fsync, rename) is the
+ * caller's business: give rnd_png_write a sink that does it.  Errors:
+ * RND_EINVAL (as rnd_png_write, or an empty path) before path is touched;
+ * RND_EPNG, RND_ENOMEM; RND_EIO with errno set for open/write/close. */
 int rnd_png_write_file(const char *path, const rnd_canvas *c, const rnd_png_meta *meta,
                        const rnd_png_opts *opts);
 
