@@ -48,10 +48,33 @@ $(BUILD)/saccade $(BUILD)/tests/%: private LDLIBS_ALL += $(MPI_LIBS)
 -include $(wildcard $(BUILD)/obj/src/run/mpi/*.d)
 endif
 
+# ---- the GL backends (issue 15): make GL=osmesa | GL=egl -------------------
+# render/gl_osmesa.c (package osmesa) and render/gl_egl.c (egl + opengl:
+# GLVND, -lEGL -lOpenGL) are each compiled, with -DRND_GL_OSMESA /
+# -DRND_GL_EGL, when the build wants it and its packages are present; the
+# run picks one (SACCADE_GL, render/gl.h).  Default: both where present.  A
+# one-backend build goes to build/gl-egl (build/gl-egl/asan, ...), so it
+# never mixes with the normal one.  GL_FOUND is expanded when config.mk is
+# written, i.e. after .ci/deps installed what it could.
+GL        ?=
+GL_PC_osmesa := osmesa
+GL_PC_egl := egl opengl
+GL_DEF_osmesa := -DRND_GL_OSMESA
+GL_DEF_egl := -DRND_GL_EGL
+ifneq ($(filter-out osmesa egl,$(GL)),)
+$(error GL=$(GL): accepted values: osmesa, egl, or both (the default: every one present))
+endif
+ifneq ($(GL),)
+BUILD := $(patsubst build%,build/gl-$(subst $(eval) ,-,$(strip $(GL)))%,$(BUILD))
+endif
+GL_FOUND = $(foreach b,$(or $(strip $(GL)),osmesa egl),$(if $(shell pkg-config --exists $(GL_PC_$(b)) && echo y),$(b)))
+GL_PKGS = $(foreach b,$(GL_FOUND),$(GL_PC_$(b)))
+GL_DEFS = $(foreach b,$(GL_FOUND),$(GL_DEF_$(b)))
+
 WARN := -Wall -Wextra -Wshadow -Wmissing-prototypes -Wstrict-prototypes \
         -Wpointer-arith -Wwrite-strings -Wformat=2 -Wundef -Wvla \
         -Wold-style-definition -Wnull-dereference -Wdouble-promotion -Werror=implicit-function-declaration
-PKGS := libpng freetype2 libfyaml gsl osmesa
+PKGS := libpng freetype2 libfyaml gsl
 SUNDIALS_LIBS := -lsundials_cvode -lsundials_ida -lsundials_nvecserial \
                  -lsundials_sunmatrixdense -lsundials_sunlinsoldense
 
@@ -84,12 +107,13 @@ all: $(SACCADE)
 deps: $(BUILD)/.deps-ok
 $(BUILD)/.deps-ok: .ci/deps
 	@mkdir -p $(BUILD)
-	@sh .ci/deps
+	@GL='$(GL)' sh .ci/deps
 	@touch $@
 
 $(BUILD)/config.mk: $(BUILD)/.deps-ok
+	@gl='$(GL_FOUND)'; [ -n "$$gl" ] || { echo "no GL backend: pkg-config finds none of $(or $(GL),osmesa egl) (.ci/deps)" >&2; exit 1; }
 	@printf 'PKG_CFLAGS := %s\nPKG_LIBS := %s\n' \
-	  "$$(pkg-config --cflags $(PKGS))" "$$(pkg-config --libs $(PKGS))" > $@
+	  "$$(pkg-config --cflags $(PKGS) $(GL_PKGS)) $(GL_DEFS)" "$$(pkg-config --libs $(PKGS) $(GL_PKGS))" > $@
 
 # Objects rebuild when the flags change: the flags live in a file that is
 # rewritten only when its content differs.
