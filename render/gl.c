@@ -399,13 +399,3 @@ const char *rnd_gl_backends(void)
     return "egl";
 #endif
 }
-
-#if defined(__SANITIZE_ADDRESS__)
-/* Under SANITIZE=1: OSMesa keeps a few hundred bytes of per-process state
- * (its framebuffer list and context bookkeeping) that it never frees, even
- * after OSMesaDestroyContext; not ours to fix.  Every program linked with
- * the renderer gets this suppression, so it lives beside the code that
- * picks the backends. */
-const char *__lsan_default_suppressions(void);
-const char *__lsan_default_suppressions(void) { return "leak:libOSMesa.so\n"; }
-#endif

@@ -27,45 +27,14 @@ typedef struct egl_state {
     EGLContext ctx;
 } egl_state;
 
-/* A platform display is one per (platform, device) in the process, and
- * eglTerminate ends it for every context on it: count the users and
- * terminate with the last.  (One thread, as gl.h says.) */
-#define MAX_DISPLAYS 8
-static struct {
-    EGLDisplay dpy;
-    int users;
-} displays[MAX_DISPLAYS];
-
-static int dpy_hold(EGLDisplay d)
-{
-    int free_slot = -1;
-    for (int i = 0; i < MAX_DISPLAYS; i++) {
-        if (displays[i].users && displays[i].dpy == d) {
-            displays[i].users++;
-            return 1;
-        }
-        if (!displays[i].users && free_slot < 0)
-            free_slot = i;
-    }
-    if (free_slot < 0)
-        return 0;
-    displays[free_slot].dpy = d;
-    displays[free_slot].users = 1;
-    return 1;
-}
-
-/* Drop one use of d; terminate it when it was the last. */
-static void dpy_release(EGLDisplay d)
-{
-    int left = 0;
-    for (int i = 0; i < MAX_DISPLAYS; i++)
-        if (displays[i].users && displays[i].dpy == d && --displays[i].users == 0)
-            eglTerminate(d);
-    for (int i = 0; i < MAX_DISPLAYS; i++)
-        left += displays[i].users;
-    if (!left)
-        eglReleaseThread(); /* EGL's per-thread state, or valgrind sees it leak */
-}
+/* A platform display is one per (platform, device) in the process and is
+ * never terminated: eglTerminate would end it for every other context on it
+ * and unload Mesa's driver, which then loses what it allocated (LeakSanitizer
+ * counts 240 bytes) and is loaded again by the next context.  Initialised
+ * displays stay in EGL's list, reachable, until the process exits, as
+ * OSMesa's own state does.  egl_contexts counts our live contexts, for
+ * eglReleaseThread after the last.  (One thread, as gl.h says.) */
+static int egl_contexts;
 
 /* Is word a whole entry of the space-separated list exts? */
 static int has_ext(const char *exts, const char *word)
@@ -88,11 +57,6 @@ static int egl_context(egl_state *s, EGLDisplay dpy, const char *what, char *err
     }
     if (!eglInitialize(dpy, &major, &minor)) {
         snprintf(errmsg, errlen, "eglInitialize(%s) failed: EGL error 0x%04x", what, (unsigned)eglGetError());
-        return RND_EGL;
-    }
-    if (!dpy_hold(dpy)) {
-        snprintf(errmsg, errlen, "more than %d EGL displays", MAX_DISPLAYS);
-        eglTerminate(dpy); /* a display we never held: nobody else uses it */
         return RND_EGL;
     }
     s->dpy = dpy;
@@ -132,6 +96,7 @@ static int egl_context(egl_state *s, EGLDisplay dpy, const char *what, char *err
                  (unsigned)eglGetError());
         return RND_EGL;
     }
+    egl_contexts++;
     if (!eglMakeCurrent(dpy, EGL_NO_SURFACE, EGL_NO_SURFACE, s->ctx)) {
         snprintf(errmsg, errlen, "eglMakeCurrent(EGL_NO_SURFACE) on %s failed: EGL error 0x%04x", what,
                  (unsigned)eglGetError());
@@ -149,8 +114,9 @@ static void egl_drop(egl_state *s)
         if (eglGetCurrentContext() == s->ctx)
             eglMakeCurrent(s->dpy, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT);
         eglDestroyContext(s->dpy, s->ctx);
+        if (--egl_contexts == 0)
+            eglReleaseThread(); /* EGL's per-thread state */
     }
-    dpy_release(s->dpy);
     s->dpy = EGL_NO_DISPLAY;
     s->ctx = EGL_NO_CONTEXT;
 }

@@ -81,4 +81,14 @@ static rnd_gl_proc osm_proc(void *state, const char *name)
 
 const rnd_gl_impl rnd_gl_impl_osmesa = {"osmesa", osm_open, osm_make_current, osm_proc, osm_close};
 
+#if defined(__SANITIZE_ADDRESS__)
+/* Under SANITIZE=1: OSMesa keeps a few hundred bytes of per-process state
+ * (its framebuffer list and context bookkeeping) that it never frees, even
+ * after OSMesaDestroyContext; not ours to fix.  Every program linked with
+ * the renderer gets this suppression, so it lives beside the only file that
+ * calls OSMesa.  (The EGL backend needs none: gl_egl.c.) */
+const char *__lsan_default_suppressions(void);
+const char *__lsan_default_suppressions(void) { return "leak:libOSMesa.so\n"; }
+#endif
+
 #endif
