@@ -1,0 +1,52 @@
+#!/bin/sh
+# cli_gl.sh - the GL backends from the command line (render/gl.h): every
+# thesis figure drawn with each backend of this build, and with two the
+# pixels compared (identical: one llvmpipe; tests/unit_gl.c says why); the
+# renderer's goldens (unit_render) checked with each backend; a wrong
+# SACCADE_GL refused with a message naming it and the accepted values,
+# no figure written.
+S=${SACCADE:-build/saccade}
+B=${BUILD:-build}
+UG=$B/tests/unit_gl
+pass=0; fail=0
+ok() { pass=$((pass + 1)); }
+ko() { fail=$((fail + 1)); echo "FAIL: $*" >&2; }
+tmp=$(mktemp -d); trap 'rm -rf "$tmp"' EXIT
+if [ ! -x "$UG" ] || [ ! -x "$S" ]; then
+    ko "cli_gl: needs $S and $UG (make test builds them)"
+    echo "cli_gl: $pass passed, $fail failed"; exit 1
+fi
+backends=$("$UG" --backends)
+[ -n "$backends" ] && ok || ko "no backend listed"
+for b in $backends; do
+    for s in muscle-curves activation saccades glissade; do
+        if SACCADE_GL=$b "$S" run "studies/$s.yaml" --out "$tmp/$b" --quiet >/dev/null 2>"$tmp/$b-$s.err"; then ok
+        else ko "SACCADE_GL=$b run $s: $(cat "$tmp/$b-$s.err")"; fi
+    done
+    if [ -x "$B/tests/unit_render" ]; then
+        if SACCADE_GL=$b "$B/tests/unit_render" >"$tmp/$b-render.log" 2>&1; then ok
+        else ko "SACCADE_GL=$b unit_render: $(tail -5 "$tmp/$b-render.log")"; fi
+    fi
+done
+set -- $backends
+if [ $# = 2 ]; then
+    n=0
+    for f in "$tmp/$1"/*/figures/*.png; do
+        g="$tmp/$2/${f#"$tmp/$1/"}"
+        n=$((n + 1))
+        if "$UG" --compare "$f" "$g" >"$tmp/cmp.log" 2>&1; then ok; else ko "$1 vs $2: $(cat "$tmp/cmp.log")"; fi
+    done
+    m=$(ls "$tmp/$2"/*/figures/*.png | wc -l)
+    # the four thesis studies write 16 PNGs (fig-3-1 .. fig-6-4 and more)
+    [ "$n" -ge 16 ] && [ "$n" = "$m" ] && ok || ko "$n figures of $1 compared, $2 has $m"
+fi
+# a wrong backend name: exit 2, the variable and the accepted values named
+for bad in bogus OSMESA; do
+    SACCADE_GL=$bad "$S" run studies/activation.yaml --out "$tmp/bad-$bad" --quiet >/dev/null 2>"$tmp/bad.err"; rc=$?
+    [ "$rc" = 2 ] && ok || ko "SACCADE_GL=$bad: exit $rc, not 2"
+    grep -q "SACCADE_GL=$bad: unknown GL backend; accepted values: osmesa, egl" "$tmp/bad.err" && ok ||
+        ko "SACCADE_GL=$bad: message: $(cat "$tmp/bad.err")"
+    [ -z "$(find "$tmp/bad-$bad" -name '*.png' 2>/dev/null)" ] && ok || ko "SACCADE_GL=$bad: a PNG was written"
+done
+echo "cli_gl: $pass passed, $fail failed"
+[ $fail = 0 ]
