@@ -152,8 +152,51 @@ static void test_validate(void)
     bad("{kind: trajectory, name: a, width: 5}", "bad.yaml:8:42:", "out of range");
 }
 
+/* The figure metric names come from the metric table (sim.h): every column
+ * with an axis label is accepted as y of a metric figure and named in the
+ * message for a bad one; the others (settings without a label, counts, CPU
+ * time) are refused. */
+static void test_metric_names(void)
+{
+    char text[1024], err[1024];
+    for (size_t i = 0; i < SIM_NMETRICS; i++) {
+        const sim_metric_info *c = &sim_metric_table[i];
+        study *s = NULL;
+        snprintf(text, sizeof text,
+                 "name: m\ntitle: m\nsweep:\n  grid:\n    input.amplitude: [5, 10]\n"
+                 "outputs:\n  figures:\n    - {kind: metric, name: a, x: input.amplitude, y: %s}\n",
+                 c->name);
+        int rc = study_load_string("m.yaml", text, strlen(text), 0, &s, err, sizeof err);
+        CHECK(rc == 0, "load %s: %s", c->name, err);
+        if (rc)
+            continue;
+        rc = fig_validate(s, err, sizeof err);
+        CHECK((rc == 0) == (c->label != NULL), "y: %s: rc %d (%s)", c->name, rc, rc ? err : "");
+        study_free(s);
+        /* and the list in the message of a bad name */
+        size_t l = strlen(c->name);
+        s = NULL;
+        snprintf(text, sizeof text,
+                 "name: m\ntitle: m\nsweep:\n  grid:\n    input.amplitude: [5, 10]\n"
+                 "outputs:\n  figures:\n    - {kind: metric, name: a, x: input.amplitude, y: nope}\n");
+        if (study_load_string("m.yaml", text, strlen(text), 0, &s, err, sizeof err) == 0 &&
+            fig_validate(s, err, sizeof err) == FIG_EOPTION) {
+            const char *list = strstr(err, "(one of ");
+            int listed = 0;
+            for (const char *p = list; p && (p = strstr(p, c->name)); p++)
+                if (p[-1] == ' ' && (p[l] == ',' || p[l] == ')'))
+                    listed = 1;
+            CHECK(list && listed == (c->label != NULL), "'%s' %s the list: %s", c->name,
+                  c->label ? "in" : "not in", err);
+        } else
+            CHECK(0, "y: nope is refused");
+        study_free(s);
+    }
+}
+
 int main(void)
 {
+    test_metric_names();
     test_validate();
     test_render();
     return check_done("unit_figures");

@@ -262,8 +262,90 @@ static void test_solvers(void)
     }
 }
 
+/* The metric table (sim.h SIM_METRICS) against what the code writes: the
+ * CSV headers name its columns in order (summary.csv's without the TIME
+ * ones), a real run's CSV row has one field per column and each field is the
+ * column's value, and every metric of the solution (MET_VALUES) is a column.
+ * The figure names are checked in unit_figures.c. */
+static size_t split(const char *line, char out[][64], size_t max)
+{
+    size_t n = 0;
+    const char *p = line;
+    for (;;) {
+        const char *c = strchr(p, ',');
+        size_t l = c ? (size_t)(c - p) : strlen(p);
+        if (n < max) {
+            snprintf(out[n], 64, "%.*s", (int)l, p);
+        }
+        n++;
+        if (!c)
+            return n;
+        p = c + 1;
+    }
+}
+
+static void test_metric_table(void)
+{
+    char cols[64][64], vals[64][64];
+    size_t n = split(sim_csv_metrics_header(1), cols, 64);
+    CHECK(n == SIM_NMETRICS, "simulate header: %zu columns, table %d", n, SIM_NMETRICS);
+    for (size_t i = 0; i < n && i < SIM_NMETRICS; i++)
+        CHECK(!strcmp(cols[i], sim_metric_table[i].name), "column %zu: header %s, table %s", i,
+              cols[i], sim_metric_table[i].name);
+    size_t k = 0, ntime = 0;
+    n = split(sim_csv_metrics_header(0), cols, 64);
+    for (size_t i = 0; i < SIM_NMETRICS; i++) {
+        const sim_metric_info *c = &sim_metric_table[i];
+        CHECK(c->unit && *c->unit, "%s has a unit", c->name);
+        CHECK(sim_metric_find(c->name) == (int)i, "sim_metric_find(%s)", c->name);
+        if (c->source == SIM_SRC_TIME) {
+            ntime++;
+            continue;
+        }
+        CHECK(k < n && !strcmp(cols[k], c->name), "summary header column %zu: %s", k, c->name);
+        k++;
+    }
+    CHECK(n == SIM_NMETRICS - ntime && ntime == 1, "summary header: %zu columns", n);
+    CHECK(sim_metric_find("no_such_metric") == -1, "unknown metric");
+
+    /* a real run, row against table */
+    sim_config c;
+    char err[256], row[2048];
+    sim_config_defaults(&c);
+    CHECK(sim_config_finalize(&c, err, sizeof err) == SIM_OK, "finalize: %s", err);
+    sim_result r;
+    CHECK(sim_run(&c, SIM_COMPLETE, &r, NULL) == SIM_OK, "run: %s", r.message);
+    CHECK(sim_csv_metrics(&r, 1, row, sizeof row) > 0, "csv row");
+    n = split(row, vals, 64);
+    CHECK(n == SIM_NMETRICS, "row: %zu fields", n);
+    for (size_t i = 0; i < n && i < SIM_NMETRICS; i++) {
+        double v = strtod(vals[i], NULL), x = sim_metric_get(&r.m, i);
+        CHECK(vals[i][0] && fabs(v - x) <= 1e-8 * fabs(x), "%s: CSV %s, value %.12g",
+              sim_metric_table[i].name, vals[i], x);
+    }
+    CHECK(sim_metric_get(&r.m, (size_t)sim_metric_find("steps")) == (double)r.m.steps &&
+              r.m.steps > 0, "a count column reads the long field");
+    /* a failed run keeps the settings and its time, empties the rest */
+    sim_result f = r;
+    f.status = SIM_FAILSOLVER;
+    CHECK(sim_csv_metrics(&f, 1, row, sizeof row) > 0, "failed row");
+    n = split(row, vals, 64);
+    for (size_t i = 0; i < n && i < SIM_NMETRICS; i++) {
+        int src = sim_metric_table[i].source;
+        CHECK((src == SIM_SRC_IN || src == SIM_SRC_TIME) == (vals[i][0] != 0),
+              "failed row, %s: '%s'", sim_metric_table[i].name, vals[i]);
+    }
+    /* every metric of the solution is a column of the table */
+#define CHECKV(name, ...) \
+    CHECK(sim_metric_find(#name) >= 0 && sim_metric_table[sim_metric_find(#name)].source == \
+          SIM_SRC_RUN, "%s is a RUN column", #name);
+    MET_VALUES(CHECKV)
+#undef CHECKV
+}
+
 int main(void)
 {
+    test_metric_table();
     test_damped();
     test_later_peak();
     test_leftward();

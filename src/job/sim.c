@@ -8,6 +8,7 @@
 #include "plant/model.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <string.h>
 #include <time.h>
@@ -148,26 +149,24 @@ static double cpu_now(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+/* The solution's metrics and the solver's counts, by the SIM_METRICS rows;
+ * the settings echoed (IN) are the caller's. */
+#define FILL(name, type, src, ...) FILL_##src(name)
+#define FILL_IN(name)
+#define FILL_RUN(name) m->name = r->met.name;
+#define FILL_COUNT(name) m->name = r->st.name;
+#define FILL_TIME(name)
 static void fill_metrics(sim_metrics *m, const run_state *r, double width)
 {
-    const met_values *v = &r->met;
     m->amplitude_target = r->c->input.amplitude;
     m->pulse_width = width;
-    m->peak_velocity = v->peak_velocity;
-    m->t_peak = v->t_peak;
-    m->duration = v->duration;
-    m->amplitude = v->amplitude;
-    m->final_position = v->final_position;
-    m->overshoot = v->overshoot;
-    m->glissade = v->glissade;
-    m->skewness = v->skewness;
-    m->peak_force_ag = v->peak_force_ag;
-    m->peak_force_ant = v->peak_force_ant;
-    m->min_force_ant = v->min_force_ant;
-    m->steps = r->st.steps;
-    m->rhs_calls = r->st.rhs_calls;
-    m->jac_evals = r->st.jac_evals;
+    SIM_METRICS(FILL)
 }
+#undef FILL
+#undef FILL_IN
+#undef FILL_RUN
+#undef FILL_COUNT
+#undef FILL_TIME
 
 int sim_run(const sim_config *c, int model, sim_result *res, trj_traj *traj)
 {
@@ -271,17 +270,44 @@ nomem:
 
 /* ---- CSV ---------------------------------------------------------------- */
 
-static const char metric_header[] =
-    "amplitude_target,pulse_width,peak_velocity,t_peak,duration,amplitude,final_position,"
-    "overshoot,glissade,skewness,peak_force_ag,peak_force_ant,min_force_ant,steps,rhs_calls,"
-    "jac_evals";
+#define INFO(name, type, src, unit, label, scale)                                      \
+    {#name, unit, label, scale, SIM_SRC_##src, offsetof(sim_metrics, name), IS_LONG_##type},
+#define IS_LONG_long 1
+#define IS_LONG_double 0
+const sim_metric_info sim_metric_table[SIM_NMETRICS] = {SIM_METRICS(INFO)};
+#undef INFO
+#undef IS_LONG_long
+#undef IS_LONG_double
+
+double sim_metric_get(const sim_metrics *m, size_t i)
+{
+    const sim_metric_info *c = &sim_metric_table[i];
+    const char *p = (const char *)m + c->offset;
+    return c->is_long ? (double)*(const long *)p : *(const double *)p;
+}
+
+int sim_metric_find(const char *name)
+{
+    for (int i = 0; i < SIM_NMETRICS; i++)
+        if (!strcmp(sim_metric_table[i].name, name))
+            return i;
+    return -1;
+}
+
+/* The headers, each column with a leading comma (skipped when returned);
+ * summary.csv's has no TIME column. */
+#define HDR(name, type, src, ...) "," #name
+#define HDR_NT(name, type, src, ...) HDR_NT_##src(name)
+#define HDR_NT_IN(name) "," #name
+#define HDR_NT_RUN(name) "," #name
+#define HDR_NT_COUNT(name) "," #name
+#define HDR_NT_TIME(name)
+static const char header_timing[] = SIM_METRICS(HDR);
+static const char header_plain[] = SIM_METRICS(HDR_NT);
 
 const char *sim_csv_metrics_header(int with_timing)
 {
-    return with_timing ? "amplitude_target,pulse_width,peak_velocity,t_peak,duration,amplitude,"
-                         "final_position,overshoot,glissade,skewness,peak_force_ag,"
-                         "peak_force_ant,min_force_ant,steps,rhs_calls,jac_evals,cpu_seconds"
-                       : metric_header;
+    return (with_timing ? header_timing : header_plain) + 1;
 }
 
 /* Append ",%.*g" (or without the comma for the first column); NaN and
@@ -298,26 +324,21 @@ static int put(char *buf, size_t len, size_t *used, int comma, int digits, doubl
 
 int sim_csv_metrics(const sim_result *r, int with_timing, char *buf, size_t len)
 {
-    const sim_metrics *m = &r->m;
     int ok = r->status == SIM_OK;
-    double v[] = {m->amplitude_target, m->pulse_width, m->peak_velocity, m->t_peak,
-                  m->duration, m->amplitude, m->final_position, m->overshoot, m->glissade,
-                  m->skewness, m->peak_force_ag, m->peak_force_ant, m->min_force_ant};
     size_t used = 0;
     if (len)
         buf[0] = '\0';
-    for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) {
-        /* a failed run keeps only what was asked for */
-        double x = ok || i < 2 ? v[i] : (double)NAN;
-        if (put(buf, len, &used, i > 0, 9, x))
+    for (size_t i = 0; i < SIM_NMETRICS; i++) {
+        int src = sim_metric_table[i].source;
+        if (src == SIM_SRC_TIME && !with_timing)
+            continue;
+        /* a failed run keeps only what was asked for, and its time */
+        double x = ok || src == SIM_SRC_IN || src == SIM_SRC_TIME ? sim_metric_get(&r->m, i)
+                                                                  : (double)NAN;
+        int digits = src == SIM_SRC_COUNT ? 15 : src == SIM_SRC_TIME ? 6 : 9;
+        if (put(buf, len, &used, i > 0, digits, x))
             return -1;
     }
-    double counts[] = {(double)m->steps, (double)m->rhs_calls, (double)m->jac_evals};
-    for (int i = 0; i < 3; i++)
-        if (put(buf, len, &used, 1, 15, ok ? counts[i] : (double)NAN))
-            return -1;
-    if (with_timing && put(buf, len, &used, 1, 6, m->cpu_seconds))
-        return -1;
     return (int)used;
 }
 

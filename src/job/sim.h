@@ -28,6 +28,7 @@
 #include "plant/input.h"
 #include "plant/params.h"
 #include "plant/traj.h"
+#include "solve/metrics.h"
 
 enum { SIM_COMPLETE = 0, SIM_REDUCED = 1, SIM_NMODELS = 2 };
 #define SIM_MASK(m) (1u << (m))
@@ -54,14 +55,55 @@ typedef struct sim_config {
     int plain_vec;   /* tests and bench only: the library's vector kernels (integrate.h) */
 } sim_config;
 
-/* Metric columns, in the order of the simulate CSV (spec section 8). */
+/* The metric columns of a result, in the order of the CSV (spec section
+ * 8): the one list the sim_metrics fields, the CSV header and values and
+ * the figures' metric names (sim_metric_table) are made from.  Rows as in
+ * solve/metrics.h's MET_VALUES, X(name, type, source, unit, axis label,
+ * display factor), with source
+ *   IN     a setting echoed (kept in a failed run's row),
+ *   RUN    read off the solution (met_values; empty in a failed row),
+ *   COUNT  the solver's counts (itg_stats; empty in a failed row),
+ *   TIME   CPU seconds (the simulate CSV only, not summary.csv).
+ * A NULL axis label: not a figure metric. */
+#define SIM_METRICS(X)                                                                  \
+    X(amplitude_target, double, IN, "deg", NULL, 1)                                     \
+    X(pulse_width, double, IN, "s", "Pulse width (ms)", 1000)                            \
+    MET_VALUES(X)                                                                        \
+    X(steps, long, COUNT, "1", NULL, 1)                                                  \
+    X(rhs_calls, long, COUNT, "1", NULL, 1)                                              \
+    X(jac_evals, long, COUNT, "1", NULL, 1)                                              \
+    X(cpu_seconds, double, TIME, "s", NULL, 1)
+
 typedef struct sim_metrics {
-    double amplitude_target, pulse_width, peak_velocity, t_peak, duration, amplitude,
-        final_position, overshoot, glissade, skewness, peak_force_ag, peak_force_ant,
-        min_force_ant;
-    long steps, rhs_calls, jac_evals;
-    double cpu_seconds;
+#define SIM_METRIC_FIELD(name, type, ...) type name;
+    SIM_METRICS(SIM_METRIC_FIELD)
+#undef SIM_METRIC_FIELD
 } sim_metrics;
+
+#define SIM_METRIC_ONE(...) +1
+enum { SIM_NMETRICS = 0 SIM_METRICS(SIM_METRIC_ONE) };
+#undef SIM_METRIC_ONE
+
+enum { SIM_SRC_IN, SIM_SRC_RUN, SIM_SRC_COUNT, SIM_SRC_TIME };
+
+/* A row of SIM_METRICS for code that walks the columns. */
+typedef struct sim_metric_info {
+    const char *name;
+    const char *unit;  /* SI unit of the value, "1" for a number or a count */
+    const char *label; /* a figure's axis label, NULL: not a figure metric */
+    double scale;      /* value times scale is in the label's unit */
+    int source;        /* SIM_SRC_* */
+    size_t offset;     /* in sim_metrics */
+    int is_long;       /* the field is a long (a count), else a double */
+} sim_metric_info;
+
+/* The SIM_NMETRICS rows, in CSV order. */
+extern const sim_metric_info sim_metric_table[SIM_NMETRICS];
+
+/* Column i of m as a double (counts converted exactly); i < SIM_NMETRICS. */
+double sim_metric_get(const sim_metrics *m, size_t i);
+/* The index of the column called name, or -1. */
+int sim_metric_find(const char *name);
 
 typedef struct sim_result {
     int model;      /* SIM_COMPLETE or SIM_REDUCED */

@@ -55,44 +55,34 @@ static int kind_find(const char *name)
 
 static int kind_needs_traj(int k) { return k != K_METRIC && k != K_SENS && k != K_CURVES; }
 
-/* Metrics by name: offset into sim_metrics, axis label, factor to display. */
-typedef struct metric_info {
-    const char *name;
-    size_t off;
-    const char *label;
-    double scale;
-} metric_info;
+/* The figure metrics: the columns of sim.h's SIM_METRICS with an axis
+ * label, those read off the solution first, then the settings echoed
+ * (pulse_width), the order the option messages list them in. */
+typedef sim_metric_info metric_info;
 
-static const metric_info metrics[] = {
-    {"peak_velocity", offsetof(sim_metrics, peak_velocity), "Peak velocity (deg/s)", 1},
-    {"t_peak", offsetof(sim_metrics, t_peak), "Time of peak velocity (ms)", 1000},
-    {"duration", offsetof(sim_metrics, duration), "Duration (ms)", 1000},
-    {"amplitude", offsetof(sim_metrics, amplitude), "Amplitude (deg)", 1},
-    {"final_position", offsetof(sim_metrics, final_position), "Final position (deg)", 1},
-    {"overshoot", offsetof(sim_metrics, overshoot), "Overshoot (deg)", 1},
-    {"glissade", offsetof(sim_metrics, glissade), "Glissade (deg)", 1},
-    {"skewness", offsetof(sim_metrics, skewness), "Skewness (t_peak - onset) / duration", 1},
-    {"peak_force_ag", offsetof(sim_metrics, peak_force_ag), "Peak agonist tendon force (gt)", 1},
-    {"peak_force_ant", offsetof(sim_metrics, peak_force_ant), "Peak antagonist tendon force (gt)",
-     1},
-    {"min_force_ant", offsetof(sim_metrics, min_force_ant), "Min antagonist tendon force (gt)", 1},
-    {"pulse_width", offsetof(sim_metrics, pulse_width), "Pulse width (ms)", 1000},
-};
-#define NMETRICS (sizeof metrics / sizeof metrics[0])
+static size_t figure_metrics(const metric_info **out)
+{
+    size_t n = 0;
+    for (int pass = 0; pass < 2; pass++)
+        for (size_t i = 0; i < SIM_NMETRICS; i++) {
+            const metric_info *c = &sim_metric_table[i];
+            if (c->label && (c->source == SIM_SRC_RUN) == (pass == 0))
+                out[n++] = c;
+        }
+    return n;
+}
 
 static const metric_info *metric_find(const char *name)
 {
-    for (size_t i = 0; i < NMETRICS; i++)
-        if (!strcmp(metrics[i].name, name))
-            return &metrics[i];
-    return NULL;
+    int i = sim_metric_find(name);
+    return i >= 0 && sim_metric_table[i].label ? &sim_metric_table[i] : NULL;
 }
 
 static double metric_value(const sim_result *r, const metric_info *mi)
 {
     if (r->status != SIM_OK)
         return FIG_NAN;
-    return *(const double *)((const char *)&r->m + mi->off);
+    return sim_metric_get(&r->m, (size_t)(mi - sim_metric_table));
 }
 
 /* Trajectory columns by name, with labels. */
@@ -334,7 +324,7 @@ typedef struct fig_spec {
     unsigned models;
     double width, height, scale, t_max;
     int ycol;                        /* overlay */
-    const metric_info *y[NMETRICS];  /* metric, sensitivity */
+    const metric_info *y[SIM_NMETRICS]; /* metric, sensitivity */
     size_t ny;
     int xaxis;                       /* metric, sensitivity: swept index */
     int reference;                   /* metric: main-sequence */
@@ -346,9 +336,11 @@ static int parse_y_metrics(const vctx *v, fig_spec *sp, int required)
     const study_opt *o = study_figure_opt(v->f, "y");
     char list[512];
     size_t u = 0;
+    const metric_info *all[SIM_NMETRICS];
+    size_t nall = figure_metrics(all);
     list[0] = 0;
-    for (size_t i = 0; i < NMETRICS; i++)
-        u += (size_t)snprintf(list + u, sizeof list - u, "%s%s", i ? ", " : "", metrics[i].name);
+    for (size_t i = 0; i < nall && u < sizeof list; i++)
+        u += (size_t)snprintf(list + u, sizeof list - u, "%s%s", i ? ", " : "", all[i]->name);
     sp->ny = 0;
     if (!o) {
         if (required)

@@ -38,9 +38,34 @@ enum { MET_TH, MET_W, MET_DW, MET_F1, MET_F2, MET_DF1, MET_DF2, MET_NQ };
 /* The quantities at time t inside the current step; 0 ok, nonzero failure. */
 typedef int (*met_eval)(void *data, double t, double q[MET_NQ]);
 
+/* The metrics read off the solution, in the order of the CSV columns:
+ *
+ *   X(name, type, source, unit, axis label, display factor)
+ *
+ * the rows of job/sim.h's SIM_METRICS (which adds the settings echoed, the
+ * solver's counts and the CPU time around them); type and source are
+ * always double and RUN here.  unit: SI unit of the value ("1" for a pure
+ * number); the axis label and factor are the figures' (s shown in ms).
+ * A new metric is a row here and its computation in met_finish(): its
+ * field, CSV column and figure name all come from the row. */
+#define MET_VALUES(X)                                                                   \
+    X(peak_velocity, double, RUN, "deg/s", "Peak velocity (deg/s)", 1)                  \
+    X(t_peak, double, RUN, "s", "Time of peak velocity (ms)", 1000)                      \
+    X(duration, double, RUN, "s", "Duration (ms)", 1000)                                 \
+    X(amplitude, double, RUN, "deg", "Amplitude (deg)", 1)                               \
+    X(final_position, double, RUN, "deg", "Final position (deg)", 1)                     \
+    X(overshoot, double, RUN, "deg", "Overshoot (deg)", 1)                               \
+    X(glissade, double, RUN, "deg", "Glissade (deg)", 1)                                 \
+    X(skewness, double, RUN, "1", "Skewness (t_peak - onset) / duration", 1)             \
+    X(peak_force_ag, double, RUN, "gt", "Peak agonist tendon force (gt)", 1)             \
+    X(peak_force_ant, double, RUN, "gt", "Peak antagonist tendon force (gt)", 1)         \
+    X(min_force_ant, double, RUN, "gt", "Min antagonist tendon force (gt)", 1)
+
 typedef struct met_values {
-    double onset, end, peak_velocity, t_peak, duration, amplitude, theta_end, final_position,
-        overshoot, glissade, skewness, peak_force_ag, peak_force_ant, min_force_ant;
+    double onset, end, theta_end; /* the events (theta_end: where the movement ended) */
+#define MET_VALUE_FIELD(name, type, ...) type name;
+    MET_VALUES(MET_VALUE_FIELD)
+#undef MET_VALUE_FIELD
 } met_values;
 
 /* The running state; plain data, no ownership. */
