@@ -9,6 +9,7 @@
 #include "plant/equil.h"
 #include "solve/integrate.h"
 #include "plant/model.h"
+#include "plant/model_reduced.h"
 #include "job/sim.h"
 
 #include <math.h>
@@ -239,7 +240,7 @@ static void test_against_rk4(void)
     CHECK(sim_run(&c, SIM_COMPLETE, &r, t) == SIM_OK, "complete runs");
     const prm_values *p = &c.prm[0];
     inp_pulse u = {0, 0.022, p->a0, 1.0, 0.0, r.step_ag, r.step_ant, p->tau_act, p->tau_deact};
-    mdl_ctx ctx = {p, &u, 0.0, {1, 1}, {0, 0}, {1, 1}};
+    mdl_ctx ctx = {p, &u, 0.0, NULL}; /* the complete model has no private state */
     SUNContext sun;
     SUNContext_Create(NULL, &sun);
     N_Vector yv = N_VNew_Serial(10, sun), kv = N_VNew_Serial(10, sun);
@@ -318,7 +319,7 @@ static void test_structured_solve(void)
     sim_config c = defaults();
     const prm_values *p = &c.prm[0];
     inp_pulse u = {0, 0.022, p->a0, 1.0, 0.0, 0.3, 0.05, p->tau_act, p->tau_deact};
-    mdl_ctx ctx = {p, &u, 0.01, {1, 1}, {0, 0}, {1, 1}};
+    mdl_ctx ctx = {p, &u, 0.01, NULL};
     SUNContext sun;
     SUNContext_Create(NULL, &sun);
     N_Vector yv = N_VNew_Serial(10, sun);
@@ -466,7 +467,8 @@ static void test_fast_paths_run(void)
         itg_stats st;
         for (int m = 0; m < 2; m++) {
             const mdl_model *model = m ? &rm : &cm;
-            mdl_ctx ctx = {m ? &c.prm[1] : p, &u, 0.0, {1, 1}, {0, 0}, {1, 1}};
+            mdl_ctx ctx;
+            CHECK(mdl_ctx_init(&ctx, model, m ? &c.prm[1] : p, &u) == 0, "context");
             double y0[MDL_MAXN];
             model->initial(&ctx, NULL, y0);
             lin_solves = tuned_calls = plain_calls = 0;
@@ -479,6 +481,7 @@ static void test_fast_paths_run(void)
             CHECK(variant ? tuned_calls == 0 && plain_calls > 0 : plain_calls == 0 && tuned_calls > 0,
                   "%s, %s kernels: the solver's vectors had tuned ops %ld times, library ops %ld",
                   model->name, variant ? "library" : "tuned", tuned_calls, plain_calls);
+            mdl_ctx_release(&ctx, model);
         }
     }
     itg_work_free(w);
@@ -654,21 +657,29 @@ static void test_fix_branches(void)
     sim_config c = defaults();
     const prm_values *p = &c.prm[SIM_REDUCED];
     inp_pulse u = {0};
-    mdl_ctx ctx = {p, &u, 0.0, {1, 1}, {1, 1}, {1, 1}};
+    mdl_ctx ctx;
+    if (mdl_ctx_init(&ctx, &mdl_reduced, p, &u) != 0) {
+        CHECK(0, "reduced model context");
+        return;
+    }
+    mdl_reduced_state *b = ctx.state;
+    CHECK(b && b->active[0] == 1 && b->tlin[0] == 0 && b->preg[0] == 1,
+          "a new branch state: active, nonlinear tendon, exponential passive muscle");
     double y[8] = {0, 0, p->Ftc * 0.99, p->Ftc * 1.01, 0.5, 0.5, 0, 0};
     mdl_reduced.init_branches(&ctx, 0.0, y);
     CHECK(mdl_reduced.fix_branches(&ctx, y) == 0, "consistent branches: nothing to fix");
-    ctx.tlin[0] = 1; /* linear tendon at 0.99 Ftc: beyond the band */
-    CHECK(mdl_reduced.fix_branches(&ctx, y) == 1 && ctx.tlin[0] == 0,
+    b->tlin[0] = 1; /* linear tendon at 0.99 Ftc: beyond the band */
+    CHECK(mdl_reduced.fix_branches(&ctx, y) == 1 && b->tlin[0] == 0,
           "a tendon left on the linear branch below the band is put right");
     y[F1_INDEX] = p->Ftc * (1 - 1e-4); /* inside the band */
-    ctx.tlin[0] = 1;
-    CHECK(mdl_reduced.fix_branches(&ctx, y) == 0 && ctx.tlin[0] == 1,
+    b->tlin[0] = 1;
+    CHECK(mdl_reduced.fix_branches(&ctx, y) == 0 && b->tlin[0] == 1,
           "inside the hysteresis band the branch stays");
     y[A1_INDEX] = p->c * 0.5;
-    ctx.active[0] = 1;
-    CHECK(mdl_reduced.fix_branches(&ctx, y) >= 1 && ctx.active[0] == 0,
+    b->active[0] = 1;
+    CHECK(mdl_reduced.fix_branches(&ctx, y) >= 1 && b->active[0] == 0,
           "an active branch below c is put right");
+    mdl_ctx_release(&ctx, &mdl_reduced);
 }
 
 /* Pieces that start from rest: the equilibrium initial state, and a pulse
@@ -693,8 +704,49 @@ static void test_start_from_rest(void)
     }
 }
 
+/* Model identity: one table (sim.h SIM_MODELS) gives the indices, the
+ * names, the rows that integrate them and the masks. */
+static void test_model_table(void)
+{
+    unsigned all = 0;
+    for (int m = 0; m < SIM_NMODELS; m++) {
+        const mdl_model *row = sim_model_row(m);
+        CHECK(row && !strcmp(row->name, sim_model_names[m]), "model %d: row %s, name %s", m,
+              row ? row->name : "NULL", sim_model_names[m]);
+        CHECK(sim_model_find(sim_model_names[m]) == m, "sim_model_find(%s)", sim_model_names[m]);
+        CHECK(sim_models_parse(sim_model_names[m]) == SIM_MASK(m), "mask of %s",
+              sim_model_names[m]);
+        CHECK(strstr(sim_model_list(), sim_model_names[m]) != NULL, "%s listed in '%s'",
+              sim_model_names[m], sim_model_list());
+        for (int q = 0; q < m; q++)
+            CHECK(strcmp(sim_model_names[q], sim_model_names[m]), "names unique");
+        all |= SIM_MASK(m);
+        /* a parameter path for this model only */
+        char path[64];
+        int which = -2;
+        snprintf(path, sizeof path, "params.%s.Kg", sim_model_names[m]);
+        CHECK(!strcmp(sim_param_key(path, &which), "Kg") && which == m, "%s", path);
+        CHECK(sim_path_valid(path), "%s is a setting", path);
+    }
+    int which = -2;
+    CHECK(all == SIM_ALL_MODELS && sim_models_parse("both") == SIM_ALL_MODELS, "both");
+    CHECK(sim_model_find("nonsense") == -1 && sim_models_parse("nonsense") == 0, "unknown model");
+    CHECK(!strcmp(sim_param_key("params.Kg", &which), "Kg") && which == -1, "params.Kg");
+    CHECK(sim_param_key("input.amplitude", &which) == NULL, "not a parameter");
+    size_t n, np, nparam = 0;
+    const char *const *paths = sim_paths(&n);
+    prm_table(&np);
+    for (size_t i = 0; i < n; i++)
+        nparam += !strncmp(paths[i], "params.", 7);
+    CHECK(nparam == np * (1 + SIM_NMODELS), "%zu parameter paths for %zu keys", nparam, np);
+    sim_config c;
+    sim_config_defaults(&c);
+    CHECK(c.models == SIM_ALL_MODELS, "every model runs by default");
+}
+
 int main(void)
 {
+    test_model_table();
     test_curves();
     test_equilibrium();
     test_convergence();

@@ -183,14 +183,8 @@ int cli_simulate(int argc, char **argv)
             fputs(simulate_help, stdout);
             return 0;
         } else if ((v = opt_value(argc, argv, &i, "--model"))) {
-            if (!strcmp(v, "complete"))
-                c.models = SIM_MASK(SIM_COMPLETE);
-            else if (!strcmp(v, "reduced"))
-                c.models = SIM_MASK(SIM_REDUCED);
-            else if (!strcmp(v, "both"))
-                c.models = SIM_MASK(SIM_COMPLETE) | SIM_MASK(SIM_REDUCED);
-            else {
-                cli_error("--model must be complete, reduced or both, got '%s'", v);
+            if (!(c.models = sim_models_parse(v))) {
+                cli_error("--model must be %s or both, got '%s'", sim_model_list(), v);
                 return 2;
             }
         } else if ((v = opt_value(argc, argv, &i, "--amplitude"))) {

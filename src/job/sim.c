@@ -13,7 +13,11 @@
 #include <string.h>
 #include <time.h>
 
-static const mdl_model *const models[SIM_NMODELS] = {&mdl_complete, &mdl_reduced};
+#define MODEL_ROW(id, name) &mdl_##name,
+static const mdl_model *const models[SIM_NMODELS] = {SIM_MODELS(MODEL_ROW)};
+#undef MODEL_ROW
+
+const mdl_model *sim_model_row(int m) { return models[m]; }
 
 /* Solver objects are kept for the life of the process: creating them costs
  * about as much as a whole complete-model run.  Workers are single-threaded
@@ -97,7 +101,12 @@ typedef struct run_state {
  * goes to out when it is not NULL. */
 static int integrate(run_state *r, double width, trj_traj *out)
 {
-    mdl_ctx ctx = {&r->p, &r->u, 0.0, {1, 1}, {0, 0}, {1, 1}};
+    mdl_ctx ctx;
+    if (mdl_ctx_init(&ctx, r->m, &r->p, &r->u) != 0) {
+        mdl_ctx_release(&ctx, r->m);
+        snprintf(r->err, sizeof r->err, "out of memory");
+        return r->rc = ITG_ENOMEM;
+    }
     itg_opts o = {r->c->t_end, r->c->dt, r->c->rtol, r->c->atol, 0, r->c->dense_lin,
                   r->c->plain_vec};
     if (r->c->fault == 1)
@@ -109,6 +118,7 @@ static int integrate(run_state *r, double width, trj_traj *out)
     met_init(&s.acc);
     itg_output io = {out ? sink : NULL, step, &s};
     r->rc = itg_run(cache_work, r->m, &ctx, r->y0, &o, &io, &r->st, r->err, sizeof r->err);
+    mdl_ctx_release(&ctx, r->m);
     if (r->rc != ITG_OK)
         return r->rc;
     met_finish(&s.acc, &r->met);
@@ -218,7 +228,8 @@ int sim_run(const sim_config *c, int model, sim_result *res, trj_traj *traj)
     res->step_ag = r.u.step_ag;
     res->step_ant = r.u.step_ant;
 
-    mdl_ctx ctx = {p, &r.u, 0.0, {1, 1}, {0, 0}, {1, 1}};
+    /* the initial state reads the parameters and input only */
+    mdl_ctx ctx = {p, &r.u, 0.0, NULL};
     if (in->initial == INP_INITIAL_EQUILIBRIUM) {
         double rest[2];
         if (eq_muscle(p, p->a0, p->ltmp, &rest[0], &rest[1]) != EQ_OK) {

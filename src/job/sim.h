@@ -30,8 +30,17 @@
 #include "plant/traj.h"
 #include "solve/metrics.h"
 
-enum { SIM_COMPLETE = 0, SIM_REDUCED = 1, SIM_NMODELS = 2 };
+/* The models a job runs, in the order of their indices: X(ID, name), where
+ * SIM_<ID> is the index, name the word the study files, the CSVs and the
+ * figures use (sim_model_names), and mdl_<name> the row of plant/model.h
+ * that integrates it.  A new model is a row here and its model_<name>.c. */
+#define SIM_MODELS(X) X(COMPLETE, complete) X(REDUCED, reduced)
+
+#define SIM_MODEL_ID(id, name) SIM_##id,
+enum { SIM_MODELS(SIM_MODEL_ID) SIM_NMODELS };
+#undef SIM_MODEL_ID
 #define SIM_MASK(m) (1u << (m))
+#define SIM_ALL_MODELS ((1u << SIM_NMODELS) - 1u)
 
 enum {
     SIM_OK = 0,
@@ -49,7 +58,7 @@ typedef struct sim_config {
     double t_end; /* s */
     double dt;    /* output grid, s */
     double rtol, atol;
-    unsigned models; /* SIM_MASK(SIM_COMPLETE) | SIM_MASK(SIM_REDUCED) */
+    unsigned models; /* SIM_MASK(m) of the models to run; default SIM_ALL_MODELS */
     int fault;       /* test-only fault switch, see sim.c */
     int dense_lin;   /* tests and bench only: SUNDIALS's dense LU (integrate.h) */
     int plain_vec;   /* tests and bench only: the library's vector kernels (integrate.h) */
@@ -106,7 +115,7 @@ double sim_metric_get(const sim_metrics *m, size_t i);
 int sim_metric_find(const char *name);
 
 typedef struct sim_result {
-    int model;      /* SIM_COMPLETE or SIM_REDUCED */
+    int model;      /* SIM_COMPLETE, SIM_REDUCED, ... */
     int status;     /* SIM_OK or SIM_FAIL* */
     char message[160];
     sim_metrics m;
@@ -114,6 +123,19 @@ typedef struct sim_result {
 } sim_result;
 
 extern const char *const sim_model_names[SIM_NMODELS];
+
+/* The row of plant/model.h that integrates model m (m < SIM_NMODELS). */
+struct mdl_model;
+const struct mdl_model *sim_model_row(int m);
+/* The index of the model called name (sim_model_names), or -1. */
+int sim_model_find(const char *name);
+/* A model name or "both" as a mask of models; 0 for any other word. */
+unsigned sim_models_parse(const char *word);
+/* The model names joined by ", " ("complete, reduced"), for messages. */
+const char *sim_model_list(void);
+/* The key of a parameter path "params.KEY" or "params.MODEL.KEY", and in
+ * *model the model it is for (-1: every model); NULL for another path. */
+const char *sim_param_key(const char *path, int *model);
 
 /* Defaults: Table 4.1, 10 deg, 22 ms, t_end 0.2 s, dt 0.1 ms, both models. */
 void sim_config_defaults(sim_config *c);

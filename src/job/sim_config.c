@@ -7,7 +7,35 @@
 #include <stdlib.h>
 #include <string.h>
 
-const char *const sim_model_names[SIM_NMODELS] = {"complete", "reduced"};
+#define MODEL_NAME(id, name) #name,
+const char *const sim_model_names[SIM_NMODELS] = {SIM_MODELS(MODEL_NAME)};
+#undef MODEL_NAME
+
+int sim_model_find(const char *name)
+{
+    for (int m = 0; m < SIM_NMODELS; m++)
+        if (!strcmp(name, sim_model_names[m]))
+            return m;
+    return -1;
+}
+
+unsigned sim_models_parse(const char *word)
+{
+    int m = sim_model_find(word);
+    if (m >= 0)
+        return SIM_MASK(m);
+    return strcmp(word, "both") ? 0u : SIM_ALL_MODELS;
+}
+
+const char *sim_model_list(void)
+{
+    static char list[SIM_NMODELS * 32];
+    if (!list[0])
+        for (int m = 0, u = 0; m < SIM_NMODELS; m++)
+            u += snprintf(list + u, sizeof list - (size_t)u, "%s%s", m ? ", " : "",
+                          sim_model_names[m]);
+    return list;
+}
 
 void sim_config_defaults(sim_config *c)
 {
@@ -25,7 +53,7 @@ void sim_config_defaults(sim_config *c)
      * 1e-6 and 1e-8 took 40 % and 65 % more steps (README, Integration). */
     c->rtol = 1e-5;
     c->atol = 1e-7;
-    c->models = SIM_MASK(SIM_COMPLETE) | SIM_MASK(SIM_REDUCED);
+    c->models = SIM_ALL_MODELS;
 }
 
 /* Non-parameter settings, with their admissible ranges. */
@@ -61,40 +89,53 @@ static double *setting_slot(sim_config *c, const char *path)
     return NULL;
 }
 
-/* params.KEY, params.complete.KEY, params.reduced.KEY: which models, and KEY. */
-static const char *param_target(const char *path, int *mask)
+const char *sim_param_key(const char *path, int *model)
 {
     if (strncmp(path, "params.", 7) != 0)
         return NULL;
     const char *k = path + 7;
-    *mask = 3;
+    *model = -1;
     for (int m = 0; m < SIM_NMODELS; m++) {
         size_t len = strlen(sim_model_names[m]);
         if (!strncmp(k, sim_model_names[m], len) && k[len] == '.') {
-            *mask = 1 << m;
+            *model = m;
             return k + len + 1;
         }
     }
     return k;
 }
 
+/* params.KEY, params.MODEL.KEY: which models (a mask), and KEY. */
+static const char *param_target(const char *path, unsigned *mask)
+{
+    int m = -1;
+    const char *k = sim_param_key(path, &m);
+    *mask = m < 0 ? SIM_ALL_MODELS : SIM_MASK(m);
+    return k;
+}
+
+/* Room for the parameter paths: params.KEY and params.MODEL.KEY per key. */
+#define MAXKEYS 40
+#define PER_KEY (1 + SIM_NMODELS)
+
 const char *const *sim_paths(size_t *n)
 {
     /* Built once: a static list of every path, for suggestions. */
-    static const char *paths[NSETTINGS + 3 * 40];
+    static const char *paths[NSETTINGS + PER_KEY * MAXKEYS];
     static size_t count;
     if (!count) {
         size_t np;
         const prm_info *t = prm_table(&np);
-        static char names[3 * 40][48];
+        static char names[PER_KEY * MAXKEYS][48];
         for (size_t i = 0; i < NSETTINGS; i++)
             paths[count++] = settings[i].path;
-        for (size_t i = 0; i < np && i < 40; i++) {
-            snprintf(names[3 * i], 48, "params.%s", t[i].key);
-            snprintf(names[3 * i + 1], 48, "params.complete.%s", t[i].key);
-            snprintf(names[3 * i + 2], 48, "params.reduced.%s", t[i].key);
-            for (int k = 0; k < 3; k++)
-                paths[count++] = names[3 * i + k];
+        for (size_t i = 0; i < np && i < MAXKEYS; i++) {
+            char(*row)[48] = &names[PER_KEY * i];
+            snprintf(row[0], 48, "params.%s", t[i].key);
+            for (int m = 0; m < SIM_NMODELS; m++)
+                snprintf(row[1 + m], 48, "params.%s.%s", sim_model_names[m], t[i].key);
+            for (int k = 0; k < PER_KEY; k++)
+                paths[count++] = row[k];
         }
     }
     *n = count;
@@ -103,7 +144,7 @@ const char *const *sim_paths(size_t *n)
 
 int sim_path_valid(const char *path)
 {
-    int mask;
+    unsigned mask;
     const char *key = param_target(path, &mask);
     if (key)
         return prm_find(key) != NULL;
@@ -128,16 +169,16 @@ static int unknown_path(const char *path, char *err, size_t errlen)
 
 int sim_set_number(sim_config *c, const char *path, double v, char *err, size_t errlen)
 {
-    int mask;
+    unsigned mask;
     const char *key = param_target(path, &mask);
     if (key) {
         if (!prm_find(key))
             return unknown_path(path, err, errlen);
         for (int m = 0; m < SIM_NMODELS; m++) {
             char why[200];
-            if ((mask & (1 << m)) && prm_set(&c->prm[m], key, v, why, sizeof why) != PRM_OK) {
+            if ((mask & SIM_MASK(m)) && prm_set(&c->prm[m], key, v, why, sizeof why) != PRM_OK) {
                 /* prm_set names the parameter; say which model when only one is meant */
-                if (mask == 3)
+                if (mask == SIM_ALL_MODELS)
                     snprintf(err, errlen, "%s", why);
                 else
                     snprintf(err, errlen, "%s (in '%s')", why, path);

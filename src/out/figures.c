@@ -1,6 +1,7 @@
 /* figures.c - the figure kinds (see figures.h for the option schema). */
 #include "out/figures.h"
 
+#include <ctype.h>
 #include <errno.h>
 #include <math.h>
 #include <stdarg.h>
@@ -120,14 +121,51 @@ static void path_label(const char *path, char *out, size_t len, double *factor)
     } else if (!strncmp(path, "params.", 7)) {
         const char *key = strrchr(path, '.') + 1;
         const prm_info *pi = prm_find(key);
-        const char *scope = !strncmp(path, "params.complete.", 16) ? " (complete)"
-                            : !strncmp(path, "params.reduced.", 15) ? " (reduced)" : "";
+        int m = -1;
+        char scope[48] = "";
+        if (sim_param_key(path, &m) && m >= 0)
+            snprintf(scope, sizeof scope, " (%s)", sim_model_names[m]);
         if (pi && pi->unit && *pi->unit && strcmp(pi->unit, "-"))
             snprintf(out, len, "%s%s (%s)", key, scope, pi->unit);
         else
             snprintf(out, len, "%s%s", key, scope);
     } else
         snprintf(out, len, "%s", path);
+}
+
+/* Model m's name with a capital, for titles ("Complete model ..."). */
+static void model_title(int m, char *out, size_t len)
+{
+    snprintf(out, len, "%s", sim_model_names[m]);
+    out[0] = (char)toupper((unsigned char)out[0]);
+}
+
+/* How many models a mask names. */
+static int model_count(unsigned mask)
+{
+    int n = 0;
+    for (int m = 0; m < SIM_NMODELS; m++)
+        n += !!(mask & SIM_MASK(m));
+    return n;
+}
+
+/* The look of model m's series, by its index: the palette's colour, and a
+ * marker and dash of its own (the first model solid with circles, the
+ * second dashed with squares, ...).  what says which of the three to set
+ * (LOOK_*); the marker gets size msize. */
+enum { LOOK_COLOR = 1, LOOK_MARKER = 2, LOOK_DASH = 4, LOOK_ALL = 7 };
+static void model_look(rnd_series *se, int m, unsigned what, double msize)
+{
+    static const rnd_marker markers[] = {RND_MARKER_CIRCLE, RND_MARKER_SQUARE, RND_MARKER_DIAMOND,
+                                         RND_MARKER_TRIANGLE};
+    static const rnd_dash dashes[] = {RND_DASH_SOLID, RND_DASH_DASHED, RND_DASH_DOTTED,
+                                      RND_DASH_DASHDOT};
+    if (what & LOOK_COLOR)
+        rnd_series_set_color(se, rnd_palette(m));
+    if (what & LOOK_MARKER)
+        rnd_series_set_marker(se, markers[m % 4], msize);
+    if (what & LOOK_DASH)
+        rnd_series_set_dash(se, dashes[m % 4]);
 }
 
 /* ---- option helpers ----------------------------------------------------- */
@@ -222,25 +260,23 @@ static int opt_models(const vctx *v, unsigned *mask)
     if (!o)
         return 0;
     size_t n = o->type == STUDY_OPT_LIST ? o->n : 1;
+    const char *names = sim_model_list();
     if (o->type == STUDY_OPT_MAP || n == 0)
-        return opt_fail(v, o, "expected complete, reduced, both or a list of them");
+        return opt_fail(v, o, "expected %s, both or a list of them", names);
     unsigned m = 0;
     for (size_t i = 0; i < n; i++) {
         const study_opt *it = o->type == STUDY_OPT_LIST ? &o->items[i] : o;
+        unsigned one;
         if (it->type != STUDY_OPT_SCALAR)
-            return opt_fail(v, it, "expected complete, reduced or both");
-        if (!strcmp(it->text, "complete"))
-            m |= SIM_MASK(SIM_COMPLETE);
-        else if (!strcmp(it->text, "reduced"))
-            m |= SIM_MASK(SIM_REDUCED);
-        else if (!strcmp(it->text, "both"))
-            m |= SIM_MASK(SIM_COMPLETE) | SIM_MASK(SIM_REDUCED);
-        else
-            return opt_fail(v, it, "'%s' is not complete, reduced or both", it->text);
+            return opt_fail(v, it, "expected %s or both", names);
+        if (!(one = sim_models_parse(it->text)))
+            return opt_fail(v, it, "'%s' is not %s or both", it->text, names);
+        m |= one;
     }
-    if (m & ~v->s->models)
-        return opt_fail(v, o, "the study does not run the %s model",
-                        (m & ~v->s->models) & SIM_MASK(SIM_COMPLETE) ? "complete" : "reduced");
+    unsigned missing = m & ~v->s->models;
+    for (int k = 0; k < SIM_NMODELS; k++)
+        if (missing & SIM_MASK(k))
+            return opt_fail(v, o, "the study does not run the %s model", sim_model_names[k]);
     *mask = m;
     return 0;
 }
@@ -464,7 +500,7 @@ static int parse_spec(const study *s, const study_figure *f, fig_spec *sp, char 
     if (!njobs)
         return opt_fail(&v, sp->select, "selects no job of the study");
     if (sp->kind == K_FOUR) {
-        int nm = !!(sp->models & SIM_MASK(SIM_COMPLETE)) + !!(sp->models & SIM_MASK(SIM_REDUCED));
+        int nm = model_count(sp->models);
         if (njobs != 1 || nm != 1)
             return opt_fail(&v, sp->select ? sp->select : study_figure_opt(f, "model"),
                             "four-panel draws one run: select and model leave %zu job(s) x %d "
@@ -774,8 +810,8 @@ static void overlay_lines(rctx *r, const fig_spec *sp, const size_t *idx, size_t
         rnd_series *se = rnd_panel_line(p, &t->data[xcol], &t->data[ycol], t->n, TRJ_NCOL,
                                         lab[0] ? lab : NULL);
         rnd_series_set_color(se, run_color(r, u, axes, na, idx, n, i));
-        if (u->model == SIM_REDUCED && mv)
-            rnd_series_set_dash(se, RND_DASH_DASHED);
+        if (mv) /* models told apart by their dash */
+            model_look(se, u->model, LOOK_DASH, 0);
         if (dash2 != RND_DASH_SOLID)
             rnd_series_set_dash(se, dash2);
         tmax = fmax(tmax, run_tmax(sp, t));
@@ -789,8 +825,6 @@ static void overlay_lines(rctx *r, const fig_spec *sp, const size_t *idx, size_t
     if (xcol == TRJ_T && isfinite(tmax))
         rnd_panel_set_xrange(p, 0, tmax);
 }
-
-static const char *model_title(int m) { return m == SIM_COMPLETE ? "Complete" : "Reduced"; }
 
 /* ---- the kinds --------------------------------------------------------- */
 
@@ -921,9 +955,12 @@ static int draw_four(rctx *r, const study_figure *f, const fig_spec *sp)
         return FIG_ENOMEM;
     if (f->title)
         snprintf(title, sizeof title, "%s", f->title);
-    else
-        snprintf(title, sizeof title, "%s model simulation - %g deg saccade",
-                 model_title(u->model), u->job->cfg.input.amplitude);
+    else {
+        char mt[32];
+        model_title(u->model, mt, sizeof mt);
+        snprintf(title, sizeof title, "%s model simulation - %g deg saccade", mt,
+                 u->job->cfg.input.amplitude);
+    }
     if (u->res->status != SIM_OK) {
         size_t l = strlen(title);
         snprintf(title + l, sizeof title - l, " (run failed: %s)", u->res->message);
@@ -1105,14 +1142,11 @@ static int draw_metric(rctx *r, const study_figure *f, const fig_spec *sp)
         for (int m = 0; m < SIM_NMODELS; m++) {
             if (!(sp->models & SIM_MASK(m)) || !xy[m].n)
                 continue;
-            char lab[64];
-            snprintf(lab, sizeof lab, "%s model", model_title(m));
+            char lab[64], mt[32];
+            model_title(m, mt, sizeof mt);
+            snprintf(lab, sizeof lab, "%s model", mt);
             rnd_series *se = rnd_panel_line(p, xy[m].x, &xy[m].y[k * xy[m].n], xy[m].n, 1, lab);
-            rnd_series_set_color(se, m == SIM_COMPLETE ? RND_BLUE : RND_VERMILLION);
-            rnd_series_set_marker(se, m == SIM_COMPLETE ? RND_MARKER_CIRCLE : RND_MARKER_SQUARE,
-                                  xy[m].n > 30 ? 2.5 : 4);
-            if (m == SIM_REDUCED)
-                rnd_series_set_dash(se, RND_DASH_DASHED);
+            model_look(se, m, LOOK_ALL, xy[m].n > 30 ? 2.5 : 4);
         }
         if (!strncmp(r->s->swept_paths[sp->xaxis], "params.", 7)) {
             /* mark the Table 4.1 value */
@@ -1266,10 +1300,7 @@ static int draw_sens(rctx *r, const study_figure *f, const fig_spec *sp)
                 continue;
             rnd_series *se = rnd_panel_line(p, xy[m].x, &coef[m][k * xy[m].n], xy[m].n, 1,
                                             sim_model_names[m]);
-            rnd_series_set_color(se, m == SIM_COMPLETE ? RND_BLUE : RND_VERMILLION);
-            rnd_series_set_marker(se, m == SIM_COMPLETE ? RND_MARKER_CIRCLE : RND_MARKER_SQUARE, 4);
-            if (m == SIM_REDUCED)
-                rnd_series_set_dash(se, RND_DASH_DASHED);
+            model_look(se, m, LOOK_ALL, 4);
         }
     }
     char title[256];
@@ -1429,9 +1460,9 @@ static int draw_glissade(rctx *r, const study_figure *f, const fig_spec *sp)
             double e = kind ? u->job->cfg.input.height_error * 100
                             : u->job->cfg.input.width_error * 1000;
             char lab[96];
-            snprintf(lab, sizeof lab, "%+g, %.0f%s", e, u->res->m.peak_velocity,
-                     (sp->models & SIM_MASK(SIM_REDUCED)) && (sp->models & SIM_MASK(SIM_COMPLETE))
-                         ? (u->model ? " reduced" : " complete") : "");
+            snprintf(lab, sizeof lab, "%+g, %.0f%s%s", e, u->res->m.peak_velocity,
+                     model_count(sp->models) > 1 ? " " : "",
+                     model_count(sp->models) > 1 ? sim_model_names[u->model] : "");
             rnd_series *se = rnd_panel_line(p, &t->data[TRJ_T], &t->data[TRJ_THETA], t->n,
                                             TRJ_NCOL, lab);
             /* order of the error -> colour: errors sorted by value in the legend */
@@ -1447,8 +1478,7 @@ static int draw_glissade(rctx *r, const study_figure *f, const fig_spec *sp)
                                             : rnd_colormap(hh > lo ? 0.85 * (ee - lo) / (hh - lo) : 0));
             if (e == 0)
                 rnd_series_set_width(se, 3);
-            if (u->model == SIM_REDUCED)
-                rnd_series_set_dash(se, RND_DASH_DASHED);
+            model_look(se, u->model, LOOK_DASH, 0);
             tmax = fmax(tmax, run_tmax(sp, t));
         }
         if (isfinite(tmax))

@@ -6,8 +6,9 @@
  * res() is the residual, roots() the branch switches at a = c.
  *
  * Both models read their parameters and input from a mdl_ctx passed as
- * user_data; the context also holds the reduced model's branch state, so a
- * context belongs to one integration at a time.
+ * user_data; the context also holds the model's own state (the reduced
+ * model's branches, model_reduced.h), so a context belongs to one
+ * integration at a time.  mdl_ctx_init() makes one for a model.
  *
  * Callbacks return 0 on success, > 0 for a state they cannot evaluate (the
  * solver then retries with a smaller step), never < 0. */
@@ -33,10 +34,9 @@ typedef struct mdl_ctx {
      * next piece's value there, a first-order error in the last step.  So
      * the models read the input at tin, and the integrator sets it. */
     double tin;
-    /* Reduced model branch state, per muscle (see model_reduced.c):
-     * active: a > c, the cube-root branch; tlin: linear tendon (Ft >= Ftc);
-     * preg: passive-muscle region (0 slack, 1 exponential, 2 linear). */
-    int active[2], tlin[2], preg[2];
+    /* The model's private state (state_new below), NULL for a model
+     * without; owned by the context (mdl_ctx_release). */
+    void *state;
 } mdl_ctx;
 
 typedef struct mdl_model {
@@ -45,10 +45,16 @@ typedef struct mdl_model {
     int ndiff;   /* of which differential; the first ndiff entries */
     int is_dae;
     const char *const *names;
+    /* Optional: the model's private state for one integration, allocated
+     * and set to its starting value (NULL: out of memory), and freed
+     * (accepts NULL).  Only the model reads it, through ctx->state. */
+    void *(*state_new)(void);
+    void (*state_free)(void *state);
     int ift[2]; /* indices of Ft1 and Ft2 in the state (theta, dtheta are 0, 1) */
     /* Initial state of spec 4.15 / 5.27, or the resting state from
      * equilibrium (lm, Ft at activation a0) when rest != NULL:
-     * rest = {lm, Ft} of either muscle at rest (theta 0 by symmetry). */
+     * rest = {lm, Ft} of either muscle at rest (theta 0 by symmetry).
+     * Reads ctx->p only: ctx->state may be NULL here. */
     void (*initial)(const mdl_ctx *ctx, const double rest[2], double *y);
     /* ODE form */
     int (*rhs)(double t, N_Vector y, N_Vector ydot, void *user_data);
@@ -98,5 +104,12 @@ typedef struct mdl_model {
 
 extern const mdl_model mdl_complete;
 extern const mdl_model mdl_reduced;
+
+/* A context for integrating m with parameters p and input u (both
+ * borrowed, they must outlive it), tin 0 and m's private state.  Returns 0,
+ * or -1 when the state cannot be allocated.  Release with
+ * mdl_ctx_release(), which accepts a context whose init failed. */
+int mdl_ctx_init(mdl_ctx *ctx, const mdl_model *m, const prm_values *p, const inp_pulse *u);
+void mdl_ctx_release(mdl_ctx *ctx, const mdl_model *m);
 
 #endif

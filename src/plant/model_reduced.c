@@ -21,13 +21,13 @@
  * algebraic variables are left out of the local error test (they are a
  * cube root of a force residual and cannot be resolved to the force's
  * tolerance).  The branch of each muscle is not decided inside the residual
- * (that would make Newton flip between branches); it is state held in the
- * context, switched at the roots a - c = 0, where the integrator stops and
- * restarts from a consistent state.  The same holds for the kinks of the
- * curves: with Table 4.1 as printed, lt(Ft) jumps by 8e-6 cm at Ftc and
- * Fpe by 0.02 gt at lmc (spec section 2's residuals).  Tiny, but u is a cube
- * root of a force residual near zero, so such a jump moves u by a lot and
- * IDA crawls over it (measured: stuck at t = 32 ms, the agonist tendon at
+ * (that would make Newton flip between branches); it is the model's own
+ * state in the context (model_reduced.h), switched at the roots a - c = 0,
+ * where the integrator stops and restarts from a consistent state.  The
+ * same holds for the kinks of the curves: with Table 4.1 as printed, lt(Ft)
+ * jumps by 8e-6 cm at Ftc and Fpe by 0.02 gt at lmc (spec section 2's
+ * residuals).  Tiny, but u is a cube root of a force residual near zero,
+ * so such a jump moves u by a lot and IDA crawls over it (measured: stuck at t = 32 ms, the agonist tendon at
  * Ftc).  The tendon branch (Ft >= Ftc) and passive-muscle region (lms, lmc)
  * are therefore branch state too, switched at their own roots.
  *
@@ -44,13 +44,28 @@
  * Unknowns y = [theta, dtheta, Ft1, Ft2, a1, a2, u1, u2]. */
 #include "plant/curves.h"
 #include "plant/model.h"
+#include "plant/model_reduced.h"
 #include "plant/traj.h"
 
 #include <math.h>
+#include <stdlib.h>
 
 enum { TH, W, F1, F2, A1, A2, U1, U2 };
 
 static const char *const names[] = {"theta", "dtheta", "Ft1", "Ft2", "a1", "a2", "u1", "u2"};
+
+/* The branch state of the context (model_reduced.h). */
+#define BR(ctx) ((mdl_reduced_state *)(ctx)->state)
+
+static void *state_new(void)
+{
+    mdl_reduced_state *b = malloc(sizeof *b);
+    if (b)
+        *b = (mdl_reduced_state){{1, 1}, {0, 0}, {1, 1}};
+    return b;
+}
+
+static void state_free(void *state) { free(state); }
 
 /* Path length of muscle m: ltmp -/+ theta/G (convention 2). */
 static double path_length(const prm_values *p, int m, double theta)
@@ -61,7 +76,7 @@ static double path_length(const prm_values *p, int m, double theta)
 /* Muscle length on the current tendon branch. */
 static double muscle_length(const mdl_ctx *ctx, int m, const double *y)
 {
-    return path_length(ctx->p, m, y[TH]) - crv_lt_branch(ctx->p, y[F1 + m], ctx->tlin[m]);
+    return path_length(ctx->p, m, y[TH]) - crv_lt_branch(ctx->p, y[F1 + m], BR(ctx)->tlin[m]);
 }
 
 static void init_branches(mdl_ctx *ctx, double t, const double *y)
@@ -69,9 +84,9 @@ static void init_branches(mdl_ctx *ctx, double t, const double *y)
     (void)t;
     const prm_values *p = ctx->p;
     for (int m = 0; m < 2; m++) {
-        ctx->active[m] = y[A1 + m] > p->c;
-        ctx->tlin[m] = crv_tendon_linear(p, y[F1 + m]);
-        ctx->preg[m] = crv_fpe_region(p, muscle_length(ctx, m, y));
+        BR(ctx)->active[m] = y[A1 + m] > p->c;
+        BR(ctx)->tlin[m] = crv_tendon_linear(p, y[F1 + m]);
+        BR(ctx)->preg[m] = crv_fpe_region(p, muscle_length(ctx, m, y));
     }
 }
 
@@ -81,14 +96,14 @@ static double solve_u(const mdl_ctx *ctx, int m, const double *y)
     const prm_values *p = ctx->p;
     double ft = y[F1 + m], a = y[A1 + m];
     double lm = muscle_length(ctx, m, y);
-    if (ctx->active[m]) {
+    if (BR(ctx)->active[m]) {
         double den = a * p->Fmax * crv_fl(p, lm);
-        return den > 0 ? cbrt((ft - crv_fpe_branch(p, lm, ctx->preg[m])) / den - 1.0) : 0.0;
+        return den > 0 ? cbrt((ft - crv_fpe_branch(p, lm, BR(ctx)->preg[m])) / den - 1.0) : 0.0;
     }
-    double kt = crv_kt_branch(p, ft, ctx->tlin[m]);
+    double kt = crv_kt_branch(p, ft, BR(ctx)->tlin[m]);
     double s = m == 0 ? -1.0 : 1.0;
     return s * kt * y[W] * p->G /
-           ((crv_dfpe_branch(p, lm, ctx->preg[m]) + p->G * kt) * p->Vmax);
+           ((crv_dfpe_branch(p, lm, BR(ctx)->preg[m]) + p->G * kt) * p->Vmax);
 }
 
 static void derivatives(const mdl_ctx *ctx, double t, const double *y, double *yp)
@@ -98,8 +113,8 @@ static void derivatives(const mdl_ctx *ctx, double t, const double *y, double *y
     double tau = inp_tau(ctx->u, ctx->tin);
     yp[TH] = y[W];
     yp[W] = (y[F1] - y[F2] - p->Bg_red_eff * y[W] - p->Kg * y[TH]) / p->Jg;
-    yp[F1] = crv_kt_branch(p, y[F1], ctx->tlin[0]) * (-y[W] - p->Vmax * y[U1]);
-    yp[F2] = crv_kt_branch(p, y[F2], ctx->tlin[1]) * (y[W] - p->Vmax * y[U2]);
+    yp[F1] = crv_kt_branch(p, y[F1], BR(ctx)->tlin[0]) * (-y[W] - p->Vmax * y[U1]);
+    yp[F2] = crv_kt_branch(p, y[F2], BR(ctx)->tlin[1]) * (y[W] - p->Vmax * y[U2]);
     yp[A1] = (inp_n(ctx->u, 0, ctx->tin) - y[A1]) / tau;
     yp[A2] = (inp_n(ctx->u, 1, ctx->tin) - y[A2]) / tau;
     yp[U1] = 0.0; /* unknown; IDA's first corrector fixes the predictor */
@@ -122,7 +137,7 @@ static double slowest(const mdl_ctx *ctx, const double *y)
 {
     double v = INFINITY;
     for (int m = 0; m < 2; m++)
-        if (ctx->active[m])
+        if (BR(ctx)->active[m])
             v = fmin(v, fabs(y[U1 + m]));
     return v;
 }
@@ -168,15 +183,15 @@ static int res(double t, N_Vector yv, N_Vector ypv, N_Vector rv, void *user_data
     for (int m = 0; m < 2; m++) {
         double ft = y[F1 + m], a = y[A1 + m], u = y[U1 + m];
         double lm = muscle_length(ctx, m, y);
-        if (ctx->active[m]) {
+        if (BR(ctx)->active[m]) {
             double fl = crv_fl(p, lm);
             if (fl <= 0.0)
                 return 1; /* muscle outside its force-length range: shrink the step */
             r[U1 + m] =
-                a * p->Fmax * fl * (1.0 + u * u * u) + crv_fpe_branch(p, lm, ctx->preg[m]) - ft;
+                a * p->Fmax * fl * (1.0 + u * u * u) + crv_fpe_branch(p, lm, BR(ctx)->preg[m]) - ft;
         } else {
-            double kt = crv_kt_branch(p, ft, ctx->tlin[m]), s = m == 0 ? 1.0 : -1.0;
-            r[U1 + m] = (crv_dfpe_branch(p, lm, ctx->preg[m]) + p->G * kt) * (p->Vmax / p->G) * u +
+            double kt = crv_kt_branch(p, ft, BR(ctx)->tlin[m]), s = m == 0 ? 1.0 : -1.0;
+            r[U1 + m] = (crv_dfpe_branch(p, lm, BR(ctx)->preg[m]) + p->G * kt) * (p->Vmax / p->G) * u +
                         s * kt * y[W];
         }
     }
@@ -210,9 +225,9 @@ static int roots(double t, N_Vector yv, N_Vector ypv, double *g, void *user_data
     const double *y = N_VGetArrayPointer(yv);
     for (int m = 0; m < 2; m++) {
         double lm = muscle_length(ctx, m, y);
-        double sf = ctx->tlin[m] ? -1.0 : 1.0;   /* leave the linear branch below Ftc */
-        double ss = ctx->preg[m] >= 1 ? -1.0 : 1.0; /* the lms knee */
-        double sc = ctx->preg[m] == 2 ? -1.0 : 1.0; /* the lmc knee */
+        double sf = BR(ctx)->tlin[m] ? -1.0 : 1.0;   /* leave the linear branch below Ftc */
+        double ss = BR(ctx)->preg[m] >= 1 ? -1.0 : 1.0; /* the lms knee */
+        double sc = BR(ctx)->preg[m] == 2 ? -1.0 : 1.0; /* the lmc knee */
         g[4 * m + 0] = y[A1 + m] - p->c; /* a is smooth whatever the branch */
         g[4 * m + 1] = y[F1 + m] - p->Ftc * (1.0 + sf * HYST);
         g[4 * m + 2] = lm - p->lms * (1.0 + ss * HYST);
@@ -227,13 +242,13 @@ static void switch_branch(mdl_ctx *ctx, const int *found)
     for (int m = 0; m < 2; m++) {
         const int *f = found + 4 * m;
         if (f[0])
-            ctx->active[m] = f[0] > 0;
+            BR(ctx)->active[m] = f[0] > 0;
         if (f[1])
-            ctx->tlin[m] = f[1] > 0;
+            BR(ctx)->tlin[m] = f[1] > 0;
         if (f[2])
-            ctx->preg[m] = f[2] > 0 ? 1 : 0;
+            BR(ctx)->preg[m] = f[2] > 0 ? 1 : 0;
         if (f[3])
-            ctx->preg[m] = f[3] > 0 ? 2 : 1;
+            BR(ctx)->preg[m] = f[3] > 0 ? 2 : 1;
     }
 }
 
@@ -259,18 +274,18 @@ static int fix_branches(mdl_ctx *ctx, const double *y)
     int fixed = 0;
     for (int m = 0; m < 2; m++) {
         double a = y[A1 + m], ft = y[F1 + m], ea = 1e-9 * fmax(p->c, 1e-3);
-        if (ctx->active[m] ? a < p->c - ea : a > p->c + ea) {
-            ctx->active[m] = !ctx->active[m];
+        if (BR(ctx)->active[m] ? a < p->c - ea : a > p->c + ea) {
+            BR(ctx)->active[m] = !BR(ctx)->active[m];
             fixed++;
         }
-        if (ctx->tlin[m] ? ft < p->Ftc * (1 - band) : ft > p->Ftc * (1 + band)) {
-            ctx->tlin[m] = !ctx->tlin[m];
+        if (BR(ctx)->tlin[m] ? ft < p->Ftc * (1 - band) : ft > p->Ftc * (1 + band)) {
+            BR(ctx)->tlin[m] = !BR(ctx)->tlin[m];
             fixed++;
         }
         double lm = muscle_length(ctx, m, y);
         int lo = crv_fpe_region(p, lm - band * p->lmc), hi = crv_fpe_region(p, lm + band * p->lmc);
-        if (ctx->preg[m] < lo || ctx->preg[m] > hi) {
-            ctx->preg[m] = crv_fpe_region(p, lm);
+        if (BR(ctx)->preg[m] < lo || BR(ctx)->preg[m] > hi) {
+            BR(ctx)->preg[m] = crv_fpe_region(p, lm);
             fixed++;
         }
     }
@@ -287,7 +302,7 @@ static void outputs(const mdl_ctx *ctx, double t, const double *y, double *row)
         row[TRJ_LM1 + 2 * m] = lm;
         row[TRJ_DLM1 + 2 * m] = crv_vmuscle(p, u);
         row[TRJ_FACT1 + m] = a * p->Fmax * crv_fl(p, lm) * crv_fv(u);
-        row[TRJ_FPE1 + m] = crv_fpe_branch(p, lm, ctx->preg[m]);
+        row[TRJ_FPE1 + m] = crv_fpe_branch(p, lm, BR(ctx)->preg[m]);
     }
     row[TRJ_T] = t;
     row[TRJ_THETA] = y[TH];
@@ -306,6 +321,8 @@ const mdl_model mdl_reduced = {
     .ndiff = 6,
     .is_dae = 1,
     .names = names,
+    .state_new = state_new,
+    .state_free = state_free,
     .ift = {F1, F2},
     .initial = initial,
     .res = res,
