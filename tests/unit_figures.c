@@ -7,6 +7,7 @@
 
 #include "check.h"
 #include "out/figures.h"
+#include "out/fig_impl.h"
 
 /* The LeakSanitizer suppression of OSMesa's own state is in gl_osmesa.c. */
 
@@ -194,8 +195,54 @@ static void test_metric_names(void)
     }
 }
 
+/* The kind table covers every kind: each row has options, a check and a
+ * draw function, names are unique and found by fig_kind_find (the one list
+ * fig_validate accepts: any other name is refused), the trajectory flag is
+ * what fig_needs_trajectories reports, and test_render's study draws every
+ * row. */
+static void test_kind_table(void)
+{
+    char gerr[1024];
+    study *all = NULL;
+    CHECK(study_load_string("good.yaml", good, sizeof good - 1, 0, &all, gerr, sizeof gerr) == 0,
+          "load: %s", gerr);
+    CHECK(fig_nkinds > 0 && fig_kind_name(fig_nkinds) == NULL, "%zu kinds", fig_nkinds);
+    for (size_t k = 0; k < fig_nkinds; k++) {
+        const fig_kind *row = &fig_kinds[k];
+        CHECK(row->name && row->name[0], "row %zu has a name", k);
+        CHECK(row->options && row->check && row->draw, "%s: options, check and draw", row->name);
+        CHECK(fig_kind_find(row->name) == row && !strcmp(fig_kind_name(k), row->name),
+              "%s found at its row", row->name);
+        for (size_t q = 0; q < k; q++)
+            CHECK(strcmp(fig_kinds[q].name, row->name), "%s listed twice", row->name);
+        /* a study with this kind alone: known, and keeps trajectories iff drawn from them */
+        char text[512], err[1024];
+        study *s = NULL;
+        snprintf(text, sizeof text,
+                 "name: k\ntitle: k\nsweep:\n  grid:\n    input.amplitude: [5, 10]\n"
+                 "outputs:\n  figures:\n    - {kind: %s, name: a}\n", row->name);
+        if (study_load_string("k.yaml", text, strlen(text), 0, &s, err, sizeof err) != 0) {
+            CHECK(0, "load %s: %s", row->name, err);
+            continue;
+        }
+        err[0] = 0;
+        fig_validate(s, err, sizeof err);
+        CHECK(!strstr(err, "unknown figure kind"), "%s is a kind: %s", row->name, err);
+        CHECK(fig_needs_trajectories(s) == row->needs_trajectories, "%s: needs trajectories %d",
+              row->name, row->needs_trajectories);
+        study_free(s);
+        int drawn = 0;
+        for (size_t i = 0; all && i < all->nfigures; i++)
+            drawn |= !strcmp(all->figures[i].kind, row->name);
+        CHECK(drawn, "test_render draws a '%s' figure", row->name);
+    }
+    study_free(all);
+    CHECK(fig_kind_find("trajectories") == NULL && fig_kind_find("") == NULL, "not kinds");
+}
+
 int main(void)
 {
+    test_kind_table();
     test_metric_names();
     test_validate();
     test_render();

@@ -1,5 +1,6 @@
 /* figures.c - the figure kinds (see figures.h for the option schema). */
 #include "out/figures.h"
+#include "out/fig_impl.h"
 
 #include <ctype.h>
 #include <errno.h>
@@ -8,59 +9,27 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
 
 #include "plant/curves.h"
+#include "util/util.h"
 
 #define FIG_NAN ((double)NAN)
 
 /* ---- kinds and their options ------------------------------------------- */
 
-enum {
-    K_TRAJECTORY, K_VELOCITY, K_PHASE, K_FORCE, K_ACTIVATION, K_OVERLAY, K_FOUR,
-    K_METRIC, K_SENS, K_CURVES, K_GLISSADE, K_NKINDS
-};
-
-static const char *const kind_names[K_NKINDS] = {
-    "trajectory", "velocity", "phase", "force", "activation", "overlay", "four-panel",
-    "metric", "sensitivity", "curves", "glissade"};
-
 /* Options each kind accepts, NULL-terminated (title is the parser's). */
 #define RUN_OPTS "select", "model", "width", "height", "scale", "t_max"
-static const char *const opts_traj[] = {RUN_OPTS, NULL};
-static const char *const opts_overlay[] = {RUN_OPTS, "y", NULL};
-static const char *const opts_metric[] = {"select", "model", "width", "height", "scale", "x", "y",
+const char *const fig_opts_runs[] = {RUN_OPTS, NULL};
+const char *const fig_opts_overlay[] = {RUN_OPTS, "y", NULL};
+const char *const fig_opts_metric[] = {"select", "model", "width", "height", "scale", "x", "y",
                                           "reference", NULL};
-static const char *const opts_sens[] = {"select", "model", "width", "height", "scale", "x", "y",
+const char *const fig_opts_sens[] = {"select", "model", "width", "height", "scale", "x", "y",
                                         NULL};
-static const char *const opts_curves[] = {"which", "width", "height", "scale", NULL};
-
-static const char *const *kind_opts(int k)
-{
-    switch (k) {
-    case K_OVERLAY: return opts_overlay;
-    case K_METRIC: return opts_metric;
-    case K_SENS: return opts_sens;
-    case K_CURVES: return opts_curves;
-    default: return opts_traj;
-    }
-}
-
-static int kind_find(const char *name)
-{
-    for (int k = 0; k < K_NKINDS; k++)
-        if (!strcmp(name, kind_names[k]))
-            return k;
-    return -1;
-}
-
-static int kind_needs_traj(int k) { return k != K_METRIC && k != K_SENS && k != K_CURVES; }
+const char *const fig_opts_curves[] = {"which", "width", "height", "scale", NULL};
 
 /* The figure metrics: the columns of sim.h's SIM_METRICS with an axis
  * label, those read off the solution first, then the settings echoed
  * (pulse_width), the order the option messages list them in. */
-typedef sim_metric_info metric_info;
-
 static size_t figure_metrics(const metric_info **out)
 {
     size_t n = 0;
@@ -169,13 +138,6 @@ static void model_look(rnd_series *se, int m, unsigned what, double msize)
 }
 
 /* ---- option helpers ----------------------------------------------------- */
-
-typedef struct vctx { /* where errors go */
-    const study *s;
-    const study_figure *f;
-    char *err;
-    size_t errlen;
-} vctx;
 
 static int opt_fail(const vctx *v, const study_opt *o, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
@@ -353,20 +315,6 @@ static int job_selected(const study *s, const study_opt *sel, const study_job *j
     return 1;
 }
 
-/* Everything a figure's options say, checked. */
-typedef struct fig_spec {
-    int kind;
-    const study_opt *select;
-    unsigned models;
-    double width, height, scale, t_max;
-    int ycol;                        /* overlay */
-    const metric_info *y[SIM_NMETRICS]; /* metric, sensitivity */
-    size_t ny;
-    int xaxis;                       /* metric, sensitivity: swept index */
-    int reference;                   /* metric: main-sequence */
-    const char *which;               /* curves */
-} fig_spec;
-
 static int parse_y_metrics(const vctx *v, fig_spec *sp, int required)
 {
     const study_opt *o = study_figure_opt(v->f, "y");
@@ -397,6 +345,183 @@ static int parse_y_metrics(const vctx *v, fig_spec *sp, int required)
     return 0;
 }
 
+/* select and model: the options of every kind that draws runs. */
+static int check_select_models(const vctx *v, fig_spec *sp)
+{
+    int rc;
+    if ((rc = check_select(v, &sp->select)) < 0 || (rc = opt_models(v, &sp->models)) < 0)
+        return rc;
+    return 0;
+}
+
+/* The selection against the jobs: something must be left; *njobs (when
+ * not NULL) gets how many. */
+static int check_selection(const vctx *v, const fig_spec *sp, size_t *njobs)
+{
+    const study *s = v->s;
+    size_t n = 0;
+    for (size_t j = 0; j < s->njobs; j++)
+        n += (size_t)job_selected(s, sp->select, &s->jobs[j]);
+    if (!n)
+        return opt_fail(v, sp->select, "selects no job of the study");
+    if (njobs)
+        *njobs = n;
+    return 0;
+}
+
+/* trajectory, velocity, phase, force, activation: runs, nothing else. */
+int fig_check_runs(const vctx *v, fig_spec *sp)
+{
+    int rc = check_select_models(v, sp);
+    return rc < 0 ? rc : check_selection(v, sp, NULL);
+}
+
+int fig_check_overlay(const vctx *v, fig_spec *sp)
+{
+    int rc;
+    if ((rc = check_select_models(v, sp)) < 0)
+        return rc;
+    const study_opt *o = study_figure_opt(v->f, "y");
+    if (!o)
+        return opt_fail(v, NULL, "kind 'overlay' needs 'y: COLUMN' (theta, dtheta, Ft1, ...)");
+    if (o->type != STUDY_OPT_SCALAR || (sp->ycol = column_find(o->text)) < 0)
+        return opt_fail(v, o, "'%s' is not a trajectory column (theta, dtheta, lm1, dlm1, lm2, "
+                              "dlm2, Ft1, Ft2, a1, a2, n1, n2, Fact1, Fact2, Fpe1, Fpe2)",
+                        o->type == STUDY_OPT_SCALAR ? o->text : "?");
+    return check_selection(v, sp, NULL);
+}
+
+int fig_check_four(const vctx *v, fig_spec *sp)
+{
+    size_t njobs;
+    int rc;
+    if ((rc = check_select_models(v, sp)) < 0 || (rc = check_selection(v, sp, &njobs)) < 0)
+        return rc;
+    int nm = model_count(sp->models);
+    if (njobs != 1 || nm != 1)
+        return opt_fail(v, sp->select ? sp->select : study_figure_opt(v->f, "model"),
+                        "four-panel draws one run: select and model leave %zu job(s) x %d "
+                        "model(s)", njobs, nm);
+    return 0;
+}
+
+int fig_check_glissade(const vctx *v, fig_spec *sp)
+{
+    int rc;
+    if ((rc = check_select_models(v, sp)) < 0)
+        return rc;
+    /* its two panels sort the runs by which error is swept */
+    int swept = 0;
+    for (size_t k = 0; k < v->s->nswept; k++)
+        swept |= !strcmp(v->s->swept_paths[k], "input.width_error") ||
+                 !strcmp(v->s->swept_paths[k], "input.height_error");
+    if (!swept)
+        return opt_fail(v, NULL, "kind 'glissade' needs input.width_error or "
+                                 "input.height_error swept");
+    return check_selection(v, sp, NULL);
+}
+
+/* metric, sensitivity: one run per x value and model, so the other swept
+ * axes must be fixed by the selection. */
+static int check_unique_x(const vctx *v, const fig_spec *sp)
+{
+    const study *s = v->s;
+    for (size_t a = 0; a < s->njobs; a++) {
+        if (!job_selected(s, sp->select, &s->jobs[a]))
+            continue;
+        for (size_t b = a + 1; b < s->njobs; b++)
+            if (job_selected(s, sp->select, &s->jobs[b]) &&
+                !strcmp(s->jobs[a].swept_text[sp->xaxis], s->jobs[b].swept_text[sp->xaxis]))
+                return opt_fail(v, study_figure_opt(v->f, "x"),
+                                "jobs %s and %s have the same %s: fix the other swept "
+                                "settings with select",
+                                s->jobs[a].id, s->jobs[b].id, s->swept_paths[sp->xaxis]);
+    }
+    return 0;
+}
+
+/* metric, sensitivity: the runs, x (a swept path) and y (metrics). */
+static int check_x_y(const vctx *v, fig_spec *sp, int y_required)
+{
+    int rc;
+    if ((rc = check_select_models(v, sp)) < 0 || (rc = opt_swept(v, "x", 1, &sp->xaxis)) < 0 ||
+        (rc = parse_y_metrics(v, sp, y_required)) < 0)
+        return rc;
+    return 0;
+}
+
+int fig_check_metric(const vctx *v, fig_spec *sp)
+{
+    const study *s = v->s;
+    int rc;
+    if ((rc = check_x_y(v, sp, 1)) < 0)
+        return rc;
+    static const char *const refs[] = {"main-sequence", "none", NULL};
+    const char *r;
+    if ((rc = opt_word(v, "reference", refs, &r)) < 0)
+        return rc;
+    sp->reference = r && !strcmp(r, "main-sequence");
+    if (sp->reference && strcmp(s->swept_paths[sp->xaxis], "input.amplitude"))
+        return opt_fail(v, study_figure_opt(v->f, "reference"),
+                        "reference main-sequence needs x: input.amplitude");
+    /* a metric is plotted against numbers: words (matched, thesis) have no place */
+    for (size_t j = 0; j < s->njobs; j++)
+        if (isnan(s->jobs[j].swept_value[sp->xaxis]) && job_selected(s, sp->select, &s->jobs[j]))
+            return opt_fail(v, study_figure_opt(v->f, "x"),
+                            "x: %s takes the word '%s' in job %s: a metric needs numbers "
+                            "(select the numeric jobs)",
+                            s->swept_paths[sp->xaxis], s->jobs[j].swept_text[sp->xaxis],
+                            s->jobs[j].id);
+    if ((rc = check_selection(v, sp, NULL)) < 0)
+        return rc;
+    return check_unique_x(v, sp);
+}
+
+int fig_check_sens(const vctx *v, fig_spec *sp)
+{
+    const study *s = v->s;
+    int rc;
+    if ((rc = check_x_y(v, sp, 0)) < 0)
+        return rc;
+    if (sp->ny == 0) {
+        sp->y[0] = metric_find("peak_velocity");
+        sp->y[1] = metric_find("duration");
+        sp->y[2] = metric_find("overshoot");
+        sp->ny = 3;
+    }
+    if ((rc = check_selection(v, sp, NULL)) < 0 || (rc = check_unique_x(v, sp)) < 0)
+        return rc;
+    for (size_t a = 0; a < s->njobs; a++)
+        if (job_selected(s, sp->select, &s->jobs[a]) && !(s->jobs[a].swept_value[sp->xaxis] > 0))
+            return opt_fail(v, study_figure_opt(v->f, "x"),
+                            "sensitivity needs positive values of %s (job %s: %s)",
+                            s->swept_paths[sp->xaxis], s->jobs[a].id,
+                            s->jobs[a].swept_text[sp->xaxis]);
+    return 0;
+}
+
+int fig_check_curves(const vctx *v, fig_spec *sp)
+{
+    static const char *const which[] = {"force-length", "force-velocity", "tendon", "passive",
+                                        NULL};
+    int rc;
+    if ((rc = opt_word(v, "which", which, &sp->which)) < 0)
+        return rc;
+    if (!sp->which)
+        return opt_fail(v, NULL, "kind 'curves' needs 'which: force-length|force-velocity|"
+                                 "tendon|passive'");
+    return 0;
+}
+
+const fig_kind *fig_kind_find(const char *name)
+{
+    for (size_t k = 0; k < fig_nkinds; k++)
+        if (!strcmp(name, fig_kinds[k].name))
+            return &fig_kinds[k];
+    return NULL;
+}
+
+/* The options every kind shares, then the kind's own check. */
 static int parse_spec(const study *s, const study_figure *f, fig_spec *sp, char *err,
                       size_t errlen)
 {
@@ -405,13 +530,16 @@ static int parse_spec(const study *s, const study_figure *f, fig_spec *sp, char 
     memset(sp, 0, sizeof *sp);
     sp->width = sp->height = sp->scale = sp->t_max = FIG_NAN;
     sp->xaxis = -1;
-    if ((sp->kind = kind_find(f->kind)) < 0) {
+    if (!(sp->kind = fig_kind_find(f->kind))) {
+        const char *names[64];
         char near[256];
-        prm_suggest_from(f->kind, kind_names, K_NKINDS, near, sizeof near);
+        for (size_t k = 0; k < fig_nkinds && k < 64; k++)
+            names[k] = fig_kinds[k].name;
+        prm_suggest_from(f->kind, names, fig_nkinds < 64 ? fig_nkinds : 64, near, sizeof near);
         return opt_fail(&v, NULL, "unknown figure kind '%s' (did you mean %s?)", f->kind, near);
     }
     /* unknown options first, with suggestions */
-    const char *const *allowed = kind_opts(sp->kind);
+    const char *const *allowed = sp->kind->options;
     size_t nallowed = 0;
     while (allowed[nallowed])
         nallowed++;
@@ -431,104 +559,7 @@ static int parse_spec(const study *s, const study_figure *f, fig_spec *sp, char 
         (rc = opt_number(&v, "scale", 0.1, 8, &sp->scale)) < 0 ||
         (rc = opt_number(&v, "t_max", 1e-6, 1e6, &sp->t_max)) < 0)
         return rc;
-    if (sp->kind == K_CURVES) {
-        static const char *const which[] = {"force-length", "force-velocity", "tendon", "passive",
-                                            NULL};
-        if ((rc = opt_word(&v, "which", which, &sp->which)) < 0)
-            return rc;
-        if (!sp->which)
-            return opt_fail(&v, NULL, "kind 'curves' needs 'which: force-length|force-velocity|"
-                                      "tendon|passive'");
-        return 0;
-    }
-    if ((rc = check_select(&v, &sp->select)) < 0 || (rc = opt_models(&v, &sp->models)) < 0)
-        return rc;
-    if (sp->kind == K_OVERLAY) {
-        const study_opt *o = study_figure_opt(f, "y");
-        if (!o)
-            return opt_fail(&v, NULL, "kind 'overlay' needs 'y: COLUMN' (theta, dtheta, Ft1, ...)");
-        if (o->type != STUDY_OPT_SCALAR || (sp->ycol = column_find(o->text)) < 0)
-            return opt_fail(&v, o, "'%s' is not a trajectory column (theta, dtheta, lm1, dlm1, lm2, "
-                                   "dlm2, Ft1, Ft2, a1, a2, n1, n2, Fact1, Fact2, Fpe1, Fpe2)",
-                            o->type == STUDY_OPT_SCALAR ? o->text : "?");
-    }
-    if (sp->kind == K_METRIC || sp->kind == K_SENS) {
-        if ((rc = opt_swept(&v, "x", 1, &sp->xaxis)) < 0 ||
-            (rc = parse_y_metrics(&v, sp, sp->kind == K_METRIC)) < 0)
-            return rc;
-        if (sp->kind == K_SENS && sp->ny == 0) {
-            sp->y[0] = metric_find("peak_velocity");
-            sp->y[1] = metric_find("duration");
-            sp->y[2] = metric_find("overshoot");
-            sp->ny = 3;
-        }
-    }
-    if (sp->kind == K_METRIC) {
-        static const char *const refs[] = {"main-sequence", "none", NULL};
-        const char *r;
-        if ((rc = opt_word(&v, "reference", refs, &r)) < 0)
-            return rc;
-        sp->reference = r && !strcmp(r, "main-sequence");
-        if (sp->reference && strcmp(s->swept_paths[sp->xaxis], "input.amplitude"))
-            return opt_fail(&v, study_figure_opt(f, "reference"),
-                            "reference main-sequence needs x: input.amplitude");
-    }
-    if (sp->kind == K_GLISSADE) {
-        /* its two panels sort the runs by which error is swept */
-        int swept = 0;
-        for (size_t k = 0; k < s->nswept; k++)
-            swept |= !strcmp(s->swept_paths[k], "input.width_error") ||
-                     !strcmp(s->swept_paths[k], "input.height_error");
-        if (!swept)
-            return opt_fail(&v, NULL, "kind 'glissade' needs input.width_error or "
-                                      "input.height_error swept");
-    }
-    if (sp->kind == K_METRIC)
-        /* a metric is plotted against numbers: words (matched, thesis) have no place */
-        for (size_t j = 0; j < s->njobs; j++)
-            if (isnan(s->jobs[j].swept_value[sp->xaxis]) &&
-                job_selected(s, sp->select, &s->jobs[j]))
-                return opt_fail(&v, study_figure_opt(f, "x"),
-                                "x: %s takes the word '%s' in job %s: a metric needs numbers "
-                                "(select the numeric jobs)",
-                                s->swept_paths[sp->xaxis], s->jobs[j].swept_text[sp->xaxis],
-                                s->jobs[j].id);
-    /* the selection against the jobs: something must be left */
-    size_t njobs = 0;
-    for (size_t j = 0; j < s->njobs; j++)
-        njobs += (size_t)job_selected(s, sp->select, &s->jobs[j]);
-    if (!njobs)
-        return opt_fail(&v, sp->select, "selects no job of the study");
-    if (sp->kind == K_FOUR) {
-        int nm = model_count(sp->models);
-        if (njobs != 1 || nm != 1)
-            return opt_fail(&v, sp->select ? sp->select : study_figure_opt(f, "model"),
-                            "four-panel draws one run: select and model leave %zu job(s) x %d "
-                            "model(s)", njobs, nm);
-    }
-    if (sp->kind == K_METRIC || sp->kind == K_SENS) {
-        /* one run per x value and model: the other swept axes must be fixed */
-        for (size_t a = 0; a < s->njobs; a++) {
-            if (!job_selected(s, sp->select, &s->jobs[a]))
-                continue;
-            for (size_t b = a + 1; b < s->njobs; b++)
-                if (job_selected(s, sp->select, &s->jobs[b]) &&
-                    !strcmp(s->jobs[a].swept_text[sp->xaxis], s->jobs[b].swept_text[sp->xaxis]))
-                    return opt_fail(&v, study_figure_opt(f, "x"),
-                                    "jobs %s and %s have the same %s: fix the other swept "
-                                    "settings with select",
-                                    s->jobs[a].id, s->jobs[b].id, s->swept_paths[sp->xaxis]);
-        }
-        if (sp->kind == K_SENS)
-            for (size_t a = 0; a < s->njobs; a++)
-                if (job_selected(s, sp->select, &s->jobs[a]) &&
-                    !(s->jobs[a].swept_value[sp->xaxis] > 0))
-                    return opt_fail(&v, study_figure_opt(f, "x"),
-                                    "sensitivity needs positive values of %s (job %s: %s)",
-                                    s->swept_paths[sp->xaxis], s->jobs[a].id,
-                                    s->jobs[a].swept_text[sp->xaxis]);
-    }
-    return 0;
+    return sp->kind->check(&v, sp);
 }
 
 int fig_validate(const study *s, char *err, size_t errlen)
@@ -545,8 +576,8 @@ int fig_validate(const study *s, char *err, size_t errlen)
 int fig_needs_trajectories(const study *s)
 {
     for (size_t i = 0; i < s->nfigures; i++) {
-        int k = kind_find(s->figures[i].kind);
-        if (k >= 0 && kind_needs_traj(k))
+        const fig_kind *k = fig_kind_find(s->figures[i].kind);
+        if (k && k->needs_trajectories)
             return 1;
     }
     return 0;
@@ -566,18 +597,6 @@ const char *fig_strerror(int code)
 }
 
 /* ---- rendering helpers ------------------------------------------------- */
-
-typedef struct rctx { /* one render_study call */
-    rnd_ctx *ctx;
-    const study *s;
-    const fig_run *runs;
-    size_t nruns;
-    const trj_traj **traj; /* per run: kept or re-simulated */
-    trj_traj **own;        /* the re-simulated ones, freed at the end */
-    const char *figdir;
-    char *err;
-    size_t errlen;
-} rctx;
 
 /* Selected runs of the figure, in run order; only SIM_OK when ok_only. */
 static size_t select_runs(const rctx *r, const fig_spec *sp, size_t *idx, int ok_only)
@@ -752,6 +771,43 @@ static rnd_fig *new_fig(const fig_spec *sp, int rows, int cols, int w, int h)
     return f;
 }
 
+/* Sink of the PNG encoder: the open output file. */
+static int png_to_file(void *user, const void *data, size_t len)
+{
+    return fwrite(data, 1, len, user) == len ? 0 : -1;
+}
+
+/* Write len bytes (an encoder when text is NULL) to path through ut_out, so
+ * that a reader never sees part of a file. */
+static int write_file(rctx *r, const char *path, const char *text, size_t len,
+                      const rnd_png_meta *meta)
+{
+    ut_out o;
+    int rc = 0;
+    if (ut_out_open(&o, path) != 0) {
+        snprintf(r->err, r->errlen, "%s: cannot write: %s", path, strerror(errno));
+        return FIG_EIO;
+    }
+    if (text ? fwrite(text, 1, len, o.f) != len
+             : (rc = rnd_png_write(&r->canvas, meta, NULL, png_to_file, o.f)) < 0) {
+        int e = errno;
+        ut_out_abort(&o);
+        if (rc == RND_ENOMEM || (rc < 0 && rc != RND_EIO)) {
+            snprintf(r->err, r->errlen, "%s: %s", path, rnd_strerror(rc));
+            return rc == RND_ENOMEM ? FIG_ENOMEM : FIG_ERENDER;
+        }
+        snprintf(r->err, r->errlen, "%s: cannot write: %s", path, strerror(e));
+        errno = e;
+        return FIG_EIO;
+    }
+    if (ut_out_commit(&o) != 0) {
+        snprintf(r->err, r->errlen, "%s: cannot write: %s", path, strerror(errno));
+        return FIG_EIO;
+    }
+    return 0;
+}
+
+/* Render fig and write it as <figdir>/<name>.png, titled title. */
 static int write_fig(rctx *r, const study_figure *f, rnd_fig *fig, const char *title)
 {
     char path[4096];
@@ -759,13 +815,13 @@ static int write_fig(rctx *r, const study_figure *f, rnd_fig *fig, const char *t
     snprintf(path, sizeof path, "%s/%s.png", r->figdir, f->name);
     if (title)
         rnd_fig_set_title(fig, title);
-    int rc = rnd_fig_write_png(r->ctx, fig, path, &meta);
+    int rc = rnd_fig_render(r->ctx, fig, &r->canvas);
     if (rc < 0) {
         snprintf(r->err, r->errlen, "%s: figure '%s': %s: %s", path, f->name, rnd_strerror(rc),
                  rnd_ctx_errmsg(r->ctx));
         return rc == RND_ENOMEM ? FIG_ENOMEM : FIG_ERENDER;
     }
-    return 0;
+    return write_file(r, path, NULL, 0, &meta);
 }
 
 static double run_tmax(const fig_spec *sp, const trj_traj *t)
@@ -828,115 +884,142 @@ static void overlay_lines(rctx *r, const fig_spec *sp, const size_t *idx, size_t
 
 /* ---- the kinds --------------------------------------------------------- */
 
-static int draw_runs(rctx *r, const study_figure *f, const fig_spec *sp)
+/* The end of every draw function: the figure and the index freed, an out
+ * of memory said unless something more precise was. */
+static int draw_done(rctx *r, const study_figure *f, rnd_fig *fig, void *tmp, int rc)
 {
-    size_t *idx = malloc((r->nruns + 1) * sizeof *idx);
-    rnd_fig *fig = NULL;
-    int rc = FIG_ENOMEM;
-    if (!idx)
-        goto done;
-    size_t n = select_runs(r, sp, idx, 1);
-    int two = n > 1 && (sp->kind == K_FORCE || sp->kind == K_ACTIVATION);
-    fig = new_fig(sp, 1, two ? 2 : 1, two ? 1800 : 1200, two ? 750 : 900);
-    if (!fig)
-        goto done;
-    rnd_panel *p = rnd_fig_panel(fig, 0, 0), *q = two ? rnd_fig_panel(fig, 0, 1) : NULL;
-    const char *title = f->title;
-    char buf[256];
-    switch (sp->kind) {
-    case K_TRAJECTORY:
-    case K_VELOCITY:
-    case K_PHASE:
-    case K_OVERLAY: {
-        /* one quantity against another, every selected run overlaid */
-        int xc = sp->kind == K_PHASE ? TRJ_THETA : TRJ_T;
-        int yc = sp->kind == K_TRAJECTORY ? TRJ_THETA
-                 : sp->kind == K_OVERLAY  ? sp->ycol
-                                          : TRJ_DTHETA;
-        rnd_panel_set_xlabel(p, col_labels[xc]);
-        rnd_panel_set_ylabel(p, col_labels[yc]);
-        overlay_lines(r, sp, idx, n, p, xc, yc, RND_DASH_SOLID, NULL, 1);
-        if (!title) {
-            snprintf(buf, sizeof buf, "%s",
-                     sp->kind == K_TRAJECTORY ? "Eye position"
-                     : sp->kind == K_VELOCITY ? "Eye velocity"
-                     : sp->kind == K_PHASE    ? "Phase portrait"
-                                              : col_labels[yc]);
-            title = buf;
-        }
-        break;
-    }
-    case K_FORCE:
-    case K_ACTIVATION: {
-        int force = sp->kind == K_FORCE;
-        if (!title) title = force ? "Tendon forces" : "Innervation and activation";
-        if (!two) { /* one run: colour by muscle */
-            const trj_traj *t = n ? run_traj(r, idx[0]) : NULL;
-            rnd_panel_set_xlabel(p, col_labels[TRJ_T]);
-            rnd_panel_set_ylabel(p, force ? "Tendon force (gt)" : "Innervation n, activation a");
-            if (t) {
-                rnd_series *se;
-                if (force) {
-                    se = rnd_panel_line(p, &t->data[TRJ_T], &t->data[TRJ_FT1], t->n, TRJ_NCOL,
-                                        "agonist");
-                    rnd_series_set_color(se, RND_BLUE);
-                    se = rnd_panel_line(p, &t->data[TRJ_T], &t->data[TRJ_FT2], t->n, TRJ_NCOL,
-                                        "antagonist");
-                    rnd_series_set_color(se, RND_VERMILLION);
-                    rnd_series_set_dash(se, RND_DASH_DASHED);
-                } else {
-                    se = rnd_panel_line(p, &t->data[TRJ_T], &t->data[TRJ_N1], t->n, TRJ_NCOL,
-                                        "agonist innervation n1");
-                    rnd_series_set_color(se, RND_BLUE);
-                    rnd_series_set_width(se, 1.5);
-                    rnd_series_set_dash(se, RND_DASH_DASHED);
-                    se = rnd_panel_line(p, &t->data[TRJ_T], &t->data[TRJ_A1], t->n, TRJ_NCOL,
-                                        "agonist activation a1");
-                    rnd_series_set_color(se, RND_BLUE);
-                    se = rnd_panel_line(p, &t->data[TRJ_T], &t->data[TRJ_N2], t->n, TRJ_NCOL,
-                                        "antagonist innervation n2");
-                    rnd_series_set_color(se, RND_VERMILLION);
-                    rnd_series_set_width(se, 1.5);
-                    rnd_series_set_dash(se, RND_DASH_DASHED);
-                    se = rnd_panel_line(p, &t->data[TRJ_T], &t->data[TRJ_A2], t->n, TRJ_NCOL,
-                                        "antagonist activation a2");
-                    rnd_series_set_color(se, RND_VERMILLION);
-                    rnd_panel_set_yrange(p, -0.05, 1.1);
-                }
-                rnd_panel_set_xrange(p, 0, run_tmax(sp, t));
-                rnd_panel_set_legend(p, RND_LEGEND_UPPER_RIGHT);
-            }
-        } else {
-            rnd_panel_set_title(p, force ? "Agonist (Ft1)" : "Agonist: a1 solid, n1 dashed");
-            rnd_panel_set_title(q, force ? "Antagonist (Ft2)" : "Antagonist: a2 solid, n2 dashed");
-            rnd_panel_set_xlabel(p, col_labels[TRJ_T]);
-            rnd_panel_set_xlabel(q, col_labels[TRJ_T]);
-            rnd_panel_set_ylabel(p, force ? "Tendon force (gt)" : "Activation, innervation");
-            rnd_panel_set_ylabel(q, force ? "Tendon force (gt)" : "Activation, innervation");
-            overlay_lines(r, sp, idx, n, p, TRJ_T, force ? TRJ_FT1 : TRJ_A1, RND_DASH_SOLID,
-                          NULL, 1);
-            overlay_lines(r, sp, idx, n, q, TRJ_T, force ? TRJ_FT2 : TRJ_A2, RND_DASH_SOLID,
-                          NULL, 1);
-            if (!force) {
-                overlay_lines(r, sp, idx, n, p, TRJ_T, TRJ_N1, RND_DASH_DOTTED, NULL, 0);
-                overlay_lines(r, sp, idx, n, q, TRJ_T, TRJ_N2, RND_DASH_DOTTED, NULL, 0);
-            }
-        }
-        break;
-    }
-    default:
-        break;
-    }
-    rc = write_fig(r, f, fig, title);
-done:
     if (rc == FIG_ENOMEM && !r->err[0])
         snprintf(r->err, r->errlen, "figure '%s': out of memory", f->name);
     rnd_fig_free(fig);
-    free(idx);
+    free(tmp);
     return rc;
 }
 
-static int draw_four(rctx *r, const study_figure *f, const fig_spec *sp)
+/* The successful runs the figure selects (n of them, malloc'ed). */
+static size_t *selected_ok(const rctx *r, const fig_spec *sp, size_t *n)
+{
+    size_t *idx = malloc((r->nruns + 1) * sizeof *idx);
+    *n = idx ? select_runs(r, sp, idx, 1) : 0;
+    return idx;
+}
+
+/* One quantity against another, every selected run overlaid. */
+static int draw_xy(rctx *r, const study_figure *f, const fig_spec *sp, int xc, int yc,
+                   const char *title)
+{
+    size_t n;
+    size_t *idx = selected_ok(r, sp, &n);
+    rnd_fig *fig = idx ? new_fig(sp, 1, 1, 1200, 900) : NULL;
+    if (!fig)
+        return draw_done(r, f, fig, idx, FIG_ENOMEM);
+    rnd_panel *p = rnd_fig_panel(fig, 0, 0);
+    rnd_panel_set_xlabel(p, col_labels[xc]);
+    rnd_panel_set_ylabel(p, col_labels[yc]);
+    overlay_lines(r, sp, idx, n, p, xc, yc, RND_DASH_SOLID, NULL, 1);
+    return draw_done(r, f, fig, idx, write_fig(r, f, fig, f->title ? f->title : title));
+}
+
+int fig_draw_trajectory(rctx *r, const study_figure *f, const fig_spec *sp)
+{
+    return draw_xy(r, f, sp, TRJ_T, TRJ_THETA, "Eye position");
+}
+
+int fig_draw_velocity(rctx *r, const study_figure *f, const fig_spec *sp)
+{
+    return draw_xy(r, f, sp, TRJ_T, TRJ_DTHETA, "Eye velocity");
+}
+
+int fig_draw_phase(rctx *r, const study_figure *f, const fig_spec *sp)
+{
+    return draw_xy(r, f, sp, TRJ_THETA, TRJ_DTHETA, "Phase portrait");
+}
+
+int fig_draw_overlay(rctx *r, const study_figure *f, const fig_spec *sp)
+{
+    return draw_xy(r, f, sp, TRJ_T, sp->ycol, col_labels[sp->ycol]);
+}
+
+/* Both muscles of run t into p, agonist blue, antagonist vermillion: the
+ * tendon forces (force; the antagonist dashed) with labels lab[0], lab[1],
+ * or innervation (thin, dashed) and activation, labels n1, a1, n2, a2. */
+static void muscle_lines(rnd_panel *p, const trj_traj *t, int force, const char *const *lab)
+{
+    static const int fcols[] = {TRJ_FT1, TRJ_FT2}, acols[] = {TRJ_N1, TRJ_A1, TRJ_N2, TRJ_A2};
+    int nl = force ? 2 : 4;
+    for (int i = 0; i < nl; i++) {
+        int col = force ? fcols[i] : acols[i], antagonist = force ? i : i >= 2;
+        rnd_series *se = rnd_panel_line(p, &t->data[TRJ_T], &t->data[col], t->n, TRJ_NCOL, lab[i]);
+        rnd_series_set_color(se, antagonist ? RND_VERMILLION : RND_BLUE);
+        if (!force && i % 2 == 0) /* innervation */
+            rnd_series_set_width(se, 1.5);
+        if (force ? antagonist : i % 2 == 0)
+            rnd_series_set_dash(se, RND_DASH_DASHED);
+    }
+    if (!force)
+        rnd_panel_set_yrange(p, -0.05, 1.1);
+}
+
+/* One run: both muscles in one panel, coloured by muscle. */
+static void muscles_one(rctx *r, const fig_spec *sp, const size_t *idx, size_t n, rnd_panel *p,
+                        int force)
+{
+    static const char *const flab[] = {"agonist", "antagonist"};
+    static const char *const alab[] = {"agonist innervation n1", "agonist activation a1",
+                                       "antagonist innervation n2", "antagonist activation a2"};
+    const trj_traj *t = n ? run_traj(r, idx[0]) : NULL;
+    rnd_panel_set_xlabel(p, col_labels[TRJ_T]);
+    rnd_panel_set_ylabel(p, force ? "Tendon force (gt)" : "Innervation n, activation a");
+    if (!t)
+        return;
+    muscle_lines(p, t, force, force ? flab : alab);
+    rnd_panel_set_xrange(p, 0, run_tmax(sp, t));
+    rnd_panel_set_legend(p, RND_LEGEND_UPPER_RIGHT);
+}
+
+/* Tendon forces or innervation and activation: one run in one panel, or
+ * every selected run overlaid in a panel per muscle. */
+static int draw_muscles(rctx *r, const study_figure *f, const fig_spec *sp, int force)
+{
+    size_t n;
+    size_t *idx = selected_ok(r, sp, &n);
+    int two = n > 1;
+    rnd_fig *fig = idx ? new_fig(sp, 1, two ? 2 : 1, two ? 1800 : 1200, two ? 750 : 900) : NULL;
+    if (!fig)
+        return draw_done(r, f, fig, idx, FIG_ENOMEM);
+    rnd_panel *p = rnd_fig_panel(fig, 0, 0), *q = two ? rnd_fig_panel(fig, 0, 1) : NULL;
+    const char *title = f->title ? f->title
+                        : force  ? "Tendon forces"
+                                 : "Innervation and activation";
+    if (!two) {
+        muscles_one(r, sp, idx, n, p, force);
+        return draw_done(r, f, fig, idx, write_fig(r, f, fig, title));
+    }
+    rnd_panel_set_title(p, force ? "Agonist (Ft1)" : "Agonist: a1 solid, n1 dashed");
+    rnd_panel_set_title(q, force ? "Antagonist (Ft2)" : "Antagonist: a2 solid, n2 dashed");
+    rnd_panel_set_xlabel(p, col_labels[TRJ_T]);
+    rnd_panel_set_xlabel(q, col_labels[TRJ_T]);
+    rnd_panel_set_ylabel(p, force ? "Tendon force (gt)" : "Activation, innervation");
+    rnd_panel_set_ylabel(q, force ? "Tendon force (gt)" : "Activation, innervation");
+    overlay_lines(r, sp, idx, n, p, TRJ_T, force ? TRJ_FT1 : TRJ_A1, RND_DASH_SOLID, NULL, 1);
+    overlay_lines(r, sp, idx, n, q, TRJ_T, force ? TRJ_FT2 : TRJ_A2, RND_DASH_SOLID, NULL, 1);
+    if (!force) {
+        overlay_lines(r, sp, idx, n, p, TRJ_T, TRJ_N1, RND_DASH_DOTTED, NULL, 0);
+        overlay_lines(r, sp, idx, n, q, TRJ_T, TRJ_N2, RND_DASH_DOTTED, NULL, 0);
+    }
+    return draw_done(r, f, fig, idx, write_fig(r, f, fig, title));
+}
+
+int fig_draw_force(rctx *r, const study_figure *f, const fig_spec *sp)
+{
+    return draw_muscles(r, f, sp, 1);
+}
+
+int fig_draw_activation(rctx *r, const study_figure *f, const fig_spec *sp)
+{
+    return draw_muscles(r, f, sp, 0);
+}
+
+int fig_draw_four(rctx *r, const study_figure *f, const fig_spec *sp)
 {
     size_t idx[4];
     size_t n = 0;
@@ -988,24 +1071,11 @@ static int draw_four(rctx *r, const study_figure *f, const fig_spec *sp)
         rnd_panel_hline(p0, u->job->cfg.input.amplitude, "target");
         se = rnd_panel_line(p1, &t->data[TRJ_THETA], &t->data[TRJ_DTHETA], m, TRJ_NCOL, NULL);
         rnd_series_set_color(se, RND_BLUE);
-        se = rnd_panel_line(p2, T, &t->data[TRJ_FT1], m, TRJ_NCOL, "agonist");
-        rnd_series_set_color(se, RND_BLUE);
-        se = rnd_panel_line(p2, T, &t->data[TRJ_FT2], m, TRJ_NCOL, "antagonist");
-        rnd_series_set_color(se, RND_VERMILLION);
-        rnd_series_set_dash(se, RND_DASH_DASHED);
-        se = rnd_panel_line(p3, T, &t->data[TRJ_N1], m, TRJ_NCOL, "agonist n1");
-        rnd_series_set_color(se, RND_BLUE);
-        rnd_series_set_width(se, 1.5);
-        rnd_series_set_dash(se, RND_DASH_DASHED);
-        se = rnd_panel_line(p3, T, &t->data[TRJ_A1], m, TRJ_NCOL, "agonist a1");
-        rnd_series_set_color(se, RND_BLUE);
-        se = rnd_panel_line(p3, T, &t->data[TRJ_N2], m, TRJ_NCOL, "antagonist n2");
-        rnd_series_set_color(se, RND_VERMILLION);
-        rnd_series_set_width(se, 1.5);
-        rnd_series_set_dash(se, RND_DASH_DASHED);
-        se = rnd_panel_line(p3, T, &t->data[TRJ_A2], m, TRJ_NCOL, "antagonist a2");
-        rnd_series_set_color(se, RND_VERMILLION);
-        rnd_panel_set_yrange(p3, -0.05, 1.1);
+        static const char *const flab[] = {"agonist", "antagonist"};
+        static const char *const alab[] = {"agonist n1", "agonist a1", "antagonist n2",
+                                           "antagonist a2"};
+        muscle_lines(p2, t, 1, flab);
+        muscle_lines(p3, t, 0, alab);
         rnd_panel_set_xrange(p0, 0, tmax);
         rnd_panel_set_xrange(p2, 0, tmax);
         rnd_panel_set_xrange(p3, 0, tmax);
@@ -1022,11 +1092,12 @@ typedef struct series_xy {
     const fig_run **run;
 } series_xy;
 
-static int cmp_run_x_axis;
-static int cmp_run_x(const void *a, const void *b)
+/* qsort_r order of runs by their value of swept axis *axis. */
+static int cmp_run_x(const void *a, const void *b, void *axis)
 {
+    int k = *(const int *)axis;
     const fig_run *ra = *(const fig_run *const *)a, *rb = *(const fig_run *const *)b;
-    double xa = ra->job->swept_value[cmp_run_x_axis], xb = rb->job->swept_value[cmp_run_x_axis];
+    double xa = ra->job->swept_value[k], xb = rb->job->swept_value[k];
     return (xa > xb) - (xa < xb);
 }
 
@@ -1041,8 +1112,8 @@ static int collect_xy(const rctx *r, const fig_spec *sp, int model, series_xy *o
     for (size_t i = 0; i < r->nruns; i++)
         if (r->runs[i].model == model && job_selected(r->s, sp->select, r->runs[i].job))
             o->run[o->n++] = &r->runs[i];
-    cmp_run_x_axis = sp->xaxis;
-    qsort(o->run, o->n, sizeof *o->run, cmp_run_x);
+    int axis = sp->xaxis;
+    qsort_r(o->run, o->n, sizeof *o->run, cmp_run_x, &axis);
     for (size_t i = 0; i < o->n; i++)
         o->x[i] = o->run[i]->job->swept_value[sp->xaxis];
     return 0;
@@ -1078,7 +1149,7 @@ static void make_refs(refs *q, double lo, double hi)
     }
 }
 
-static int draw_metric(rctx *r, const study_figure *f, const fig_spec *sp)
+int fig_draw_metric(rctx *r, const study_figure *f, const fig_spec *sp)
 {
     series_xy xy[SIM_NMODELS];
     refs *q = NULL;
@@ -1172,28 +1243,6 @@ done:
     return rc;
 }
 
-/* Write text to dir/name atomically. */
-static int write_atomic(rctx *r, const char *path, const char *text, size_t len)
-{
-    char tmp[4200];
-    snprintf(tmp, sizeof tmp, "%s.tmp.%ld", path, (long)getpid());
-    FILE *fp = fopen(tmp, "wx"); /* exclusive: never through a file already there */
-    int ok = fp && fwrite(text, 1, len, fp) == len;
-    int e = errno;
-    if (fp && fclose(fp) != 0 && ok) /* closed on every path */
-        ok = 0, e = errno;
-    if (ok && rename(tmp, path) != 0)
-        ok = 0, e = errno;
-    if (!ok) {
-        snprintf(r->err, r->errlen, "%s: cannot write: %s", path, strerror(e));
-        if (fp)
-            remove(tmp);
-        errno = e;
-        return FIG_EIO;
-    }
-    return 0;
-}
-
 /* Growing text buffer for CSVs. */
 typedef struct sbuf {
     char *p;
@@ -1226,7 +1275,7 @@ static void sb_num(sbuf *b, double v)
     if (isfinite(v)) sb_printf(b, "%.9g", v);
 }
 
-static int draw_sens(rctx *r, const study_figure *f, const fig_spec *sp)
+int fig_draw_sens(rctx *r, const study_figure *f, const fig_spec *sp)
 {
     series_xy xy[SIM_NMODELS];
     double *coef[SIM_NMODELS] = {NULL, NULL};
@@ -1277,7 +1326,7 @@ static int draw_sens(rctx *r, const study_figure *f, const fig_spec *sp)
         goto done;
     char path[4096];
     snprintf(path, sizeof path, "%s/%s.csv", r->figdir, f->name);
-    if ((rc = write_atomic(r, path, csv.p, csv.n)) < 0)
+    if ((rc = write_file(r, path, csv.p, csv.n, NULL)) < 0)
         goto done;
     /* the CSV keeps the path's own units; the axis shows its label's (ms, %) */
     for (int m = 0; m < SIM_NMODELS; m++)
@@ -1323,7 +1372,7 @@ done:
 }
 
 #define NCURVE 400
-static int draw_curves(rctx *r, const study_figure *f, const fig_spec *sp)
+int fig_draw_curves(rctx *r, const study_figure *f, const fig_spec *sp)
 {
     const prm_values *p = &r->s->jobs[0].cfg.prm[SIM_COMPLETE];
     double *x = malloc(2 * NCURVE * sizeof *x), *y = x ? x + NCURVE : NULL;
@@ -1390,7 +1439,7 @@ done:
     return rc;
 }
 
-static int draw_glissade(rctx *r, const study_figure *f, const fig_spec *sp)
+int fig_draw_glissade(rctx *r, const study_figure *f, const fig_spec *sp)
 {
     size_t *idx = malloc((r->nruns + 1) * 2 * sizeof *idx);
     rnd_fig *fig = NULL;
@@ -1424,7 +1473,7 @@ static int draw_glissade(rctx *r, const study_figure *f, const fig_spec *sp)
         goto done;
     char path[4096];
     snprintf(path, sizeof path, "%s/%s.csv", r->figdir, f->name);
-    if ((rc = write_atomic(r, path, csv.p, csv.n)) < 0)
+    if ((rc = write_file(r, path, csv.p, csv.n, NULL)) < 0)
         goto done;
     rc = FIG_ENOMEM;
     if (!(fig = new_fig(sp, 1, 2, 1800, 800)))
@@ -1504,7 +1553,7 @@ int fig_render_study_ctx(rnd_ctx *ctx, const study *s, const fig_run *runs, size
         errlen = sizeof dummy;
     }
     err[0] = 0;
-    rctx r = {ctx, s, runs, nruns, NULL, NULL, figdir, err, errlen};
+    rctx r = {ctx, s, runs, nruns, NULL, NULL, figdir, err, errlen, {0}};
     int first = 0;
     r.traj = calloc(nruns + 1, sizeof *r.traj);
     r.own = calloc(nruns + 1, sizeof *r.own);
@@ -1527,16 +1576,8 @@ int fig_render_study_ctx(rnd_ctx *ctx, const study *s, const fig_run *runs, size
             r.errlen = sizeof msg;
         }
         int rc = parse_spec(s, f, &sp, r.err, r.errlen);
-        if (rc == 0) {
-            switch (sp.kind) {
-            case K_FOUR: rc = draw_four(&r, f, &sp); break;
-            case K_METRIC: rc = draw_metric(&r, f, &sp); break;
-            case K_SENS: rc = draw_sens(&r, f, &sp); break;
-            case K_CURVES: rc = draw_curves(&r, f, &sp); break;
-            case K_GLISSADE: rc = draw_glissade(&r, f, &sp); break;
-            default: rc = draw_runs(&r, f, &sp); break;
-            }
-        }
+        if (rc == 0)
+            rc = sp.kind->draw(&r, f, &sp);
         r.err = keep;
         r.errlen = keeplen;
         if (rc < 0 && !first)
@@ -1547,6 +1588,7 @@ done:
         trj_free(r.own[i]);
     free(r.own);
     free(r.traj);
+    rnd_canvas_release(&r.canvas);
     return first;
 }
 
@@ -1566,3 +1608,12 @@ int fig_render_study(const study *s, const fig_run *runs, size_t nruns, const ch
     rnd_ctx_free(ctx);
     return rc;
 }
+
+/* ---- the kinds ------------------------------------------------------------ */
+
+#define FIG_ROW(name, options, traj, check, draw) {name, options, traj, check, draw},
+const fig_kind fig_kinds[] = {FIG_KINDS(FIG_ROW)};
+#undef FIG_ROW
+const size_t fig_nkinds = sizeof fig_kinds / sizeof fig_kinds[0];
+
+const char *fig_kind_name(size_t i) { return i < fig_nkinds ? fig_kinds[i].name : NULL; }

@@ -70,7 +70,7 @@ enum {
     FIG_EOPTION = -1, /* unknown kind or option, bad value, empty selection */
     FIG_ENOMEM = -2,
     FIG_ERENDER = -3, /* the renderer failed (context, GL, PNG) */
-    FIG_EIO = -4,     /* a CSV could not be written (errno kept) */
+    FIG_EIO = -4,     /* a PNG or CSV could not be written (errno kept) */
     FIG_ESIM = -5     /* re-simulating a run for its trajectory failed */
 };
 
@@ -105,5 +105,13 @@ int fig_render_study_ctx(rnd_ctx *ctx, const study *s, const fig_run *runs, size
 
 /* Static text for a FIG_E* code. */
 const char *fig_strerror(int code);
+
+/* The figure kinds are the rows of one table (fig_impl.h); fig_kind_find()
+ * gives the row of a kind name, NULL for a name that is no kind (so
+ * fig_validate refuses it).  fig_kind_name(i) is the name of row i, NULL
+ * past the last, for listing the kinds. */
+typedef struct fig_kind fig_kind;
+const fig_kind *fig_kind_find(const char *name);
+const char *fig_kind_name(size_t i);
 
 #endif
