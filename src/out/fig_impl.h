@@ -9,6 +9,8 @@
 #ifndef FIG_IMPL_H
 #define FIG_IMPL_H
 
+#include <math.h>
+
 #include "out/figures.h"
 
 typedef sim_metric_info metric_info;
@@ -89,6 +91,75 @@ FIG_KINDS(FIG_KIND_PROTO)
 
 extern const struct fig_kind fig_kinds[];
 extern const size_t fig_nkinds;
+
+/* ---- checking (fig_options.c) ------------------------------------------------ */
+
+/* Check figure f of s (common options, then its kind's check) into sp. */
+int fig_parse_spec(const study *s, const study_figure *f, fig_spec *sp, char *err,
+                   size_t errlen);
+/* Does job j pass the select option sel (NULL: every job)? */
+int fig_job_selected(const study *s, const study_opt *sel, const study_job *j);
+
+/* ---- names and looks (fig_common.c) ------------------------------------------ */
+
+/* Axis label of a swept path (nicer words and units) and the factor from
+ * the path's unit to the label's (s to ms: 1000). */
+void fig_path_label(const char *path, char *out, size_t len, double *factor);
+/* The short name of a swept path for a legend entry "A 10". */
+const char *fig_path_short(const char *path);
+/* Model m's name with a capital ("Complete"). */
+void fig_model_title(int m, char *out, size_t len);
+/* How many models the mask names. */
+int fig_model_count(unsigned mask);
+/* Give se model m's look: its palette colour, marker (size msize) and
+ * dash, the parts what says (FIG_LOOK_*). */
+enum { FIG_LOOK_COLOR = 1, FIG_LOOK_MARKER = 2, FIG_LOOK_DASH = 4, FIG_LOOK_ALL = 7 };
+void fig_model_look(rnd_series *se, int m, unsigned what, double msize);
+
+/* ---- runs and files (fig_common.c) ---------------------------------------- */
+
+/* The trajectory of run i, simulated again when the runner kept none (NULL
+ * when that fails; said on stderr; the run is left out like a failed one). */
+const trj_traj *fig_run_traj(rctx *r, size_t i);
+/* The successful runs the figure selects, in run order: *n indices into
+ * r->runs, malloc'ed (NULL when out of memory). */
+size_t *fig_selected_ok(const rctx *r, const fig_spec *sp, size_t *n);
+/* Right end of the time axes: the t_max option, else the run's end. */
+double fig_run_tmax(const fig_spec *sp, const trj_traj *t);
+/* A figure of rows x cols panels, w x h pixels unless width and height
+ * say otherwise (NULL: out of memory). */
+rnd_fig *fig_new(const fig_spec *sp, int rows, int cols, int w, int h);
+/* Lines of column ycol against xcol of the n runs idx into p: colours by
+ * the swept values, legend entries (when labels) by what varies, the
+ * models told apart by dash; dash2 (when not solid) for all of them;
+ * suffix appended to each label. */
+void fig_overlay_lines(rctx *r, const fig_spec *sp, const size_t *idx, size_t n, rnd_panel *p,
+                       int xcol, int ycol, rnd_dash dash2, const char *suffix, int labels);
+/* Render fig (titled title when not NULL) and write <figdir>/<f->name>.png
+ * through ut_out.  0 or FIG_ENOMEM / FIG_ERENDER / FIG_EIO, said in r->err. */
+int fig_write_png(rctx *r, const study_figure *f, rnd_fig *fig, const char *title);
+/* Write text[0..len-1] (or, text NULL, r->canvas as a PNG with meta) to
+ * path through ut_out.  0 or FIG_E*, said in r->err. */
+int fig_write_file(rctx *r, const char *path, const char *text, size_t len,
+                   const rnd_png_meta *meta);
+/* The end of a draw function: fig and tmp freed (both may be NULL), an out
+ * of memory said unless r->err already says something; returns rc. */
+int fig_draw_done(rctx *r, const study_figure *f, rnd_fig *fig, void *tmp, int rc);
+
+/* A growing text buffer for CSVs; oom is set by the first failed growth
+ * and later writes do nothing.  Zero-initialize; free(p) when done. */
+typedef struct fig_sbuf {
+    char *p;
+    size_t n, cap;
+    int oom;
+} fig_sbuf;
+void fig_sb_printf(fig_sbuf *b, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+/* A number (%.9g), nothing for NaN or Inf. */
+void fig_sb_num(fig_sbuf *b, double v);
+/* Write csv as <figdir>/<f->name>.csv (FIG_ENOMEM when csv ran out). */
+int fig_write_csv(rctx *r, const study_figure *f, const fig_sbuf *csv);
+
+#define FIG_NAN ((double)NAN)
 
 #pragma GCC diagnostic error "-Wmissing-prototypes"
 
