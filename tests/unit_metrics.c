@@ -204,9 +204,9 @@ static void test_solvers(void)
         sim_config c;
         char err[256];
         sim_config_defaults(&c);
-        /* review finding: with a 50 % higher pulse the reduced model's agonist
-         * force peaked inside a step where a rate formed from the algebraic u
-         * (outside the error test) put the peak 36 us early, 5e-5 gt low */
+        /* with a 50 % higher pulse the reduced model's agonist force peaks
+         * inside a step where a rate formed from the algebraic u (outside the
+         * error test) would put the peak 36 us early, 5e-5 gt low */
         if (k >= SIM_NMODELS)
             c.input.height_error = 0.5;
         CHECK(sim_config_finalize(&c, err, sizeof err) == SIM_OK, "finalize: %s", err);

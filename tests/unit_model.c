@@ -577,8 +577,7 @@ static void test_robustness(void)
     }
 }
 
-/* Review findings on the reduced model at tolerances other than the
- * defaults.  (1) A muscle velocity u crossing zero fast stopped IDA at tight
+/* The reduced model at tolerances other than the defaults.  (1) A muscle velocity u crossing zero fast stopped IDA at tight
  * tolerances (IDA_CONV_FAIL at 0.5 ms: 1 deg, a 0.2 ms pulse, or the 1 deg
  * matched width at rtol 1e-8); the explicit bridge carries it across.
  * (2) With the tendon curve's printed jump at Ftc the agonist force slides
@@ -602,7 +601,7 @@ static void test_tight_tolerances(void)
         CHECK(sim_run(&c, SIM_REDUCED, &r, NULL) == SIM_OK, "reduced, 1 deg matched, rtol %g: %s",
               c.rtol, r.message);
     }
-    /* (3) second review: IDA failed with |u| = 0.012 at the last good state
+    /* (3) IDA failed with |u| = 0.012 at the last good state
      * (5 deg, rtol 1e-8); a muscle held near isometric for 2 ms made IDA fail
      * after every bridge (12.9 deg, a 27.22 ms pulse, rtol 1e-9: 1,000
      * bridges, then failure); the explicit start reached the end of a piece
@@ -683,8 +682,8 @@ static void test_fix_branches(void)
 }
 
 /* Pieces that start from rest: the equilibrium initial state, and a pulse
- * onset after the muscles have relaxed (review finding: the reduced model's
- * DAE could not leave u = 0). */
+ * onset after the muscles have relaxed (from rest the reduced model's DAE
+ * cannot leave u = 0 by itself: model_reduced.c). */
 static void test_start_from_rest(void)
 {
     for (int k = 0; k < 4; k++) {

@@ -190,6 +190,8 @@ int sim_run(const sim_config *c, int model, sim_result *res, trj_traj *traj)
     if (!cache_work && !(cache_work = itg_work_new()))
         goto nomem;
 
+    /* the model's parameters and input (spec section 4); the step levels
+     * hold the target, so they come from the equilibrium unless given */
     r.c = c;
     r.m = models[model];
     r.p = c->prm[model];
@@ -228,7 +230,8 @@ int sim_run(const sim_config *c, int model, sim_result *res, trj_traj *traj)
     res->step_ag = r.u.step_ag;
     res->step_ant = r.u.step_ant;
 
-    /* the initial state reads the parameters and input only */
+    /* the initial state, thesis or the resting equilibrium; it reads only
+     * the parameters and input, so the model's own state is not made yet */
     mdl_ctx ctx = {p, &r.u, 0.0, NULL};
     if (in->initial == INP_INITIAL_EQUILIBRIUM) {
         double rest[2];
@@ -242,6 +245,7 @@ int sim_run(const sim_config *c, int model, sim_result *res, trj_traj *traj)
         r.m->initial(&ctx, NULL, r.y0);
     }
 
+    /* the pulse width: as given, or the one that lands on the target */
     double width = in->pulse_width;
     if (in->matched && match_width(&r, &width) != SIM_OK) {
         res->status = SIM_FAILMATCH;
@@ -263,6 +267,7 @@ int sim_run(const sim_config *c, int model, sim_result *res, trj_traj *traj)
                  in->width_error);
         goto done;
     }
+    /* the run itself; only a successful one has metrics */
     if (integrate(&r, width, traj) != 0) {
         res->status = SIM_FAILSOLVER;
         snprintf(res->message, sizeof res->message, "%s", r.err);

@@ -46,7 +46,7 @@ void sim_config_defaults(sim_config *c)
     c->t_end = 0.2;
     c->dt = 1e-4;
     /* Halving both moves the 10 deg peak velocity by 5e-6 (complete) and
-     * 1.2e-6 (reduced) relative, against the 1e-4 issue 2 allows (over the
+     * 1.2e-6 (reduced) relative, against the 1e-4 the accuracy goal allows (over the
      * main-sequence study, 1-33 deg: 4.5e-5 and 1.2e-5), and at 10 deg every
      * metric is within 3e-6 relative, 1e-5 deg, 3e-5 gt and 1.1e-6 s (t_peak;
      * the duration 1e-7 s) of a run at rtol 1e-10 (tests/unit_model.c).

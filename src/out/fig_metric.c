@@ -88,6 +88,7 @@ int fig_draw_metric(rctx *r, const study_figure *f, const fig_spec *sp)
     for (int m = 0; m < SIM_NMODELS; m++)
         if (collect_xy(r, sp, m, &xy[m]) < 0)
             goto done;
+    /* x and every metric in the axes' units (ms for times) */
     double lo = INFINITY, hi = -INFINITY, xf;
     char xlab[128];
     fig_path_label(r->s->swept_paths[sp->xaxis], xlab, sizeof xlab, &xf);
@@ -105,6 +106,7 @@ int fig_draw_metric(rctx *r, const study_figure *f, const fig_spec *sp)
             goto done;
         make_refs(q, fmin(lo, 0.5), hi);
     }
+    /* a panel per metric: a column of up to three, else two rows */
     int rows = (int)sp->ny, cols = 1;
     if (sp->ny == 4) rows = cols = 2;
     else if (sp->ny > 4) { rows = 2; cols = 3; }
@@ -172,11 +174,12 @@ done:
 int fig_draw_sens(rctx *r, const study_figure *f, const fig_spec *sp)
 {
     series_xy xy[SIM_NMODELS];
-    double *coef[SIM_NMODELS] = {NULL, NULL};
+    double *coef[SIM_NMODELS] = {NULL};
     rnd_fig *fig = NULL;
     fig_sbuf csv = {0};
     int rc = FIG_ENOMEM;
     memset(xy, 0, sizeof xy);
+    /* per model: the runs in x order, ln of each metric, its derivative in ln x */
     for (int m = 0; m < SIM_NMODELS; m++) {
         if (collect_xy(r, sp, m, &xy[m]) < 0 ||
             !(coef[m] = malloc((xy[m].n + 1) * sp->ny * sizeof *coef[m])))
@@ -206,6 +209,7 @@ int fig_draw_sens(rctx *r, const study_figure *f, const fig_spec *sp)
     double xf;
     char xlab[128];
     fig_path_label(r->s->swept_paths[sp->xaxis], xlab, sizeof xlab, &xf);
+    /* the CSV first: it is the result, the figure shows it */
     fig_sb_printf(&csv, "model,metric,%s,value,coefficient\n", r->s->swept_paths[sp->xaxis]);
     for (int m = 0; m < SIM_NMODELS; m++)
         for (size_t k = 0; k < sp->ny && (sp->models & SIM_MASK(m)); k++)
@@ -223,8 +227,10 @@ int fig_draw_sens(rctx *r, const study_figure *f, const fig_spec *sp)
         for (size_t i = 0; i < xy[m].n; i++)
             xy[m].x[i] *= xf;
     rc = FIG_ENOMEM;
+    /* a panel per metric, a line per model */
     int cols = (int)sp->ny;
-    if (!(fig = fig_new(sp, 1, cols, cols * 600 > 1800 ? 1800 : cols * 600 < 1000 ? 1000 : cols * 600, 650)))
+    int w = cols * 600 > 1800 ? 1800 : cols * 600 < 1000 ? 1000 : cols * 600;
+    if (!(fig = fig_new(sp, 1, cols, w, 650)))
         goto done;
     for (size_t k = 0; k < sp->ny; k++) {
         rnd_panel *p = rnd_fig_panel(fig, 0, (int)k);

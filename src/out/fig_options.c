@@ -377,7 +377,8 @@ int fig_check_metric(const vctx *v, fig_spec *sp)
                         "reference main-sequence needs x: input.amplitude");
     /* a metric is plotted against numbers: words (matched, thesis) have no place */
     for (size_t j = 0; j < s->njobs; j++)
-        if (isnan(s->jobs[j].swept_value[sp->xaxis]) && fig_job_selected(s, sp->select, &s->jobs[j]))
+        if (isnan(s->jobs[j].swept_value[sp->xaxis]) &&
+            fig_job_selected(s, sp->select, &s->jobs[j]))
             return opt_fail(v, study_figure_opt(v->f, "x"),
                             "x: %s takes the word '%s' in job %s: a metric needs numbers "
                             "(select the numeric jobs)",
@@ -403,7 +404,8 @@ int fig_check_sens(const vctx *v, fig_spec *sp)
     if ((rc = check_selection(v, sp, NULL)) < 0 || (rc = check_unique_x(v, sp)) < 0)
         return rc;
     for (size_t a = 0; a < s->njobs; a++)
-        if (fig_job_selected(s, sp->select, &s->jobs[a]) && !(s->jobs[a].swept_value[sp->xaxis] > 0))
+        if (fig_job_selected(s, sp->select, &s->jobs[a]) &&
+            !(s->jobs[a].swept_value[sp->xaxis] > 0))
             return opt_fail(v, study_figure_opt(v->f, "x"),
                             "sensitivity needs positive values of %s (job %s: %s)",
                             s->swept_paths[sp->xaxis], s->jobs[a].id,

@@ -138,7 +138,8 @@ int fig_draw_four(rctx *r, const study_figure *f, const fig_spec *sp)
     size_t idx[4];
     size_t n = 0;
     for (size_t i = 0; i < r->nruns && n < 1; i++)
-        if ((sp->models & SIM_MASK(r->runs[i].model)) && fig_job_selected(r->s, sp->select, r->runs[i].job))
+        if ((sp->models & SIM_MASK(r->runs[i].model)) &&
+            fig_job_selected(r->s, sp->select, r->runs[i].job))
             idx[n++] = i;
     if (!n) {
         snprintf(r->err, r->errlen, "figure '%s': no run selected", f->name);
@@ -207,8 +208,16 @@ int fig_draw_glissade(rctx *r, const study_figure *f, const fig_spec *sp)
     int rc = FIG_ENOMEM;
     if (!idx)
         goto done;
+    /* the runs of each panel (width errors, height errors; the run with
+     * neither in both) and the CSV of their metrics */
+    static const char *const cols[] = {"peak_velocity", "amplitude", "final_position",
+                                       "glissade", "overshoot"};
+    enum { NCOLS = sizeof cols / sizeof cols[0] };
     size_t *wi = idx, *hi = idx + r->nruns + 1, nw = 0, nh = 0;
-    fig_sb_printf(&csv, "model,kind,error,peak_velocity,amplitude,final_position,glissade,overshoot\n");
+    fig_sb_printf(&csv, "model,kind,error");
+    for (int c = 0; c < NCOLS; c++)
+        fig_sb_printf(&csv, ",%s", cols[c]);
+    fig_sb_printf(&csv, "\n");
     for (size_t i = 0; i < r->nruns; i++) {
         const fig_run *u = &r->runs[i];
         if (!(sp->models & SIM_MASK(u->model)) || !fig_job_selected(r->s, sp->select, u->job))
@@ -218,19 +227,20 @@ int fig_draw_glissade(rctx *r, const study_figure *f, const fig_spec *sp)
             if (kind == 0 ? he != 0 : we != 0)
                 continue;
             if (kind == 0) wi[nw++] = i; else hi[nh++] = i;
-            const sim_metrics *m = &u->res->m;
-            fig_sb_printf(&csv, "%s,%s,%.6g,", sim_model_names[u->model], kind ? "height_pct" : "width_ms",
-                      kind ? he * 100 : we * 1000);
-            int ok = u->res->status == SIM_OK;
-            fig_sb_num(&csv, ok ? m->peak_velocity : FIG_NAN); fig_sb_printf(&csv, ",");
-            fig_sb_num(&csv, ok ? m->amplitude : FIG_NAN); fig_sb_printf(&csv, ",");
-            fig_sb_num(&csv, ok ? m->final_position : FIG_NAN); fig_sb_printf(&csv, ",");
-            fig_sb_num(&csv, ok ? m->glissade : FIG_NAN); fig_sb_printf(&csv, ",");
-            fig_sb_num(&csv, ok ? m->overshoot : FIG_NAN); fig_sb_printf(&csv, "\n");
+            fig_sb_printf(&csv, "%s,%s,%.6g", sim_model_names[u->model],
+                          kind ? "height_pct" : "width_ms", kind ? he * 100 : we * 1000);
+            for (int c = 0; c < NCOLS; c++) {
+                int col = sim_metric_find(cols[c]);
+                fig_sb_printf(&csv, ",");
+                if (u->res->status == SIM_OK && col >= 0)
+                    fig_sb_num(&csv, sim_metric_get(&u->res->m, (size_t)col));
+            }
+            fig_sb_printf(&csv, "\n");
         }
     }
     if ((rc = fig_write_csv(r, f, &csv)) < 0)
         goto done;
+    /* the two panels, each run's legend entry its error and peak velocity */
     rc = FIG_ENOMEM;
     if (!(fig = fig_new(sp, 1, 2, 1800, 800)))
         goto done;
@@ -279,8 +289,8 @@ int fig_draw_glissade(rctx *r, const study_figure *f, const fig_spec *sp)
                 hh = fmax(hh, ez);
             }
             double ee = kind ? u->job->cfg.input.height_error : u->job->cfg.input.width_error;
-            rnd_series_set_color(se, e == 0 ? RND_BLACK
-                                            : rnd_colormap(hh > lo ? 0.85 * (ee - lo) / (hh - lo) : 0));
+            double shade = hh > lo ? 0.85 * (ee - lo) / (hh - lo) : 0;
+            rnd_series_set_color(se, e == 0 ? RND_BLACK : rnd_colormap(shade));
             if (e == 0)
                 rnd_series_set_width(se, 3);
             fig_model_look(se, u->model, FIG_LOOK_DASH, 0);
@@ -290,7 +300,9 @@ int fig_draw_glissade(rctx *r, const study_figure *f, const fig_spec *sp)
             rnd_panel_set_xrange(p, 0, tmax);
         rnd_panel_set_legend(p, RND_LEGEND_LOWER_RIGHT);
     }
-    rc = fig_write_png(r, f, fig, f->title ? f->title : "Glissadic overshoot due to pulse width and height errors");
+    rc = fig_write_png(r, f, fig,
+                       f->title ? f->title
+                                : "Glissadic overshoot due to pulse width and height errors");
 done:
     rc = fig_draw_done(r, f, fig, csv.p, rc);
     free(idx);

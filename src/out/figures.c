@@ -37,19 +37,6 @@ int fig_needs_trajectories(const study *s)
     return 0;
 }
 
-const char *fig_strerror(int code)
-{
-    switch (code) {
-    case FIG_OK: return "ok";
-    case FIG_EOPTION: return "bad figure option";
-    case FIG_ENOMEM: return "out of memory";
-    case FIG_ERENDER: return "rendering failed";
-    case FIG_EIO: return "cannot write a figure file";
-    case FIG_ESIM: return "re-simulation failed";
-    default: return "unknown figure error";
-    }
-}
-
 int fig_render_study_ctx(rnd_ctx *ctx, const study *s, const fig_run *runs, size_t nruns,
                          const char *figdir, char *err, size_t errlen)
 {
@@ -68,8 +55,11 @@ int fig_render_study_ctx(rnd_ctx *ctx, const study *s, const fig_run *runs, size
         first = FIG_ENOMEM;
         goto done;
     }
+    /* the kept trajectories; the draw functions simulate the others again,
+     * once, when a figure needs them */
     for (size_t i = 0; i < nruns; i++)
         r.traj[i] = runs[i].traj;
+    /* every figure by its row, going on after a failure */
     for (size_t i = 0; i < s->nfigures; i++) {
         const study_figure *f = &s->figures[i];
         fig_spec sp;

@@ -84,8 +84,6 @@ double crv_lt(const prm_values *p, double ft)
     return p->ltc + (ft - p->Ftc) / (p->ks * p->G);
 }
 
-double crv_dlt(const prm_values *p, double ft) { return 1.0 / (p->G * crv_kt(p, ft)); }
-
 int crv_tendon_linear(const prm_values *p, double ft) { return ft >= p->Ftc; }
 
 int crv_fpe_region(const prm_values *p, double lm) { return lm < p->lms ? 0 : lm < p->lmc ? 1 : 2; }

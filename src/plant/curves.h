@@ -37,8 +37,6 @@ double crv_dkt(const prm_values *p, double ft);
  * of a negative force returns lts (the slack tendon carries no force). */
 double crv_ft(const prm_values *p, double lt);
 double crv_lt(const prm_values *p, double ft);
-/* dlt/dFt = 1 / (G Kt(Ft)) (cm/gt). */
-double crv_dlt(const prm_values *p, double ft);
 
 /* The same curves with their branch given instead of chosen from the
  * argument.  A DAE solver must not see the small jumps that the printed

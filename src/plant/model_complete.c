@@ -116,7 +116,7 @@ static int jac(double t, N_Vector yv, N_Vector fy, SUNMatrix J, void *user_data,
  * gamma x_V, its velocity row then x_V in terms of x_F, and its tendon row
  * x_F = beta + alpha x_W; the globe's rows leave one equation in x_W.  So a
  * solve is some 60 flops and no division, where SUNDIALS's dense LU of the
- * 10 x 10 matrix (mostly zeros) was a fifth of a run (perf).  The order is
+ * 10 x 10 matrix (mostly zeros) costs far more (README, Speed).  The order is
  * fixed, without pivoting, so every pivot is checked.  Over the shipped
  * studies the smallest was 0.995 (the viscous and elastic terms add to the
  * diagonal; only the tendon's dKt/dFt term has either sign), but a
@@ -128,7 +128,7 @@ enum { LF_IA, LF_GVL, LF_GVA, LF_GK, LF_IV, LF_GFV, LF_IF, LF_AL, LF_PER };
 
 /* A pivot d = sum of terms is refused when the terms cancel to below 1e-8
  * of their size.  Close to that the solve loses about as many digits as the
- * cancellation (review, against a pivoted solve in long double: 7-8 digits
+ * cancellation (against a pivoted solve in long double: 7-8 digits
  * at 1e-8), which Newton's corrections tolerate; a refusal costs a step cut
  * and a fresh Jacobian. */
 static int pivot_ok(double d, double size) { return isfinite(d) && fabs(d) > 1e-8 * size; }

@@ -27,9 +27,10 @@
  * same holds for the kinks of the curves: with Table 4.1 as printed, lt(Ft)
  * jumps by 8e-6 cm at Ftc and Fpe by 0.02 gt at lmc (spec section 2's
  * residuals).  Tiny, but u is a cube root of a force residual near zero,
- * so such a jump moves u by a lot and IDA crawls over it (measured: stuck at t = 32 ms, the agonist tendon at
- * Ftc).  The tendon branch (Ft >= Ftc) and passive-muscle region (lms, lmc)
- * are therefore branch state too, switched at their own roots.
+ * so such a jump moves u by a lot and IDA crawls over it (measured: stuck
+ * at t = 32 ms, the agonist tendon at Ftc).  The tendon branch (Ft >=
+ * Ftc) and passive-muscle region (lms, lmc) are therefore branch state
+ * too, switched at their own roots.
  *
  * Starting from rest.  With a muscle isometric (u = 0) the constraint's
  * slope 3 a Fmax Fl u^2 vanishes, the Newton matrix loses u from the
@@ -191,7 +192,8 @@ static int res(double t, N_Vector yv, N_Vector ypv, N_Vector rv, void *user_data
                 a * p->Fmax * fl * (1.0 + u * u * u) + crv_fpe_branch(p, lm, BR(ctx)->preg[m]) - ft;
         } else {
             double kt = crv_kt_branch(p, ft, BR(ctx)->tlin[m]), s = m == 0 ? 1.0 : -1.0;
-            r[U1 + m] = (crv_dfpe_branch(p, lm, BR(ctx)->preg[m]) + p->G * kt) * (p->Vmax / p->G) * u +
+            r[U1 + m] = (crv_dfpe_branch(p, lm, BR(ctx)->preg[m]) + p->G * kt) *
+                            (p->Vmax / p->G) * u +
                         s * kt * y[W];
         }
     }
@@ -329,7 +331,7 @@ const mdl_model mdl_reduced = {
     .consistent = consistent,
     .slowest = slowest,
     .start_u = 1e-2,  /* |u| from which IDA's Newton iteration is safe */
-    .bridge_u = 5e-2, /* measured: below it IDA failed at rtol 1e-8 (review) */
+    .bridge_u = 5e-2, /* measured: below it IDA failed at rtol 1e-8 */
     .start_step = start_step,
     .nroots = 8,
     .init_branches = init_branches,

@@ -269,14 +269,3 @@ int prm_residuals(const prm_values *p, prm_residual *out, int nmax)
     }
     return n;
 }
-
-const char *prm_strerror(int code)
-{
-    switch (code) {
-    case PRM_OK: return "ok";
-    case PRM_EUNKNOWN: return "unknown parameter";
-    case PRM_ENUMBER: return "not a number";
-    case PRM_ERANGE: return "value out of range";
-    default: return "unknown error";
-    }
-}

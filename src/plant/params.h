@@ -7,7 +7,8 @@
  * viscosity when it was not given, the path length at primary position) and
  * must be called after the last prm_set() and before the values are used.
  *
- * Return codes: 0 ok, < 0 error (PRM_E*); prm_strerror() names them.
+ * Return codes: 0 ok, < 0 error (PRM_E*); a failing call writes a one-line
+ * message into the caller's buffer.
  * No function here allocates. */
 #ifndef PRM_PARAMS_H
 #define PRM_PARAMS_H
@@ -85,7 +86,5 @@ typedef struct prm_residual {
     const char *unit;
 } prm_residual;
 int prm_residuals(const prm_values *p, prm_residual *out, int nmax);
-
-const char *prm_strerror(int code);
 
 #endif

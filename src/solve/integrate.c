@@ -663,14 +663,3 @@ int itg_run(itg_work *w, const mdl_model *model, mdl_ctx *ctx, const double *y0,
     }
     return rc;
 }
-
-const char *itg_strerror(int code)
-{
-    switch (code) {
-    case ITG_OK: return "ok";
-    case ITG_FAIL: return "solver failed";
-    case ITG_ENOMEM: return "out of memory";
-    case ITG_ESETUP: return "solver setup failed";
-    default: return "unknown error";
-    }
-}

@@ -81,6 +81,4 @@ typedef struct itg_output {
 int itg_run(itg_work *w, const mdl_model *model, mdl_ctx *ctx, const double *y0,
             const itg_opts *o, const itg_output *out, itg_stats *st, char *err, size_t errlen);
 
-const char *itg_strerror(int code);
-
 #endif

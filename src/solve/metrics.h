@@ -13,7 +13,7 @@
  *
  * and every step end is a candidate for the extrema too.  So the metrics do
  * not depend on the output grid dt, and a run that writes no trajectory
- * samples no grid at all (which used to be a third of a complete-model run).
+ * samples no grid at all.
  * Two sign changes of one quantity inside a single step cancel and go unseen;
  * the solver's error control keeps such a step from existing where the
  * quantity matters (a step is far shorter than the half-period of any mode
