@@ -319,8 +319,10 @@ static void test_metric_table(void)
     n = split(row, vals, 64);
     CHECK(n == SIM_NMETRICS, "row: %zu fields", n);
     for (size_t i = 0; i < n && i < SIM_NMETRICS; i++) {
+        /* printed to 9 significant digits, the CPU time to 6 */
         double v = strtod(vals[i], NULL), x = sim_metric_get(&r.m, i);
-        CHECK(vals[i][0] && fabs(v - x) <= 1e-8 * fabs(x), "%s: CSV %s, value %.12g",
+        double tol = sim_metric_table[i].source == SIM_SRC_TIME ? 1e-5 : 1e-8;
+        CHECK(vals[i][0] && fabs(v - x) <= tol * fabs(x), "%s: CSV %s, value %.12g",
               sim_metric_table[i].name, vals[i], x);
     }
     CHECK(sim_metric_get(&r.m, (size_t)sim_metric_find("steps")) == (double)r.m.steps &&
