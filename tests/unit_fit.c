@@ -43,10 +43,11 @@ static void test_start(void)
         CHECK(eq_state_at(p, s, ag, ant, &rest) == EQ_OK, "rest state at %g deg", s);
         inp_pulse u = {0.05, 0.07, p->a0, 1, 0, ag, ant, p->tau_act, p->tau_deact, ag - p->a0,
                        ant - p->a0};
-        mdl_ctx ctx = {p, &u, 0.0, {1, 1}, {0, 0}, {1, 1}};
+        mdl_ctx ctx;
         for (int m = 0; m < SIM_NMODELS; m++) {
             const mdl_model *md = m ? &mdl_reduced : &mdl_complete;
             double y[MDL_MAXN], r[3];
+            CHECK(mdl_ctx_init(&ctx, md, p, &u) == 0, "%s: context", md->name);
             md->initial(&ctx, &rest, y);
             CHECK(y[0] == s && y[1] == 0, "%s: starts at theta %g", md->name, s);
             md->rates(&ctx, y, r);
@@ -54,7 +55,9 @@ static void test_start(void)
             CHECK(fabs(r[0]) < 1e-6 && fabs(r[1]) < 1e-9 && fabs(r[2]) < 1e-9,
                   "%s at %g deg: rates %.3g deg/s^2, %.3g and %.3g gt/s", md->name, s, r[0], r[1],
                   r[2]);
+            mdl_ctx_release(&ctx, md);
         }
+        CHECK(mdl_ctx_init(&ctx, &mdl_complete, p, &u) == 0, "complete: context");
         SUNContext sun;
         SUNContext_Create(NULL, &sun);
         N_Vector yv = N_VNew_Serial(10, sun), fv = N_VNew_Serial(10, sun);
@@ -68,6 +71,7 @@ static void test_start(void)
         N_VDestroy(yv);
         N_VDestroy(fv);
         SUNContext_Free(&sun);
+        mdl_ctx_release(&ctx, &mdl_complete);
 
         /* the whole run: an input that never changes keeps the eye at s */
         c.input.amplitude = 0;

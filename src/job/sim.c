@@ -8,11 +8,16 @@
 #include "plant/model.h"
 
 #include <math.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <string.h>
 #include <time.h>
 
-static const mdl_model *const models[SIM_NMODELS] = {&mdl_complete, &mdl_reduced};
+#define MODEL_ROW(id, name) &mdl_##name,
+static const mdl_model *const models[SIM_NMODELS] = {SIM_MODELS(MODEL_ROW)};
+#undef MODEL_ROW
+
+const mdl_model *sim_model_row(int m) { return models[m]; }
 
 /* Solver objects are kept for the life of the process: creating them costs
  * about as much as a whole complete-model run.  Workers are single-threaded
@@ -96,7 +101,12 @@ typedef struct run_state {
  * goes to out when it is not NULL. */
 static int integrate(run_state *r, double width, trj_traj *out)
 {
-    mdl_ctx ctx = {&r->p, &r->u, 0.0, {1, 1}, {0, 0}, {1, 1}};
+    mdl_ctx ctx;
+    if (mdl_ctx_init(&ctx, r->m, &r->p, &r->u) != 0) {
+        mdl_ctx_release(&ctx, r->m);
+        snprintf(r->err, sizeof r->err, "out of memory");
+        return r->rc = ITG_ENOMEM;
+    }
     itg_opts o = {r->c->t_end, r->c->dt, r->c->rtol, r->c->atol, 0, r->c->dense_lin,
                   r->c->plain_vec};
     if (r->c->fault == 1)
@@ -108,6 +118,7 @@ static int integrate(run_state *r, double width, trj_traj *out)
     met_init(&s.acc);
     itg_output io = {out ? sink : NULL, step, &s};
     r->rc = itg_run(cache_work, r->m, &ctx, r->y0, &o, &io, &r->st, r->err, sizeof r->err);
+    mdl_ctx_release(&ctx, r->m);
     if (r->rc != ITG_OK)
         return r->rc;
     met_finish(&s.acc, &r->met);
@@ -148,26 +159,24 @@ static double cpu_now(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
+/* The solution's metrics and the solver's counts, by the SIM_METRICS rows;
+ * the settings echoed (IN) are the caller's. */
+#define FILL(name, type, src, ...) FILL_##src(name)
+#define FILL_IN(name)
+#define FILL_RUN(name) m->name = r->met.name;
+#define FILL_COUNT(name) m->name = r->st.name;
+#define FILL_TIME(name)
 static void fill_metrics(sim_metrics *m, const run_state *r, double width)
 {
-    const met_values *v = &r->met;
     m->amplitude_target = r->c->input.amplitude;
     m->pulse_width = width;
-    m->peak_velocity = v->peak_velocity;
-    m->t_peak = v->t_peak;
-    m->duration = v->duration;
-    m->amplitude = v->amplitude;
-    m->final_position = v->final_position;
-    m->overshoot = v->overshoot;
-    m->glissade = v->glissade;
-    m->skewness = v->skewness;
-    m->peak_force_ag = v->peak_force_ag;
-    m->peak_force_ant = v->peak_force_ant;
-    m->min_force_ant = v->min_force_ant;
-    m->steps = r->st.steps;
-    m->rhs_calls = r->st.rhs_calls;
-    m->jac_evals = r->st.jac_evals;
+    SIM_METRICS(FILL)
 }
+#undef FILL
+#undef FILL_IN
+#undef FILL_RUN
+#undef FILL_COUNT
+#undef FILL_TIME
 
 int sim_run(const sim_config *c, int model, sim_result *res, trj_traj *traj)
 {
@@ -181,6 +190,8 @@ int sim_run(const sim_config *c, int model, sim_result *res, trj_traj *traj)
     if (!cache_work && !(cache_work = itg_work_new()))
         goto nomem;
 
+    /* the model's parameters and input (spec section 4); the step levels
+     * hold the target, so they come from the equilibrium unless given */
     r.c = c;
     r.m = models[model];
     r.p = c->prm[model];
@@ -231,7 +242,10 @@ int sim_run(const sim_config *c, int model, sim_result *res, trj_traj *traj)
     res->step_ag = r.u.step_ag;
     res->step_ant = r.u.step_ant;
 
-    mdl_ctx ctx = {p, &r.u, 0.0, {1, 1}, {0, 0}, {1, 1}};
+    /* the initial state, thesis or the resting equilibrium at the start; it
+     * reads only the parameters and input, so the model's own state is not
+     * made yet */
+    mdl_ctx ctx = {p, &r.u, 0.0, NULL};
     if (in->initial == INP_INITIAL_EQUILIBRIUM || in->start != 0.0) {
         eq_state rest;
         if (eq_state_at(p, in->start, p->a0 + r.u.pre_ag, p->a0 + r.u.pre_ant, &rest) != EQ_OK) {
@@ -244,6 +258,7 @@ int sim_run(const sim_config *c, int model, sim_result *res, trj_traj *traj)
         r.m->initial(&ctx, NULL, r.y0);
     }
 
+    /* the pulse width: as given, or the one that lands on the target */
     double width = in->pulse_width;
     if (in->matched && match_width(&r, &width) != SIM_OK) {
         res->status = SIM_FAILMATCH;
@@ -265,6 +280,7 @@ int sim_run(const sim_config *c, int model, sim_result *res, trj_traj *traj)
                  in->width_error);
         goto done;
     }
+    /* the run itself; only a successful one has metrics */
     if (integrate(&r, width, traj) != 0) {
         res->status = SIM_FAILSOLVER;
         snprintf(res->message, sizeof res->message, "%s", r.err);
@@ -283,17 +299,44 @@ nomem:
 
 /* ---- CSV ---------------------------------------------------------------- */
 
-static const char metric_header[] =
-    "amplitude_target,pulse_width,peak_velocity,t_peak,duration,amplitude,final_position,"
-    "overshoot,glissade,skewness,peak_force_ag,peak_force_ant,min_force_ant,steps,rhs_calls,"
-    "jac_evals";
+#define INFO(name, type, src, unit, label, scale)                                      \
+    {#name, unit, label, scale, SIM_SRC_##src, offsetof(sim_metrics, name), IS_LONG_##type},
+#define IS_LONG_long 1
+#define IS_LONG_double 0
+const sim_metric_info sim_metric_table[SIM_NMETRICS] = {SIM_METRICS(INFO)};
+#undef INFO
+#undef IS_LONG_long
+#undef IS_LONG_double
+
+double sim_metric_get(const sim_metrics *m, size_t i)
+{
+    const sim_metric_info *c = &sim_metric_table[i];
+    const char *p = (const char *)m + c->offset;
+    return c->is_long ? (double)*(const long *)p : *(const double *)p;
+}
+
+int sim_metric_find(const char *name)
+{
+    for (int i = 0; i < SIM_NMETRICS; i++)
+        if (!strcmp(sim_metric_table[i].name, name))
+            return i;
+    return -1;
+}
+
+/* The headers, each column with a leading comma (skipped when returned);
+ * summary.csv's has no TIME column. */
+#define HDR(name, type, src, ...) "," #name
+#define HDR_NT(name, type, src, ...) HDR_NT_##src(name)
+#define HDR_NT_IN(name) "," #name
+#define HDR_NT_RUN(name) "," #name
+#define HDR_NT_COUNT(name) "," #name
+#define HDR_NT_TIME(name)
+static const char header_timing[] = SIM_METRICS(HDR);
+static const char header_plain[] = SIM_METRICS(HDR_NT);
 
 const char *sim_csv_metrics_header(int with_timing)
 {
-    return with_timing ? "amplitude_target,pulse_width,peak_velocity,t_peak,duration,amplitude,"
-                         "final_position,overshoot,glissade,skewness,peak_force_ag,"
-                         "peak_force_ant,min_force_ant,steps,rhs_calls,jac_evals,cpu_seconds"
-                       : metric_header;
+    return (with_timing ? header_timing : header_plain) + 1;
 }
 
 /* Append ",%.*g" (or without the comma for the first column); NaN and
@@ -310,26 +353,21 @@ static int put(char *buf, size_t len, size_t *used, int comma, int digits, doubl
 
 int sim_csv_metrics(const sim_result *r, int with_timing, char *buf, size_t len)
 {
-    const sim_metrics *m = &r->m;
     int ok = r->status == SIM_OK;
-    double v[] = {m->amplitude_target, m->pulse_width, m->peak_velocity, m->t_peak,
-                  m->duration, m->amplitude, m->final_position, m->overshoot, m->glissade,
-                  m->skewness, m->peak_force_ag, m->peak_force_ant, m->min_force_ant};
     size_t used = 0;
     if (len)
         buf[0] = '\0';
-    for (size_t i = 0; i < sizeof v / sizeof v[0]; i++) {
-        /* a failed run keeps only what was asked for */
-        double x = ok || i < 2 ? v[i] : (double)NAN;
-        if (put(buf, len, &used, i > 0, 9, x))
+    for (size_t i = 0; i < SIM_NMETRICS; i++) {
+        int src = sim_metric_table[i].source;
+        if (src == SIM_SRC_TIME && !with_timing)
+            continue;
+        /* a failed run keeps only what was asked for, and its time */
+        double x = ok || src == SIM_SRC_IN || src == SIM_SRC_TIME ? sim_metric_get(&r->m, i)
+                                                                  : (double)NAN;
+        int digits = src == SIM_SRC_COUNT ? 15 : src == SIM_SRC_TIME ? 6 : 9;
+        if (put(buf, len, &used, i > 0, digits, x))
             return -1;
     }
-    double counts[] = {(double)m->steps, (double)m->rhs_calls, (double)m->jac_evals};
-    for (int i = 0; i < 3; i++)
-        if (put(buf, len, &used, 1, 15, ok ? counts[i] : (double)NAN))
-            return -1;
-    if (with_timing && put(buf, len, &used, 1, 6, m->cpu_seconds))
-        return -1;
     return (int)used;
 }
 
