@@ -257,7 +257,9 @@ static void test_example(void)
     CHECK(!strcmp(s->swept_paths[0], "input.amplitude") && !strcmp(s->swept_paths[1], "params.M") &&
               !strcmp(s->swept_paths[2], "params.Bpm"),
           "swept paths in expansion order");
-    CHECK(s->axes[0].zip == 0 && s->axes[1].zip == 1 && s->axes[2].zip == 1, "axis kinds");
+    CHECK(s->axes[0].kind == STUDY_AXIS_GRID && s->axes[1].kind == STUDY_AXIS_ZIP &&
+              s->axes[2].kind == STUDY_AXIS_ZIP,
+          "axis kinds");
     CHECK(s->axes[1].line == 17 && s->axes[1].col == 5, "axis position %d:%d", s->axes[1].line,
           s->axes[1].col);
     /* zip fastest: jobs 0..5 at 10 deg, 6..11 at 25 deg */
@@ -362,6 +364,25 @@ static void test_grid_zip(void)
                   s->jobs[3].cfg.prm[0].M == 0.5 && s->jobs[5].cfg.prm[0].Bpm == 0.05,
               "zip innermost");
         CHECK(s->max_jobs == 6, "max_jobs 6 allows exactly 6");
+        study_free(s);
+    }
+    {
+        /* two grid keys and a zip of two: digits amplitude, M, then the zip pair */
+        const char *y = "name: a\ntitle: t\nsweep:\n  zip: {params.Bpm: [0.02, 0.03], time.end: [0.2, 0.3]}\n"
+                        "  grid: {input.amplitude: [5, 10], params.M: [0.5, 0.6, 0.7]}\n";
+        char err[512];
+        s = NULL;
+        int rc = study_load_string("digits.yaml", y, strlen(y), 0, &s, err, sizeof err);
+        CHECK(rc == 0 && s && s->njobs == 12 && s->ngrid == 2, "2 x 3 x zip 2: %s", err);
+        static const double mass[3] = {0.5, 0.6, 0.7};
+        for (size_t j = 0; rc == 0 && j < s->njobs; j++) {
+            const sim_config *c = &s->jobs[j].cfg;
+            size_t z = j % 2, m = j / 2 % 3, a = j / 6;
+            CHECK(c->input.amplitude == (a ? 10 : 5) && c->prm[0].M == mass[m] &&
+                      c->prm[1].Bpm == (z ? 0.03 : 0.02) && c->t_end == (z ? 0.3 : 0.2),
+                  "job %zu: amplitude %g M %g Bpm %g end %g", j, c->input.amplitude, c->prm[0].M,
+                  c->prm[1].Bpm, c->t_end);
+        }
         study_free(s);
     }
     s = load_ok("good-ranges.yaml", 0);

@@ -140,14 +140,30 @@ typedef struct study_figure {
     study_opt *opts; /* each with key set */
 } study_figure;
 
+/* The designs of a sweep, one for each key under sweep:.  A grid makes
+ * each of its axes a digit of the job index; the axes of a point design
+ * (zip) advance together, one digit for them all.  The digits come in the
+ * order of this enum, the first slowest.
+ *
+ * Adding a design (the sensitivity designs, Sobol and Morris, will come
+ * this way): one value here, before STUDY_NAXIS_KINDS; one row in
+ * axis_kinds[] in src/study/sweep.c (its key under sweep:, product or
+ * point, its expand function); and the expand function, in sweep.c, which
+ * reads the design's mapping and appends its axes with every value. */
+typedef enum study_axis_kind {
+    STUDY_AXIS_GRID = 0, /* sweep.grid: cartesian product, first key slowest */
+    STUDY_AXIS_ZIP = 1,  /* sweep.zip: advance together, all the same length */
+    STUDY_NAXIS_KINDS
+} study_axis_kind;
+
 /* One swept setting (an "axis" of the expansion). */
 typedef struct study_axis {
-    char *path;     /* sim_set() path, e.g. "input.amplitude" */
-    int zip;        /* 0: a grid key, 1: a zip key */
-    size_t n;       /* number of values, >= 1 */
-    double *value;  /* n values; NAN for words */
-    char **text;    /* n values as text: numbers with %.10g, words as written */
-    int line, col;  /* of the entry's key in the file */
+    char *path;           /* sim_set() path, e.g. "input.amplitude" */
+    study_axis_kind kind; /* the design it comes from */
+    size_t n;             /* number of values, >= 1 */
+    double *value;        /* n values; NAN for words */
+    char **text;          /* n values as text: numbers with %.10g, words as written */
+    int line, col;        /* of the entry's key in the file */
 } study_axis;
 
 typedef struct study_job {
@@ -171,10 +187,10 @@ typedef struct study {
     /* Defaults plus the base settings, before the sweep.  NOT finalized (its
      * derived parameter values are stale): use the jobs' cfg to run. */
     sim_config base;
-    size_t nswept;       /* swept settings, in job-expansion order: grid keys, then zip */
+    size_t nswept;       /* swept settings, in job-expansion order: by kind, in file order */
     char **swept_paths;  /* nswept paths (the same strings as axes[k].path) */
     study_axis *axes;    /* nswept axes */
-    size_t ngrid;        /* axes[0..ngrid) are grid keys, the rest zip keys */
+    size_t ngrid;        /* axes[0..ngrid) are the grid's (kind STUDY_AXIS_GRID) */
     size_t njobs;        /* >= 1 */
     study_job *jobs;
     int trajectories;    /* outputs.trajectories */

@@ -1,10 +1,18 @@
-/* sweep.c - the sweep: its entries into axes, the axes into jobs.
+/* sweep.c - the sweep: its designs into axes, the axes into jobs.
  *
- * Each axis is one swept setting with all its values (from a list or a
- * range); the expansion walks the job index as a mixed-radix number over
- * the axes (zip fastest, then the grid keys from last to first) and
- * finalizes every job, so that a study that loads has no job left to fail
- * its configuration. */
+ * An axis is one swept setting with all its values.  The designs under
+ * sweep: (grid, zip; later the sensitivity designs) are the rows of
+ * axis_kinds[] below: each reads its mapping and appends its axes, every
+ * value computed and checked.  The expansion then walks the job index as a
+ * mixed-radix number, one digit per grid axis and one per point design
+ * (whose axes advance together), the first digit slowest; it finalizes
+ * every job, so that a study that loads has no job left to fail its
+ * configuration.
+ *
+ * Adding a design: a STUDY_AXIS_* value in study.h, a row in axis_kinds[]
+ * (rows in the order their digits come, slowest first), and its expand
+ * function, which calls axis_add() and axis_values() for each of its axes
+ * and fills value[], text[] and the value's node for messages (c->vat). */
 #include "study/study_impl.h"
 
 #include <math.h>
@@ -14,15 +22,52 @@
 
 #define JOB_TABLE_MAX_BYTES ((size_t)1 << 30)
 
-/* ---- sweep ----------------------------------------------------------------- */
+/* ---- axes ------------------------------------------------------------------ */
 
 /* Every value text fits a slot: "%.10g" needs at most 17 bytes, and the only
  * words are matched, thesis and equilibrium.  One block per axis, owned
  * through text[0], instead of a million small strings. */
 #define TEXT_SLOT 24
 
-static int axis_alloc(sp_ctx *c, study_axis *a, size_t n, size_t k)
+/* Append an axis for the sweep entry at key (its text is the setting's
+ * path); *k receives its index.  The arrays grow by doubling. */
+static int axis_add(sp_ctx *c, const ynode *key, study_axis_kind kind, size_t *k)
 {
+    study *s = c->s;
+    if (s->nswept == c->naxcap) {
+        size_t old = c->naxcap, cap = old ? 2 * old : 8;
+        study_axis *ax = sp_realloc(s->axes, cap * sizeof *ax);
+        if (!ax)
+            return sp_fail_nomem(c);
+        s->axes = ax;
+        memset(ax + old, 0, (cap - old) * sizeof *ax);
+        const ynode **ak = sp_realloc(c->axkey, cap * sizeof *ak);
+        if (!ak)
+            return sp_fail_nomem(c);
+        c->axkey = ak;
+        const ynode ***va = sp_realloc(c->vat, cap * sizeof *va);
+        if (!va)
+            return sp_fail_nomem(c);
+        c->vat = va;
+        memset(va + old, 0, (cap - old) * sizeof *va);
+        c->naxcap = cap;
+    }
+    study_axis *a = &s->axes[s->nswept];
+    a->path = sp_strdup(key->text);
+    if (!a->path)
+        return sp_fail_nomem(c);
+    a->kind = kind;
+    a->line = key->line;
+    a->col = key->col;
+    c->axkey[s->nswept] = key;
+    *k = s->nswept++;
+    return 0;
+}
+
+/* Room for the n values of axis k. */
+static int axis_values(sp_ctx *c, size_t k, size_t n)
+{
+    study_axis *a = &c->s->axes[k];
     a->value = sp_calloc(n, sizeof *a->value);
     a->text = sp_calloc(n, sizeof *a->text);
     c->vat[k] = sp_calloc(n, sizeof *c->vat[k]);
@@ -51,17 +96,19 @@ static int limit_steps(sp_ctx *c, const ynode *at, long n)
     if (!c->force && n > c->s->max_jobs)
         return sp_fail(c, STUDY_ELIMIT, at,
                        "%ld values: more than max_jobs (%ld); raise max_jobs or force the run", n,
-                    c->s->max_jobs);
+                       c->s->max_jobs);
     return 0;
 }
 
-static int sweep_list(sp_ctx *c, size_t k, const ynode *y)
+/* ---- the value forms of a grid or zip entry: a list, a range ---------------- */
+
+static int values_list(sp_ctx *c, size_t k, const ynode *y)
 {
     study_axis *a = &c->s->axes[k];
     if (!y->n)
         return sp_fail(c, STUDY_ESCHEMA, y, "empty list: give at least one value");
     int rc = limit_steps(c, y, y->n > (size_t)STUDY_JOBS_HARD_LIMIT ? STUDY_JOBS_HARD_LIMIT + 1 : (long)y->n);
-    if (rc || (rc = axis_alloc(c, a, y->n, k)) != 0)
+    if (rc || (rc = axis_values(c, k, y->n)) != 0)
         return rc;
     for (size_t i = 0; i < y->n; i++) {
         const ynode *e = y->kid[i];
@@ -81,7 +128,7 @@ static int sweep_list(sp_ctx *c, size_t k, const ynode *y)
     return 0;
 }
 
-static int sweep_range(sp_ctx *c, size_t k, const ynode *y)
+static int values_range(sp_ctx *c, size_t k, const ynode *y)
 {
     static const char *const keys[] = {"from", "to", "steps", "scale"};
     study_axis *a = &c->s->axes[k];
@@ -127,8 +174,10 @@ static int sweep_range(sp_ctx *c, size_t k, const ynode *y)
     if ((rc = limit_steps(c, ys, steps)) != 0)
         return rc;
     size_t n = (size_t)steps;
-    if ((rc = axis_alloc(c, a, n, k)) != 0)
+    if ((rc = axis_values(c, k, n)) != 0)
         return rc;
+    /* the end points exactly as written; the inner ones evenly spaced in
+     * the value or (scale log) in its logarithm */
     double lf = logscale ? log(from) : from, lt = logscale ? log(to) : to;
     for (size_t i = 0; i < n; i++) {
         double v;
@@ -142,7 +191,7 @@ static int sweep_range(sp_ctx *c, size_t k, const ynode *y)
                 v = exp(v);
         }
         c->vat[k][i] = i == 0 ? yf : i == n - 1 ? yt : y;
-        /* inner values can still sp_fail: a range whose width overflows */
+        /* inner values can still fail: a range whose width overflows */
         if (sim_set_number(&c->scratch, a->path, v, msg, sizeof msg) != SIM_OK)
             return sp_fail(c, STUDY_EVALUE, y, "value %zu of the range: %s", i + 1, msg);
         axis_number_text(a, i, v);
@@ -150,7 +199,36 @@ static int sweep_range(sp_ctx *c, size_t k, const ynode *y)
     return 0;
 }
 
-static int sweep_part(sp_ctx *c, const ynode *part, int zip)
+/* An entry's form follows from its node: a list of values or a range. */
+static const struct value_form {
+    int type; /* Y_SEQ, Y_MAP */
+    int (*read)(sp_ctx *c, size_t k, const ynode *y);
+} value_forms[] = {
+    {Y_SEQ, values_list},
+    {Y_MAP, values_range},
+};
+
+/* ---- the designs ------------------------------------------------------------- */
+
+typedef struct axis_kind {
+    const char *key; /* under sweep: */
+    int product;     /* 1: each axis is a digit of the job index; 0: the axes advance together */
+    int (*expand)(sp_ctx *c, const ynode *part, study_axis_kind kind);
+} axis_kind;
+
+static int expand_entries(sp_ctx *c, const ynode *part, study_axis_kind kind);
+
+/* One row per study_axis_kind, in its order (the order of the job index's
+ * digits, slowest first); a design's own keys are its expand function's. */
+static const axis_kind axis_kinds[] = {
+    /* STUDY_AXIS_GRID */ {"grid", 1, expand_entries},
+    /* STUDY_AXIS_ZIP */ {"zip", 0, expand_entries},
+};
+_Static_assert(sizeof axis_kinds / sizeof axis_kinds[0] == STUDY_NAXIS_KINDS,
+               "one row of axis_kinds[] for each study_axis_kind");
+
+/* grid and zip: {PATH: list or range, ...}, one axis per entry. */
+static int expand_entries(sp_ctx *c, const ynode *part, study_axis_kind kind)
 {
     study *s = c->s;
     int rc = sp_want_map(c, part, 0, " of settings to sweep");
@@ -158,7 +236,7 @@ static int sweep_part(sp_ctx *c, const ynode *part, int zip)
         return rc;
     if (!part->n)
         return sp_fail(c, STUDY_ESCHEMA, part, "empty mapping: give at least one setting to sweep");
-    size_t first_zip = s->nswept;
+    size_t first = s->nswept;
     for (size_t i = 0; i < part->n; i++) {
         const ynode *k = part->kid[2 * i], *v = part->kid[2 * i + 1];
         if (!sim_path_valid(k->text)) {
@@ -168,67 +246,78 @@ static int sweep_part(sp_ctx *c, const ynode *part, int zip)
         }
         for (size_t j = 0; j < s->nswept; j++)
             if (!strcmp(s->axes[j].path, k->text)) {
-                /* grid is read before zip: name the later one in the file */
+                /* the designs are read in table order: name the later one in the file */
                 const ynode *a = c->axkey[j], *b = k;
                 if (a->line > b->line || (a->line == b->line && a->col > b->col))
                     a = k, b = c->axkey[j];
                 return sp_fail(c, STUDY_ESCHEMA, b, "'%s' is swept twice (first at %d:%d)", k->text,
                                a->line, a->col);
             }
-        size_t ax = s->nswept;
-        study_axis *a = &s->axes[ax];
-        a->path = sp_strdup(k->text);
-        if (!a->path)
-            return sp_fail_nomem(c);
-        a->zip = zip;
-        a->line = k->line;
-        a->col = k->col;
-        c->axkey[ax] = k;
-        s->nswept++;
-        if (v->type == Y_SEQ)
-            rc = sweep_list(c, ax, v);
-        else if (v->type == Y_MAP)
-            rc = sweep_range(c, ax, v);
-        else {
+        size_t ax = 0;
+        if ((rc = axis_add(c, k, kind, &ax)) != 0)
+            return rc;
+        size_t f = 0;
+        while (f < sizeof value_forms / sizeof value_forms[0] && value_forms[f].type != v->type)
+            f++;
+        if (f == sizeof value_forms / sizeof value_forms[0]) {
             char what[120];
             sp_describe(v, what, sizeof what);
-            rc = sp_fail(c, STUDY_ESCHEMA, v,
-                         "expected a list of values or a range {from, to, steps}, got %s", what);
+            return sp_fail(c, STUDY_ESCHEMA, v,
+                           "expected a list of values or a range {from, to, steps}, got %s", what);
         }
-        if (rc)
+        if ((rc = value_forms[f].read(c, ax, v)) != 0)
             return rc;
-        if (zip && ax > first_zip && a->n != s->axes[first_zip].n)
-            return sp_fail(c, STUDY_ESCHEMA, v, "zip lengths differ (%zu vs %zu of '%s')", a->n,
-                           s->axes[first_zip].n, s->axes[first_zip].path);
+        const study_axis *a = &s->axes[ax], *a0 = &s->axes[first];
+        if (!axis_kinds[kind].product && ax > first && a->n != a0->n)
+            return sp_fail(c, STUDY_ESCHEMA, v, "%s lengths differ (%zu vs %zu of '%s')",
+                           axis_kinds[kind].key, a->n, a0->n, a0->path);
     }
     return 0;
 }
 
+/* Does axis k start a digit of the job index (or share its neighbour's)? */
+static int starts_digit(const study *s, size_t k)
+{
+    study_axis_kind kind = s->axes[k].kind;
+    return axis_kinds[kind].product || k == 0 || s->axes[k - 1].kind != kind;
+}
+
 int sp_parse_sweep(sp_ctx *c, const ynode *y)
 {
-    static const char *const keys[] = {"grid", "zip"};
+    const char *keys[STUDY_NAXIS_KINDS];
+    char hint[160], needs[160];
+    size_t nk = STUDY_NAXIS_KINDS, hl = 0, nl = 0;
     study *s = c->s;
-    int rc = sp_want_map(c, y, 0, " with grid and/or zip");
-    if (rc)
+    int rc;
+
+    /* "grid and/or zip", "'grid' or 'zip'": the designs, for the messages */
+    hint[0] = needs[0] = '\0';
+    for (size_t k = 0; k < nk; k++) {
+        const char *sep = k == 0 ? "" : k + 1 < nk ? ", " : nk == 2 ? " and/or " : ", and/or ";
+        const char *nsep = k == 0 ? "" : k + 1 < nk ? ", " : nk == 2 ? " or " : ", or ";
+        keys[k] = axis_kinds[k].key;
+        hl += (size_t)snprintf(hint + hl, sizeof hint - hl, "%s%s", sep, keys[k]);
+        nl += (size_t)snprintf(needs + nl, sizeof needs - nl, "%s'%s'", nsep, keys[k]);
+    }
+    char with[170];
+    snprintf(with, sizeof with, " with %s", hint);
+    if ((rc = sp_want_map(c, y, 0, with)) != 0)
         return rc;
-    if ((rc = sp_check_keys(c, y, keys, 2)) != 0)
+    if ((rc = sp_check_keys(c, y, keys, nk)) != 0)
         return rc;
-    const ynode *grid = sp_map_get(y, "grid"), *zip = sp_map_get(y, "zip");
-    if (!grid && !zip)
-        return sp_fail(c, STUDY_ESCHEMA, y, "a sweep needs 'grid' or 'zip'");
-    /* room for every entry: sizes known from the tree */
-    size_t n = (grid && grid->type == Y_MAP ? grid->n : 0) + (zip && zip->type == Y_MAP ? zip->n : 0);
-    s->axes = sp_calloc(n, sizeof *s->axes);
-    c->axkey = sp_calloc(n, sizeof *c->axkey);
-    c->vat = sp_calloc(n, sizeof *c->vat);
-    if (!s->axes || !c->axkey || !c->vat)
-        return sp_fail_nomem(c);
-    c->naxcap = n;
-    if (grid && (rc = sweep_part(c, grid, 0)) != 0)
-        return rc;
-    s->ngrid = s->nswept;
-    if (zip && (rc = sweep_part(c, zip, 1)) != 0)
-        return rc;
+    size_t given = 0;
+    for (size_t k = 0; k < nk; k++)
+        given += sp_map_get(y, keys[k]) != NULL;
+    if (!given)
+        return sp_fail(c, STUDY_ESCHEMA, y, "a sweep needs %s", needs);
+    /* in table order, whatever the file's: the digits of the job index */
+    for (size_t k = 0; k < nk; k++) {
+        const ynode *part = sp_map_get(y, keys[k]);
+        if (part && (rc = axis_kinds[k].expand(c, part, (study_axis_kind)k)) != 0)
+            return rc;
+        if (k == STUDY_AXIS_GRID)
+            s->ngrid = s->nswept;
+    }
     s->swept_paths = sp_calloc(s->nswept, sizeof *s->swept_paths);
     if (!s->swept_paths)
         return sp_fail_nomem(c);
@@ -340,17 +429,19 @@ static void job_id(char id[16], size_t n, int width)
 int sp_expand(sp_ctx *c)
 {
     study *s = c->s;
-    size_t K = s->nswept, G = s->ngrid;
-    size_t nj = K > G ? s->axes[G].n : 1;
+    size_t K = s->nswept, nj = 1;
     size_t *idx = NULL, *order = NULL;
     int rc = 0;
     const ynode *where = c->sweep_node;
 
-    for (size_t g = 0; g < G; g++) {
-        if (s->axes[g].n > (size_t)STUDY_JOBS_HARD_LIMIT / nj)
+    /* the job count: the product of the digits' radices, within the limits */
+    for (size_t k = 0; k < K; k++) {
+        if (!starts_digit(s, k))
+            continue;
+        if (s->axes[k].n > (size_t)STUDY_JOBS_HARD_LIMIT / nj)
             return sp_fail(c, STUDY_ELIMIT, where, "expands to more than the hard limit of %ld jobs",
                            STUDY_JOBS_HARD_LIMIT);
-        nj *= s->axes[g].n;
+        nj *= s->axes[k].n;
     }
     if (nj > (size_t)STUDY_JOBS_HARD_LIMIT)
         return sp_fail(c, STUDY_ELIMIT, where, "expands to more than the hard limit of %ld jobs",
@@ -404,15 +495,14 @@ int sp_expand(sp_ctx *c)
         study_job *job = &s->jobs[j];
         char msg[256];
         size_t rem = j;
-        /* zip fastest, then the grid from last key to first */
-        if (K > G) {
-            for (size_t k = G; k < K; k++)
-                idx[k] = rem % s->axes[G].n;
-            rem /= s->axes[G].n;
-        }
-        for (size_t g = G; g-- > 0;) {
-            idx[g] = rem % s->axes[g].n;
-            rem /= s->axes[g].n;
+        /* j's digits, the last fastest; the axes of a point design share one */
+        for (size_t k = K; k-- > 0;) {
+            if (k + 1 < K && !starts_digit(s, k + 1)) {
+                idx[k] = idx[k + 1];
+                continue;
+            }
+            idx[k] = rem % s->axes[k].n;
+            rem /= s->axes[k].n;
         }
         job->index = j;
         job_id(job->id, j + 1, width);
