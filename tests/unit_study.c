@@ -164,6 +164,8 @@ static const inline_case inl[] = {
     {"name: a\ntitle: t\nsweep: {zip: {input.amplitude: [1, 2]}, grid: {input.amplitude: [3]}}\n",
      0, STUDY_ESCHEMA, "3:48", "sweep.grid.input.amplitude", "swept twice (first at 3:15)"},
     {"name: a\ntitle: t\n? [a, b]\n: 1\n", 0, STUDY_ESCHEMA, "3:3", NULL, "a key must be a name"},
+    {"name: a\ntitle: t\nmodels: complete\n", 0, STUDY_ESCHEMA, "3:9", "models",
+     "expected a list of models (complete, reduced), got 'complete'"},
     {"name: a\ntitle: [t]\n", 0, STUDY_ESCHEMA, "2:8", "title", "expected a text, got a list"},
     {"name: a\ntitle: \"two\\nlines\"\n", 0, STUDY_EVALUE, "2:8", "title", "one line"},
     {"name: a\ntitle: t\nparams: {complete: [1]}\n", 0, STUDY_ESCHEMA, "3:20", "params.complete",

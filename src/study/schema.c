@@ -297,50 +297,56 @@ static int parse_section(sp_ctx *c, const ynode *y, const char *prefix, const ch
     return 0;
 }
 
+/* The model named name (sim_model_names[]), or -1. */
+static int model_find(const char *name)
+{
+    for (int m = 0; m < SIM_NMODELS; m++)
+        if (!strcmp(name, sim_model_names[m]))
+            return m;
+    return -1;
+}
+
 static int parse_params(sp_ctx *c, const ynode *y)
 {
     size_t np;
     const prm_info *t = prm_table(&np);
-    const char *names[64];
-    size_t nn = 0;
     int rc = sp_want_map(c, y, 1, " of parameters");
     if (rc)
         return rc > 0 ? 0 : rc;
-    for (size_t i = 0; i < np && nn < 62; i++)
-        names[nn++] = t[i].key;
-    size_t nparam = nn;
+    /* the valid keys: every parameter, then every model's section */
+    const char **names = sp_calloc(np + SIM_NMODELS, sizeof *names);
+    if (!names)
+        return sp_fail_nomem(c);
+    for (size_t i = 0; i < np; i++)
+        names[i] = t[i].key;
     for (int m = 0; m < SIM_NMODELS; m++)
-        names[nn++] = sim_model_names[m];
-    if ((rc = sp_check_keys(c, y, names, nn)) != 0)
-        return rc;
+        names[np + (size_t)m] = sim_model_names[m];
+    if ((rc = sp_check_keys(c, y, names, np + SIM_NMODELS)) != 0)
+        goto done;
     /* both-model keys first, then the per-model sections, whatever the file's
      * order: the more specific setting wins */
     for (int pass = 0; pass < 2; pass++) {
         for (size_t i = 0; i < y->n; i++) {
             const ynode *k = y->kid[2 * i], *v = y->kid[2 * i + 1];
-            int model = -1;
-            for (int m = 0; m < SIM_NMODELS; m++)
-                if (!strcmp(k->text, sim_model_names[m]))
-                    model = m;
+            int model = model_find(k->text);
             if ((model >= 0) != pass)
                 continue;
-            if (model < 0) {
-                char path[96];
-                snprintf(path, sizeof path, "params.%s", k->text);
+            char path[96];
+            snprintf(path, sizeof path, "params.%s", k->text);
+            if (model >= 0) {
+                rc = parse_section(c, v, path, names, np);
+            } else {
+                /* kept for error attribution: the arena copy outlives this frame */
                 const char *p = sp_arena_strndup(&c->ar, path, strlen(path));
-                if (!p)
-                    return sp_fail_nomem(c);
-                if ((rc = set_base(c, p, v)) != 0)
-                    return rc;
-                continue;
+                rc = p ? set_base(c, p, v) : sp_fail_nomem(c);
             }
-            char prefix[32];
-            snprintf(prefix, sizeof prefix, "params.%s", sim_model_names[model]);
-            if ((rc = parse_section(c, v, prefix, names, nparam)) != 0)
-                return rc;
+            if (rc)
+                goto done;
         }
     }
-    return 0;
+done:
+    free(names);
+    return rc;
 }
 
 /* ---- top-level scalars ----------------------------------------------------- */
@@ -394,22 +400,22 @@ static int parse_description(sp_ctx *c, const ynode *y)
 
 static int parse_models(sp_ctx *c, const ynode *y)
 {
-    char what[120];
+    char what[120], all[160];
     unsigned mask = 0;
     if (y->type != Y_SEQ) {
+        size_t used = 0;
+        for (int m = 0; m < SIM_NMODELS && used < sizeof all; m++) {
+            int n = snprintf(all + used, sizeof all - used, "%s%s", m ? ", " : "", sim_model_names[m]);
+            used += n > 0 ? (size_t)n : 0;
+        }
         sp_describe(y, what, sizeof what);
-        return sp_fail(c, STUDY_ESCHEMA, y, "expected a list of models (complete, reduced), got %s",
-                       what);
+        return sp_fail(c, STUDY_ESCHEMA, y, "expected a list of models (%s), got %s", all, what);
     }
     if (!y->n)
         return sp_fail(c, STUDY_ESCHEMA, y, "empty list: name at least one model");
     for (size_t i = 0; i < y->n; i++) {
         const ynode *e = y->kid[i];
-        int model = -1;
-        if (e->type == Y_SCALAR)
-            for (int m = 0; m < SIM_NMODELS; m++)
-                if (!strcmp(e->text, sim_model_names[m]))
-                    model = m;
+        int model = e->type == Y_SCALAR ? model_find(e->text) : -1;
         if (model < 0) {
             if (e->type == Y_SCALAR && !sp_is_null(e))
                 return sp_unknown_key(c, e, sim_model_names, SIM_NMODELS, "model");
@@ -581,7 +587,9 @@ int sp_parse_root(sp_ctx *c, const ynode *root)
         return rc;
     if ((y = sp_map_get(root, "description")) && (rc = parse_description(c, y)) != 0)
         return rc;
-    s->models = SIM_MASK(SIM_COMPLETE) | SIM_MASK(SIM_REDUCED);
+    s->models = 0;
+    for (int m = 0; m < SIM_NMODELS; m++)
+        s->models |= SIM_MASK(m);
     if ((y = sp_map_get(root, "models")) && (rc = parse_models(c, y)) != 0)
         return rc;
     s->max_jobs = STUDY_DEFAULT_MAX_JOBS;

@@ -30,7 +30,7 @@ static void check_study(const study *s)
 {
     if (!s->name || !*s->name || !s->title || !s->path || strcmp(s->path, NAME))
         broken("study header", s->name);
-    if (!s->models || (s->models & ~3u))
+    if (!s->models || (s->models & ~((1u << SIM_NMODELS) - 1)))
         broken("models", NULL);
     if (s->njobs < 1 || !s->jobs)
         broken("no jobs", NULL);
