@@ -231,6 +231,94 @@ static void test_inline_errors(void)
     }
 }
 
+static study *load_ok(const char *file, int force);
+
+/* ---- notes: text for the report ------------------------------------------------ */
+
+static void test_notes(void)
+{
+    char err[512];
+    study *s = NULL;
+    const char *y = "name: a\ntitle: t\nnotes: |\n  The first paragraph,\n  two lines.\n\n"
+                    "  The second, with a\ttab.\n";
+    int rc = study_load_string("notes.yaml", y, strlen(y), 0, &s, err, sizeof err);
+    CHECK(rc == 0 && s && s->notes &&
+              !strcmp(s->notes, "The first paragraph,\ntwo lines.\n\nThe second, with a\ttab.\n"),
+          "notes kept as written: %d %s '%s'", rc, err, s && s->notes ? s->notes : "(null)");
+    study_free(s);
+    s = NULL;
+    y = "name: a\ntitle: t\nnotes:\n";
+    rc = study_load_string("notes.yaml", y, strlen(y), 0, &s, err, sizeof err);
+    CHECK(rc == 0 && s && !s->notes, "null notes are absent: %d %s", rc, err);
+    study_free(s);
+    s = load_ok("good-minimal.yaml", 0);
+    CHECK(s && !s->notes, "no notes: NULL");
+    study_free(s);
+
+    /* exactly at the cap loads, one byte more is refused at the value */
+    size_t cap = (size_t)STUDY_MAX_NOTES_BYTES, head = strlen("name: a\ntitle: t\nnotes: \"");
+    char *big = malloc(head + cap + 8);
+    if (!big) {
+        CHECK(0, "malloc");
+        return;
+    }
+    for (int extra = 0; extra < 2; extra++) {
+        size_t n = cap + (size_t)extra;
+        memcpy(big, "name: a\ntitle: t\nnotes: \"", head);
+        memset(big + head, 'x', n);
+        memcpy(big + head + n, "\"\n", 3);
+        s = NULL;
+        rc = study_load_string("notes.yaml", big, head + n + 2, 0, &s, err, sizeof err);
+        if (!extra)
+            CHECK(rc == 0 && s && s->notes && strlen(s->notes) == cap, "notes of 64 KiB: %d %s", rc, err);
+        else
+            CHECK(rc == STUDY_EVALUE && !s &&
+                      !strcmp(err, "notes.yaml:3:8: key 'notes': 65537 bytes of notes: at most 65536 (64 KiB) "
+                                   "are allowed"),
+                  "notes over 64 KiB: %d %s", rc, err);
+        study_free(s);
+    }
+    free(big);
+
+    static const inline_case bad_notes[] = {
+        {"name: a\ntitle: t\nnotes: [one, two]\n", 0, STUDY_ESCHEMA, "3:8", "notes",
+         "expected a text (paragraphs, a blank line between), got a list"},
+        {"name: a\ntitle: t\nnotes: {a: b}\n", 0, STUDY_ESCHEMA, "3:8", "notes", "got a mapping"},
+        {"name: a\ntitle: t\nnotes: \"bell\\a\"\n", 0, STUDY_EVALUE, "3:8", "notes",
+         "control character U+0007 in the notes"},
+        {"name: a\ntitle: t\nnote: x\n", 0, STUDY_ESCHEMA, "3:1", "note", "did you mean 'notes'"},
+    };
+    for (size_t i = 0; i < sizeof bad_notes / sizeof bad_notes[0]; i++) {
+        s = NULL;
+        rc = study_load_string("inline.yaml", bad_notes[i].text, strlen(bad_notes[i].text), 0, &s, err,
+                               sizeof err);
+        CHECK(rc == bad_notes[i].rc && !s, "bad notes %zu: rc %d %s", i, rc, err);
+        check_message("inline.yaml", err, bad_notes[i].pos, bad_notes[i].key, bad_notes[i].msg);
+    }
+}
+
+/* The README's example of the format is a study that loads. */
+static void test_readme_example(void)
+{
+    FILE *f = fopen("README.md", "rb");
+    static char text[1 << 20];
+    size_t n = f ? fread(text, 1, sizeof text - 1, f) : 0;
+    if (f)
+        fclose(f);
+    text[n] = '\0';
+    char *a = strstr(text, "\n```yaml\n"), *b = a ? strstr(a + 9, "\n```\n") : NULL;
+    CHECK(a && b, "README.md has a ```yaml example");
+    if (!a || !b)
+        return;
+    a += 9;
+    char err[512];
+    study *s = NULL;
+    int rc = study_load_string("README.md", a, (size_t)(b - a) + 1, 0, &s, err, sizeof err);
+    CHECK(rc == 0 && s && s->njobs == 12 && s->notes && strstr(s->notes, "\n\nThe reduced model"),
+          "the README example: %d %s", rc, err);
+    study_free(s);
+}
+
 /* ---- good files -------------------------------------------------------------- */
 
 static study *load_ok(const char *file, int force)
@@ -632,6 +720,8 @@ int main(void)
 {
     test_bad_files();
     test_inline_errors();
+    test_notes();
+    test_readme_example();
     test_example();
     test_grid_zip();
     test_other_good();

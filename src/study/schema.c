@@ -385,17 +385,46 @@ static int parse_title(sp_ctx *c, const ynode *y)
     return c->s->title ? 0 : sp_fail_nomem(c);
 }
 
-static int parse_description(sp_ctx *c, const ynode *y)
+/* An optional free text: 0 when y is one, 1 when it is null (absent). */
+static int optional_text(sp_ctx *c, const ynode *y, const char *hint)
 {
     char what[120];
     if (sp_is_null(y))
+        return 1;
+    if (y->type == Y_SCALAR)
         return 0;
-    if (y->type != Y_SCALAR) {
-        sp_describe(y, what, sizeof what);
-        return sp_fail(c, STUDY_ESCHEMA, y, "expected a text, got %s", what);
-    }
+    sp_describe(y, what, sizeof what);
+    return sp_fail(c, STUDY_ESCHEMA, y, "expected a text%s, got %s", hint, what);
+}
+
+static int parse_description(sp_ctx *c, const ynode *y)
+{
+    int rc = optional_text(c, y, "");
+    if (rc)
+        return rc > 0 ? 0 : rc;
     c->s->description = sp_strdup(y->text);
     return c->s->description ? 0 : sp_fail_nomem(c);
+}
+
+/* Notes are paragraphs for the report: any text but control characters
+ * other than tabs and line breaks, at most STUDY_MAX_NOTES_BYTES. */
+static int parse_notes(sp_ctx *c, const ynode *y)
+{
+    int rc = optional_text(c, y, " (paragraphs, a blank line between)");
+    if (rc)
+        return rc > 0 ? 0 : rc;
+    if (y->len > (size_t)STUDY_MAX_NOTES_BYTES)
+        return sp_fail(c, STUDY_EVALUE, y, "%zu bytes of notes: at most %ld (%ld KiB) are allowed",
+                       y->len, STUDY_MAX_NOTES_BYTES, STUDY_MAX_NOTES_BYTES >> 10);
+    for (size_t i = 0; i < y->len; i++) {
+        unsigned char b = (unsigned char)y->text[i];
+        if ((b < 0x20 && b != '\n' && b != '\t') || b == 0x7f)
+            return sp_fail(c, STUDY_EVALUE, y,
+                           "control character U+%04X in the notes (only tabs and line breaks are allowed)",
+                           b);
+    }
+    c->s->notes = sp_strdup(y->text);
+    return c->s->notes ? 0 : sp_fail_nomem(c);
 }
 
 static int parse_models(sp_ctx *c, const ynode *y)
@@ -557,9 +586,9 @@ static int parse_outputs(sp_ctx *c, const ynode *y)
 
 int sp_parse_root(sp_ctx *c, const ynode *root)
 {
-    static const char *const keys[] = {"name",   "title",  "description", "models",
-                                       "time",   "solver", "params",      "input",
-                                       "sweep",  "max_jobs", "outputs"};
+    static const char *const keys[] = {"name",   "title",    "description", "models",
+                                       "time",   "solver",   "params",      "input",
+                                       "sweep",  "max_jobs", "outputs",     "notes"};
     static const char *const time_keys[] = {"end", "dt"};
     static const char *const solver_keys[] = {"rtol", "atol"};
     static const char *const input_keys[] = {"amplitude", "pulse_width", "pulse_onset",
@@ -586,6 +615,8 @@ int sp_parse_root(sp_ctx *c, const ynode *root)
     if ((rc = parse_title(c, y)) != 0)
         return rc;
     if ((y = sp_map_get(root, "description")) && (rc = parse_description(c, y)) != 0)
+        return rc;
+    if ((y = sp_map_get(root, "notes")) && (rc = parse_notes(c, y)) != 0)
         return rc;
     s->models = 0;
     for (int m = 0; m < SIM_NMODELS; m++)

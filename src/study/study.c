@@ -142,6 +142,7 @@ void study_free(study *s)
     free(s->name);
     free(s->title);
     free(s->description);
+    free(s->notes);
     free(s->path);
     if (s->axes)
         for (size_t k = 0; k < s->nswept; k++) {

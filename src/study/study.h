@@ -12,6 +12,10 @@
  *                                  at most 64 characters; out/<name>/
  *   title: "10 vs 25 deg saccades" required; one line, at most 256 bytes
  *   description: "free text"       optional; any text
+ *   notes: |                       optional; text for the report: Markdown-ish
+ *     First paragraph ...          paragraphs, a blank line between; tabs and
+ *                                  line breaks but no other control characters,
+ *     Second paragraph ...         at most STUDY_MAX_NOTES_BYTES (64 KiB)
  *   models: [complete, reduced]    optional, default both; non-empty, no repeats
  *   max_jobs: 10000                optional, integer in [1, STUDY_JOBS_HARD_LIMIT];
  *                                  a larger expansion is an error unless forced
@@ -115,6 +119,8 @@ enum {
 #endif
 /* study_load() refuses larger files. */
 #define STUDY_MAX_FILE_BYTES (4L << 20)
+/* The most text a study's notes may hold. */
+#define STUDY_MAX_NOTES_BYTES (64L << 10)
 
 /* A loosely typed option of a figure: a scalar, a list or a mapping, kept as
  * written so that the figure module can validate it and report errors at its
@@ -181,6 +187,7 @@ typedef struct study {
     char *name;        /* [a-z0-9-]+ */
     char *title;
     char *description; /* NULL when absent */
+    char *notes;       /* NULL when absent or null: paragraphs for the report, as written */
     char *path;        /* the file name given to study_load() (or the message name) */
     unsigned models;   /* SIM_MASK() bits */
     long max_jobs;

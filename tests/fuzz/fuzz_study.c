@@ -32,6 +32,8 @@ static void check_study(const study *s)
         broken("study header", s->name);
     if (!s->models || (s->models & ~((1u << SIM_NMODELS) - 1)))
         broken("models", NULL);
+    if (s->notes && strlen(s->notes) > (size_t)STUDY_MAX_NOTES_BYTES)
+        broken("notes over the cap", NULL);
     if (s->njobs < 1 || !s->jobs)
         broken("no jobs", NULL);
     if (s->nswept && (!s->swept_paths || !s->axes))
