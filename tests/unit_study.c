@@ -166,6 +166,10 @@ static const inline_case inl[] = {
     {"name: a\ntitle: t\n? [a, b]\n: 1\n", 0, STUDY_ESCHEMA, "3:3", NULL, "a key must be a name"},
     {"name: a\ntitle: t\nmodels: complete\n", 0, STUDY_ESCHEMA, "3:9", "models",
      "expected a list of models (complete, reduced), got 'complete'"},
+    {"name: a\ntitle: t\ninput: {height_error: -1.5}\n", 0, STUDY_EVALUE, "3:23", "input.height_error",
+     "'input.height_error' -1.5 must be > -1"},
+    {"name: a\ntitle: t\ninput: {width_eror: 0.1}\n", 0, STUDY_ESCHEMA, "3:9", "input.width_eror",
+     "did you mean 'width_error'"},
     {"name: a\ntitle: [t]\n", 0, STUDY_ESCHEMA, "2:8", "title", "expected a text, got a list"},
     {"name: a\ntitle: \"two\\nlines\"\n", 0, STUDY_EVALUE, "2:8", "title", "one line"},
     {"name: a\ntitle: t\nparams: {complete: [1]}\n", 0, STUDY_ESCHEMA, "3:20", "params.complete",
@@ -546,6 +550,15 @@ static void test_other_good(void)
         CHECK(s->njobs == 1000 && !strcmp(s->jobs[0].id, "0001") && !strcmp(s->jobs[999].id, "1000"),
               "ids padded to 4: %s %s", s->jobs[0].id, s->jobs[s->njobs - 1].id);
         CHECK(s->jobs[999].cfg.prm[0].M == 1.0 && s->jobs[0].cfg.prm[0].M == 0.5, "endpoints");
+        study_free(s);
+    }
+    s = load_ok("good-input-errors.yaml", 0);
+    if (s) {
+        CHECK(s->njobs == 2 && s->base.input.width_error == 0.002 && s->base.input.height_error == -0.1,
+              "input.width_error, input.height_error in the base");
+        for (size_t j = 0; j < s->njobs; j++)
+            CHECK(s->jobs[j].cfg.input.width_error == 0.002 && s->jobs[j].cfg.input.height_error == -0.1,
+                  "job %zu keeps the pulse errors", j);
         study_free(s);
     }
     s = load_ok("good-nulls.yaml", 0);

@@ -297,6 +297,23 @@ static int parse_section(sp_ctx *c, const ynode *y, const char *prefix, const ch
     return 0;
 }
 
+/* A section whose keys are the sim_set() paths "PREFIX.KEY" (time, solver,
+ * input): the same settings as a sweep or the command line's --set. */
+static int parse_settings(sp_ctx *c, const ynode *y, const char *prefix)
+{
+    size_t n, nk = 0, pl = strlen(prefix);
+    const char *const *paths = sim_paths(&n);
+    const char **keys = sp_calloc(n, sizeof *keys);
+    if (!keys)
+        return sp_fail_nomem(c);
+    for (size_t i = 0; i < n; i++)
+        if (!strncmp(paths[i], prefix, pl) && paths[i][pl] == '.')
+            keys[nk++] = paths[i] + pl + 1;
+    int rc = parse_section(c, y, prefix, keys, nk);
+    free(keys);
+    return rc;
+}
+
 /* The model named name (sim_model_names[]), or -1. */
 static int model_find(const char *name)
 {
@@ -589,11 +606,6 @@ int sp_parse_root(sp_ctx *c, const ynode *root)
     static const char *const keys[] = {"name",   "title",    "description", "models",
                                        "time",   "solver",   "params",      "input",
                                        "sweep",  "max_jobs", "outputs",     "notes"};
-    static const char *const time_keys[] = {"end", "dt"};
-    static const char *const solver_keys[] = {"rtol", "atol"};
-    static const char *const input_keys[] = {"amplitude", "pulse_width", "pulse_onset",
-                                             "pulse_ag",  "pulse_ant",   "step_ag",
-                                             "step_ant",  "initial"};
     study *s = c->s;
     const ynode *y;
     int rc;
@@ -633,13 +645,13 @@ int sp_parse_root(sp_ctx *c, const ynode *root)
     }
     sim_config_defaults(&s->base);
     s->base.models = s->models;
-    if ((y = sp_map_get(root, "time")) && (rc = parse_section(c, y, "time", time_keys, 2)) != 0)
+    if ((y = sp_map_get(root, "time")) && (rc = parse_settings(c, y, "time")) != 0)
         return rc;
-    if ((y = sp_map_get(root, "solver")) && (rc = parse_section(c, y, "solver", solver_keys, 2)) != 0)
+    if ((y = sp_map_get(root, "solver")) && (rc = parse_settings(c, y, "solver")) != 0)
         return rc;
     if ((y = sp_map_get(root, "params")) && (rc = parse_params(c, y)) != 0)
         return rc;
-    if ((y = sp_map_get(root, "input")) && (rc = parse_section(c, y, "input", input_keys, 8)) != 0)
+    if ((y = sp_map_get(root, "input")) && (rc = parse_settings(c, y, "input")) != 0)
         return rc;
     /* sweep values are checked one by one on a scratch copy of the base */
     c->scratch = s->base;

@@ -27,7 +27,9 @@
  *     reduced: {Bg_reduced: 0.2}   the reduced model    (params.reduced.Bg_reduced)
  *   input:                         optional: amplitude, pulse_width (a number or
  *                                  matched), pulse_onset, pulse_ag, pulse_ant,
- *                                  step_ag, step_ant, initial (thesis|equilibrium)
+ *                                  step_ag, step_ant, initial (thesis|equilibrium),
+ *                                  width_error (s), height_error (relative): the
+ *                                  input.* paths of sim_set(), as time: and solver:
  *   sweep:                         optional; if present, grid and/or zip
  *     grid:                        cartesian product, first key slowest
  *       input.amplitude: [10, 25]
