@@ -323,6 +323,91 @@ static void test_readme_example(void)
     study_free(s);
 }
 
+/* ---- large mappings: the duplicate check is O(n log n) -------------------------- */
+
+/* A figure option mapping of n keys k<perm(i)> (line 8 + i, column 9),
+ * then, when dup < n, key number dup again.  Returns the text (malloc'ed). */
+static char *big_mapping(size_t n, int order, size_t dup, size_t *len)
+{
+    static const char head[] = "name: a\ntitle: t\noutputs:\n  figures:\n    - kind: k\n      name: n\n      o:\n";
+    size_t cap = sizeof head + (n + 1) * 32;
+    char *t = malloc(cap);
+    if (!t)
+        return NULL;
+    size_t used = sizeof head - 1;
+    memcpy(t, head, used);
+    for (size_t i = 0; i <= n; i++) {
+        size_t j = i < n ? i : dup;
+        if (i == n && dup >= n)
+            break;
+        /* 0: ascending, 1: descending, 2: a permutation (7919 is prime to n) */
+        size_t key = order == 0 ? j : order == 1 ? n - 1 - j : (j * 7919) % n;
+        used += (size_t)snprintf(t + used, cap - used, "        k%07zu: %zu\n", key, j);
+    }
+    *len = used;
+    return t;
+}
+
+static void test_large_mappings(void)
+{
+    /* a generous watchdog, not a speed test: the quadratic check took
+     * minutes for 150,000 keys; this whole test takes about a second */
+    alarm(120);
+    static const struct {
+        size_t n;
+        int order;
+        size_t dup;
+    } cases[] = {
+        {150000, 0, 150000}, {150000, 0, 7}, {20000, 1, 19999}, {20000, 2, 0}, {20000, 2, 12345},
+        {20000, 2, 20000},
+    };
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+        size_t n = cases[c].n, dup = cases[c].dup, len = 0;
+        char *text = big_mapping(n, cases[c].order, dup, &len), err[512];
+        study *s = NULL;
+        if (!text) {
+            CHECK(0, "malloc");
+            return;
+        }
+        int rc = study_load_string("big.yaml", text, len, 0, &s, err, sizeof err);
+        if (dup >= n) {
+            const study_opt *o = s && s->nfigures == 1 ? study_figure_opt(&s->figures[0], "o") : NULL;
+            CHECK(rc == 0 && o && o->type == STUDY_OPT_MAP && o->n == n, "%zu keys load: %d %s", n, rc, err);
+        } else {
+            char key[32], want[256];
+            size_t k = cases[c].order == 0 ? dup : cases[c].order == 1 ? n - 1 - dup : (dup * 7919) % n;
+            snprintf(key, sizeof key, "k%07zu", k);
+            snprintf(want, sizeof want,
+                     "big.yaml:%zu:9: key 'outputs.figures[0].o.%s': duplicate key (first at %zu:9)", 8 + n, key,
+                     8 + dup);
+            CHECK(rc == STUDY_ESCHEMA && !s && !strcmp(err, want), "case %zu: %d '%s', want '%s'", c, rc, err,
+                  want);
+        }
+        study_free(s);
+        free(text);
+    }
+    /* figure names, the other duplicate check: 60,000 figures, the last a repeat */
+    {
+        size_t n = 60000, cap = 64 + (n + 1) * 40, used = 0;
+        char *text = malloc(cap), err[512];
+        study *s = NULL;
+        if (!text) {
+            CHECK(0, "malloc");
+            return;
+        }
+        used += (size_t)snprintf(text, cap, "name: a\ntitle: t\noutputs:\n  figures:\n");
+        for (size_t i = 0; i <= n; i++)
+            used += (size_t)snprintf(text + used, cap - used, "    - {kind: k, name: f%zu}\n", i < n ? i : 4321);
+        int rc = study_load_string("figs.yaml", text, used, 0, &s, err, sizeof err);
+        CHECK(rc == STUDY_ESCHEMA && !strcmp(err, "figs.yaml:60005:23: key 'outputs.figures[60000].name': "
+                                                  "figure name 'f4321' used twice (first at 4326:7)"),
+              "figure names: %d %s", rc, err);
+        study_free(s);
+        free(text);
+    }
+    alarm(0);
+}
+
 /* ---- good files -------------------------------------------------------------- */
 
 static study *load_ok(const char *file, int force)
@@ -734,6 +819,7 @@ int main(void)
     test_bad_files();
     test_inline_errors();
     test_notes();
+    test_large_mappings();
     test_readme_example();
     test_example();
     test_grid_zip();

@@ -509,7 +509,8 @@ static int copy_opt(sp_ctx *c, const ynode *key, const ynode *y, study_opt *o)
     return 0;
 }
 
-static int parse_figure(sp_ctx *c, const ynode *y, size_t idx)
+/* Figure idx from y; names holds the names of the figures before it. */
+static int parse_figure(sp_ctx *c, const ynode *y, size_t idx, sp_keyset *names)
 {
     study *s = c->s;
     study_figure *f = &s->figures[idx];
@@ -535,10 +536,14 @@ static int parse_figure(sp_ctx *c, const ynode *y, size_t idx)
             return sp_fail(c, STUDY_EVALUE, yn,
                            "'%.60s' is not a valid figure name: use A-Z, a-z, 0-9, '-', '_' and '.' (not first)",
                         t);
-    for (size_t j = 0; j < idx; j++)
-        if (!strcmp(s->figures[j].name, t))
-            return sp_fail(c, STUDY_ESCHEMA, yn, "figure name '%s' used twice (first at %d:%d)", t,
-                           s->figures[j].line, s->figures[j].col);
+    const void *first = NULL;
+    if (sp_keyset_add(c, names, yn->text, yn->len, f, &first))
+        return sp_fail_nomem(c);
+    if (first) {
+        const study_figure *g = first;
+        return sp_fail(c, STUDY_ESCHEMA, yn, "figure name '%s' used twice (first at %d:%d)", t,
+                       g->line, g->col);
+    }
     if (!(f->name = sp_strdup(t)))
         return sp_fail_nomem(c);
     if (yt && !sp_is_null(yt)) {
@@ -593,8 +598,9 @@ static int parse_outputs(sp_ctx *c, const ynode *y)
     if (!s->figures)
         return sp_fail_nomem(c);
     s->nfigures = fig->n;
+    sp_keyset names = {NULL};
     for (size_t i = 0; i < fig->n; i++)
-        if ((rc = parse_figure(c, fig->kid[i], i)) != 0)
+        if ((rc = parse_figure(c, fig->kid[i], i, &names)) != 0)
             return rc;
     return 0;
 }

@@ -92,6 +92,18 @@ int sp_tree_build(sp_ctx *c, const char *text, size_t len, ynode **root);
 /* "a list", "a mapping", "a scalar". */
 const char *sp_kind_name(int type);
 
+/* A set of names (tree.c), for the duplicate checks: O(log n) a name, its
+ * nodes in c->ar.  Start with {NULL}; it points to the names, not copies. */
+typedef struct sp_keynode sp_keynode;
+typedef struct sp_keyset {
+    sp_keynode *root;
+} sp_keyset;
+/* Add text[0..len) with item.  When the name is in the set already, nothing
+ * is added and *first receives the item it came with (else NULL).  Returns
+ * 0, or -1 when out of memory (no message set). */
+int sp_keyset_add(sp_ctx *c, sp_keyset *set, const char *text, size_t len, const void *item,
+                  const void **first);
+
 /* ---- messages (tree.c): the first error is kept, the rest ignored --------- */
 
 int sp_fail_at(sp_ctx *c, int code, int line, int col, const char *key, const char *fmt, ...)

@@ -133,6 +133,93 @@ char *sp_arena_strndup(sp_arena *a, const char *s, size_t n)
     return d;
 }
 
+/* ---- sets of names: duplicate checks in O(log n) a name ------------------- */
+
+/* An AVL tree: a mapping may hold hundreds of thousands of keys, and a
+ * hostile file must not make the check quadratic (or hash-collision prone). */
+struct sp_keynode {
+    const char *text;
+    size_t len;
+    const void *item;
+    sp_keynode *kid[2]; /* less, greater */
+    int height;
+};
+
+static int key_cmp(const char *a, size_t al, const char *b, size_t bl)
+{
+    int d = memcmp(a, b, al < bl ? al : bl);
+    return d ? d : (al > bl) - (al < bl);
+}
+
+static int key_height(const sp_keynode *n)
+{
+    return n ? n->height : 0;
+}
+
+static void key_fix(sp_keynode *n)
+{
+    int l = key_height(n->kid[0]), r = key_height(n->kid[1]);
+    n->height = 1 + (l > r ? l : r);
+}
+
+/* dir 1: the left kid comes up (a right rotation); dir 0: the right one. */
+static sp_keynode *key_rotate(sp_keynode *n, int dir)
+{
+    sp_keynode *k = n->kid[!dir];
+    if (!k) /* never, when called by key_balance(): the taller side */
+        return n;
+    n->kid[!dir] = k->kid[dir];
+    k->kid[dir] = n;
+    key_fix(n);
+    key_fix(k);
+    return k;
+}
+
+static sp_keynode *key_balance(sp_keynode *n)
+{
+    key_fix(n);
+    int b = key_height(n->kid[0]) - key_height(n->kid[1]);
+    if (b > 1) {
+        if (key_height(n->kid[0]->kid[0]) < key_height(n->kid[0]->kid[1]))
+            n->kid[0] = key_rotate(n->kid[0], 0);
+        return key_rotate(n, 1);
+    }
+    if (b < -1) {
+        if (key_height(n->kid[1]->kid[1]) < key_height(n->kid[1]->kid[0]))
+            n->kid[1] = key_rotate(n->kid[1], 1);
+        return key_rotate(n, 0);
+    }
+    return n;
+}
+
+static sp_keynode *key_insert(sp_keynode *n, sp_keynode *add, const void **first)
+{
+    if (!n)
+        return add;
+    int d = key_cmp(add->text, add->len, n->text, n->len);
+    if (!d) {
+        *first = n->item;
+        return n;
+    }
+    n->kid[d > 0] = key_insert(n->kid[d > 0], add, first);
+    return *first ? n : key_balance(n);
+}
+
+int sp_keyset_add(sp_ctx *c, sp_keyset *set, const char *text, size_t len, const void *item,
+                  const void **first)
+{
+    sp_keynode *add = sp_arena_alloc(&c->ar, sizeof *add);
+    *first = NULL;
+    if (!add)
+        return -1;
+    add->text = text;
+    add->len = len;
+    add->item = item;
+    add->height = 1;
+    set->root = key_insert(set->root, add, first);
+    return 0;
+}
+
 /* ---- messages -------------------------------------------------------------- */
 
 /* One line, always: control characters (a key may hold a quoted "\n") become '?'. */
@@ -336,6 +423,7 @@ static int build_node(sp_ctx *c, struct fy_event *ev, const char *path, int dept
     int line = m && m->line >= 0 ? m->line + 1 : c->last_line;
     int col = m && m->column >= 0 ? m->column + 1 : c->last_col;
     struct fy_token *tag = NULL;
+    sp_keyset keyset = {NULL}; /* a mapping's keys so far */
     int type;
 
     *out = NULL;
@@ -445,12 +533,18 @@ static int build_node(sp_ctx *c, struct fy_event *ev, const char *path, int dept
             goto done;
         }
         k->path = vpath;
-        for (size_t i = 0; i < nk; i += 2)
-            if (kids[i]->len == k->len && !memcmp(kids[i]->text, k->text, k->len)) {
-                rc = sp_fail(c, STUDY_ESCHEMA, k, "duplicate key (first at %d:%d)", kids[i]->line,
-                             kids[i]->col);
-                goto done;
-            }
+        /* checked as each key arrives, so that nothing after a duplicate
+         * is read (its errors would come first otherwise) */
+        const void *first = NULL;
+        if (sp_keyset_add(c, &keyset, k->text, k->len, k, &first)) {
+            rc = sp_fail_nomem(c);
+            goto done;
+        }
+        if (first) {
+            const ynode *f = first;
+            rc = sp_fail(c, STUDY_ESCHEMA, k, "duplicate key (first at %d:%d)", f->line, f->col);
+            goto done;
+        }
         if ((rc = next_event(c, &ev)) != 0)
             goto done;
         rc = build_node(c, ev, vpath, depth + 1, &v);
