@@ -11,7 +11,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <signal.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #define DIR_ "tests/studies/"
@@ -756,6 +758,110 @@ static void test_list(void)
     rmdir(dir);
 }
 
+/* ---- read once: FIFOs, exact limits, memory = file ------------------------------ */
+
+/* A child that writes text into the FIFO at path once, then exits. */
+static pid_t fifo_writer(const char *path, const char *text)
+{
+    pid_t pid = fork();
+    if (pid == 0) {
+        FILE *f = fopen(path, "w"); /* blocks until a reader opens it */
+        if (f) {
+            fputs(text, f);
+            fclose(f);
+        }
+        _exit(0);
+    }
+    return pid;
+}
+
+static void reap(pid_t pid)
+{
+    if (pid > 0) {
+        kill(pid, SIGKILL); /* gone already, unless nobody opened the FIFO */
+        waitpid(pid, NULL, 0);
+    }
+}
+
+static void test_read_once(void)
+{
+    char dir[] = "/tmp/unit_study_XXXXXX", path[512], err[512];
+    if (!mkdtemp(dir)) {
+        CHECK(0, "mkdtemp");
+        return;
+    }
+    /* a watchdog: a second open of a FIFO that was written once blocks for ever */
+    alarm(60);
+    const char *big = "name: dee\ntitle: big\nmax_jobs: 2\nsweep: {grid: {params.M: [1, 2, 3]}}\n";
+    snprintf(path, sizeof path, "%s/d-big.yaml", dir);
+    CHECK(mkfifo(path, 0600) == 0, "mkfifo");
+    pid_t w = fifo_writer(path, big);
+    study *s = NULL;
+    int rc = study_load(path, 1, &s, err, sizeof err);
+    CHECK(rc == 0 && s && s->njobs == 3, "study_load of a FIFO: %d %s", rc, err);
+    study_free(s);
+    reap(w);
+    /* list parses an over-max_jobs study twice (the forced count): from one read */
+    w = fifo_writer(path, big);
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *out = open_memstream(&buf, &len);
+    rc = out ? study_list(dir, out) : -99;
+    if (out)
+        fclose(out);
+    CHECK(rc == 0 && buf && !strcmp(buf, "dee               big  (3 jobs: more than max_jobs 2, needs force)\n"),
+          "list of a FIFO: %d '%s'", rc, buf ? buf : "");
+    free(buf);
+    reap(w);
+    unlink(path);
+
+    /* study_read_file + study_load_string is study_load */
+    char *text = NULL;
+    rc = study_read_file(DIR_ "good-example.yaml", &text, &len, err, sizeof err);
+    CHECK(rc == 0 && text && len > 100 && text[len] == '\0' && strlen(text) == len, "read_file: %d %s", rc, err);
+    s = NULL;
+    rc = text ? study_load_string(DIR_ "good-example.yaml", text, len, 0, &s, err, sizeof err) : -99;
+    CHECK(rc == 0 && s && s->njobs == 12 && !strcmp(s->path, DIR_ "good-example.yaml"), "load_string of it: %d %s",
+          rc, err);
+    study_free(s);
+    free(text);
+    text = (char *)&text;
+    rc = study_read_file(DIR_ "no-such-file.yaml", &text, &len, err, sizeof err);
+    CHECK(rc == STUDY_EIO && !text && !strcmp(err, DIR_ "no-such-file.yaml: cannot read: No such file or directory"),
+          "read_file of a missing file: %d %s", rc, err);
+
+    /* a file of exactly STUDY_MAX_FILE_BYTES loads, one byte more does not */
+    size_t max = (size_t)STUDY_MAX_FILE_BYTES;
+    char *pad = malloc(max + 2);
+    snprintf(path, sizeof path, "%s/limit.yaml", dir);
+    for (int extra = 0; pad && extra < 2; extra++) {
+        const char *head = "name: a\ntitle: t\ndescription: \"";
+        size_t hl = strlen(head), n = max + (size_t)extra;
+        memcpy(pad, head, hl);
+        memset(pad + hl, 'x', n - hl - 2);
+        memcpy(pad + n - 2, "\"\n", 2);
+        FILE *f = fopen(path, "wb");
+        if (f) {
+            fwrite(pad, 1, n, f);
+            fclose(f);
+        }
+        s = NULL;
+        rc = study_load(path, 0, &s, err, sizeof err);
+        if (!extra)
+            CHECK(rc == 0 && s && strlen(s->description) == max - hl - 2, "exactly %zu bytes: %d %s", max, rc, err);
+        else {
+            char want[600];
+            snprintf(want, sizeof want, "%s: larger than %ld bytes", path, STUDY_MAX_FILE_BYTES);
+            CHECK(rc == STUDY_ELIMIT && !s && !strcmp(err, want), "%zu bytes: %d %s", n, rc, err);
+        }
+        study_free(s);
+    }
+    free(pad);
+    unlink(path);
+    rmdir(dir);
+    alarm(0);
+}
+
 /* ---- allocation failures --------------------------------------------------------- */
 
 /* Fail each allocation in turn: every run must report STUDY_ENOMEM (never
@@ -826,6 +932,7 @@ int main(void)
     test_other_good();
     test_limit();
     test_list();
+    test_read_once();
     fail_each_alloc("good-example.yaml", 0);
     fail_each_alloc("bad-dt-sweep.yaml", STUDY_EVALUE);
     fail_each_alloc("bad-figure-dup.yaml", STUDY_ESCHEMA);

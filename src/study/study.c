@@ -68,14 +68,13 @@ int study_load_string(const char *name, const char *text, size_t len, int force,
     return load_text(name, text, len, force, 0, out, err, errlen);
 }
 
-static int load_file(const char *path, int force, int count_only, study **out, char *err,
-                     size_t errlen)
+int study_read_file(const char *path, char **text, size_t *len, char *err, size_t errlen)
 {
     char *buf = NULL;
-    size_t len = 0, cap = 0;
-    int rc;
-    if (out)
-        *out = NULL;
+    size_t n = 0, cap = 0;
+    int rc = 0;
+    *text = NULL;
+    *len = 0;
     if (!path) {
         study_errorf(err, errlen, "(study)", 0, 0, NULL, "no file given");
         return STUDY_EIO;
@@ -85,16 +84,20 @@ static int load_file(const char *path, int force, int count_only, study **out, c
         study_errorf(err, errlen, path, 0, 0, NULL, "cannot read: %s", strerror(errno));
         return STUDY_EIO;
     }
+    /* one pass to the end (a FIFO cannot be read twice), one byte of room
+     * beyond the limit to tell a file of exactly the limit from a larger one */
     for (;;) {
-        if (len == cap) {
-            if (cap >= (size_t)STUDY_MAX_FILE_BYTES) {
+        if (n == cap) {
+            if (cap > (size_t)STUDY_MAX_FILE_BYTES) {
                 study_errorf(err, errlen, path, 0, 0, NULL, "larger than %ld bytes",
                              STUDY_MAX_FILE_BYTES);
                 rc = STUDY_ELIMIT;
                 goto done;
             }
             size_t ncap = cap ? 2 * cap : 8192;
-            char *nb = sp_realloc(buf, ncap);
+            if (ncap > (size_t)STUDY_MAX_FILE_BYTES)
+                ncap = (size_t)STUDY_MAX_FILE_BYTES + 1;
+            char *nb = sp_realloc(buf, ncap + 1);
             if (!nb) {
                 study_errorf(err, errlen, path, 0, 0, NULL, "out of memory");
                 rc = STUDY_ENOMEM;
@@ -103,8 +106,8 @@ static int load_file(const char *path, int force, int count_only, study **out, c
             buf = nb;
             cap = ncap;
         }
-        size_t got = fread(buf + len, 1, cap - len, f);
-        len += got;
+        size_t got = fread(buf + n, 1, cap - n, f);
+        n += got;
         if (got == 0)
             break;
     }
@@ -113,16 +116,30 @@ static int load_file(const char *path, int force, int count_only, study **out, c
         rc = STUDY_EIO;
         goto done;
     }
-    rc = load_text(path, buf, len, force, count_only, out, err, errlen);
+    buf[n] = '\0';
 done:
     fclose(f);
-    free(buf);
-    return rc;
+    if (rc) {
+        free(buf);
+        return rc;
+    }
+    *text = buf;
+    *len = n;
+    return 0;
 }
 
 int study_load(const char *path, int force, study **out, char *err, size_t errlen)
 {
-    return load_file(path, force, 0, out, err, errlen);
+    char *text;
+    size_t len;
+    if (out)
+        *out = NULL;
+    int rc = study_read_file(path, &text, &len, err, errlen);
+    if (rc)
+        return rc;
+    rc = load_text(path, text, len, force, 0, out, err, errlen);
+    free(text);
+    return rc;
 }
 
 static void opt_free(study_opt *o)
@@ -249,26 +266,29 @@ int study_list(const char *dir, FILE *out)
             goto done;
         }
         snprintf(path, plen, "%s/%s", dir, names[i]);
-        int r = load_file(path, 0, 0, &s, err, sizeof err);
-        if (r == STUDY_ELIMIT) {
-            /* listable all the same: it runs when forced */
-            char err2[512];
-            if (load_file(path, 1, 1, &s, err2, sizeof err2) == 0) {
-                fprintf(out, "%-16s  %s  (%zu jobs: more than max_jobs %ld, needs force)\n", s->name,
-                        s->title, s->njobs, s->max_jobs);
-                study_free(s);
-                s = NULL;
-                free(path);
-                continue;
-            }
-        }
+        /* read once: the forced count below parses the same bytes again */
+        char *text = NULL;
+        size_t len = 0;
+        int r = study_read_file(path, &text, &len, err, sizeof err);
         if (r == 0)
+            r = load_text(path, text, len, 0, 0, &s, err, sizeof err);
+        /* over max_jobs: listable all the same, it runs when forced */
+        int forced = 0;
+        if (r == STUDY_ELIMIT && text) {
+            char err2[512];
+            forced = load_text(path, text, len, 1, 1, &s, err2, sizeof err2) == 0;
+        }
+        if (forced)
+            fprintf(out, "%-16s  %s  (%zu jobs: more than max_jobs %ld, needs force)\n", s->name,
+                    s->title, s->njobs, s->max_jobs);
+        else if (r == 0)
             fprintf(out, "%-16s  %s\n", s->name, s->title); /* a column for the titles */
         else {
             fprintf(out, "%-16s  error: %s\n", names[i], err);
             broken++;
         }
         study_free(s);
+        free(text);
         free(path);
     }
     rc = broken;

@@ -221,6 +221,17 @@ int study_load(const char *path, int force, study **out, char *err, size_t errle
 int study_load_string(const char *name, const char *text, size_t len, int force, study **out,
                       char *err, size_t errlen);
 
+/* Read the file at path into memory in one pass, as study_load() does (so a
+ * FIFO or a process substitution works), at most STUDY_MAX_FILE_BYTES.  On
+ * success *text receives a malloc'ed copy of the *len bytes, NUL-terminated
+ * (the caller frees it), and 0 is returned.  On failure *text is NULL, err
+ * receives "FILE: cannot read: REASON", "FILE: larger than N bytes" or
+ * "FILE: out of memory", and STUDY_EIO, STUDY_ELIMIT or STUDY_ENOMEM is
+ * returned.  study_read_file() then study_load_string(path, text, len, ...)
+ * is study_load(), message for message: the way to hash and parse the same
+ * bytes of a file that may not be read twice. */
+int study_read_file(const char *path, char **text, size_t *len, char *err, size_t errlen);
+
 /* Frees everything the study owns.  Accepts NULL. */
 void study_free(study *s);
 
@@ -231,7 +242,7 @@ const char *study_strerror(int code);
  *     NAME  TITLE
  * A file that does not load is listed as "FILE  error: MESSAGE"; one that
  * only exceeds max_jobs as "NAME  TITLE  (N jobs: more than max_jobs M, needs
- * force)".  Returns 0 when every file loaded, the number of broken files
+ * force)".  Each file is read once.  Returns 0 when every file loaded, the number of broken files
  * (> 0) otherwise, STUDY_EIO (errno set) when dir cannot be read, and
  * STUDY_ENOMEM. */
 int study_list(const char *dir, FILE *out);
