@@ -624,6 +624,7 @@ int sp_parse_root(sp_ctx *c, const ynode *root)
     }
     if ((rc = sp_check_keys(c, root, keys, sizeof keys / sizeof keys[0])) != 0)
         return rc;
+    /* who the study is: name and title first, they name it in every message */
     if (!(y = sp_map_get(root, "name")))
         return sp_fail_at(c, STUDY_ESCHEMA, root->line, root->col, "name", "missing (required)");
     if ((rc = parse_name(c, y)) != 0)
@@ -636,6 +637,7 @@ int sp_parse_root(sp_ctx *c, const ynode *root)
         return rc;
     if ((y = sp_map_get(root, "notes")) && (rc = parse_notes(c, y)) != 0)
         return rc;
+    /* what it runs and how much: max_jobs bounds the sweep read below */
     s->models = 0;
     for (int m = 0; m < SIM_NMODELS; m++)
         s->models |= SIM_MASK(m);
@@ -649,6 +651,7 @@ int sp_parse_root(sp_ctx *c, const ynode *root)
             return sp_fail(c, STUDY_EVALUE, y, "must be at most %ld (the hard limit)",
                            STUDY_JOBS_HARD_LIMIT);
     }
+    /* the base settings, onto the defaults: every job starts from them */
     sim_config_defaults(&s->base);
     s->base.models = s->models;
     if ((y = sp_map_get(root, "time")) && (rc = parse_settings(c, y, "time")) != 0)
@@ -670,6 +673,7 @@ int sp_parse_root(sp_ctx *c, const ynode *root)
     }
     if ((y = sp_map_get(root, "outputs")) && (rc = parse_outputs(c, y)) != 0)
         return rc;
+    /* last, once everything is known: a job's finalize error may name any setting */
     return sp_expand(c);
 }
 

@@ -31,7 +31,6 @@
 void *sp_malloc(size_t n);
 void *sp_calloc(size_t n, size_t size);
 void *sp_realloc(void *p, size_t n);
-char *sp_strndup(const char *s, size_t n);
 char *sp_strdup(const char *s);
 
 /* The tree's nodes and strings live in an arena, freed in one go. */

@@ -449,7 +449,7 @@ int sp_expand(sp_ctx *c)
     if (!c->force && nj > (size_t)s->max_jobs)
         return sp_fail(c, STUDY_ELIMIT, where,
                        "expands to %zu jobs, more than max_jobs (%ld); raise max_jobs or force the run",
-                    nj, s->max_jobs);
+                       nj, s->max_jobs);
     size_t per = sizeof(study_job) + K * (sizeof(char *) + sizeof(double));
     if (nj > JOB_TABLE_MAX_BYTES / per)
         return sp_fail(c, STUDY_ELIMIT, where, "%zu jobs of %zu settings need more than %zu MiB", nj,
@@ -458,6 +458,7 @@ int sp_expand(sp_ctx *c)
     if (c->count_only)
         return 0;
 
+    /* the job table and its swept values: two blocks for all jobs */
     s->jobs = sp_calloc(nj, sizeof *s->jobs);
     idx = sp_calloc(K, sizeof *idx);
     order = sp_calloc(K, sizeof *order);
@@ -488,6 +489,7 @@ int sp_expand(sp_ctx *c)
         if (!is_both_model_param(s->axes[k].path))
             order[no++] = k;
 
+    /* every job: the base, its swept values, finalized (ids padded to sort) */
     int width = 3;
     for (size_t t = nj; t >= 1000; t /= 10)
         width++;

@@ -58,7 +58,7 @@ void *sp_realloc(void *p, size_t n)
     return realloc(p, n ? n : 1);
 }
 
-char *sp_strndup(const char *s, size_t n)
+static char *sp_strndup(const char *s, size_t n)
 {
     char *d = sp_malloc(n + 1);
     if (d) {
@@ -365,7 +365,7 @@ static int push_kid(ynode ***kids, size_t *n, size_t *cap, ynode *y)
 /* The text of a scalar token, into *out (malloc'ed, not NUL-terminated,
  * may be NULL when empty).  Read through a token iterator: in libfyaml
  * 0.7.12 fy_token_get_text() leaks the buffer it builds for a quoted scalar
- * with many escapes (found by the fuzzer: a run of 38 single quotes). */
+ * with many escapes (a run of 38 single quotes, say). */
 static int scalar_text(sp_ctx *c, struct fy_token *tok, char **out, size_t *len)
 {
     struct fy_token_iter *it = fy_token_iter_create(tok);
@@ -412,98 +412,47 @@ static int scalar_text(sp_ctx *c, struct fy_token *tok, char **out, size_t *len)
     return 0;
 }
 
-/* Build the node that starts with ev (consumed) at path. */
-static int build_node(sp_ctx *c, struct fy_event *ev, const char *path, int depth, ynode **out)
+static int build_node(sp_ctx *c, struct fy_event *ev, const char *path, int depth, ynode **out);
+
+/* The text of scalar y from its event. */
+static int read_scalar(sp_ctx *c, struct fy_event *ev, ynode *y)
 {
-    int rc = 0;
+    size_t len = 0;
+    char *t = NULL;
+    int rc = scalar_text(c, ev->scalar.value, &t, &len);
+    if (rc)
+        return rc;
+    /* a quoted "\0" would cut the C strings everything after relies on */
+    if (len && memchr(t, '\0', len)) {
+        free(t);
+        return sp_fail_at(c, STUDY_ESCHEMA, y->line, y->col, y->path, "contains a NUL character");
+    }
+    y->text = sp_arena_strndup(&c->ar, t ? t : "", len);
+    free(t);
+    if (!y->text)
+        return sp_fail_nomem(c);
+    y->len = len;
+    y->quoted = fy_token_scalar_style(ev->scalar.value) != FYSS_PLAIN;
+    return 0;
+}
+
+/* The items of list or mapping y, up to its end event. */
+static int read_items(sp_ctx *c, ynode *y, int depth)
+{
+    struct fy_event *ev = NULL;
     ynode **kids = NULL;
     size_t nk = 0, capk = 0;
-    ynode *y = NULL;
-    const struct fy_mark *m = fy_event_start_mark(ev);
-    int line = m && m->line >= 0 ? m->line + 1 : c->last_line;
-    int col = m && m->column >= 0 ? m->column + 1 : c->last_col;
-    struct fy_token *tag = NULL;
     sp_keyset keyset = {NULL}; /* a mapping's keys so far */
-    int type;
+    int rc = 0;
 
-    *out = NULL;
-    switch (ev->type) {
-    case FYET_SCALAR:
-        tag = ev->scalar.tag;
-        type = Y_SCALAR;
-        break;
-    case FYET_SEQUENCE_START:
-        tag = ev->sequence_start.tag;
-        type = Y_SEQ;
-        break;
-    case FYET_MAPPING_START:
-        tag = ev->mapping_start.tag;
-        type = Y_MAP;
-        break;
-    case FYET_ALIAS:
-        rc = sp_fail_at(c, STUDY_ESYNTAX, line, col, path, "YAML aliases (*name) are not supported");
-        goto done;
-    default:
-        rc = sp_fail_at(c, STUDY_ESYNTAX, line, col, path, "syntax error: unexpected YAML event");
-        goto done;
-    }
-    if (type == Y_SCALAR) {
-        /* libfyaml marks a quoted scalar after its opening quote: point at
-         * the quote, where the value is written */
-        enum fy_scalar_style st = fy_token_scalar_style(ev->scalar.value);
-        if ((st == FYSS_SINGLE_QUOTED || st == FYSS_DOUBLE_QUOTED) && col > 1)
-            col--;
-    }
-    if (tag) {
-        rc = sp_fail_at(c, STUDY_ESYNTAX, line, col, path, "YAML tags (!tag) are not supported");
-        goto done;
-    }
-    if (depth > MAX_DEPTH) {
-        rc = sp_fail_at(c, STUDY_ESCHEMA, line, col, path, "nested too deeply (more than %d levels)",
-                        MAX_DEPTH);
-        goto done;
-    }
-    y = sp_arena_alloc(&c->ar, sizeof *y);
-    if (!y) {
-        rc = sp_fail_nomem(c);
-        goto done;
-    }
-    y->type = type;
-    y->line = line;
-    y->col = col;
-    y->path = path;
-
-    if (type == Y_SCALAR) {
-        size_t len = 0;
-        char *t = NULL;
-        if ((rc = scalar_text(c, ev->scalar.value, &t, &len)) != 0)
-            goto done;
-        if (len && memchr(t, '\0', len)) {
-            free(t);
-            rc = sp_fail_at(c, STUDY_ESCHEMA, line, col, path, "contains a NUL character");
-            goto done;
-        }
-        y->text = sp_arena_strndup(&c->ar, t ? t : "", len);
-        free(t);
-        if (!y->text) {
-            rc = sp_fail_nomem(c);
-            goto done;
-        }
-        y->len = len;
-        y->quoted = fy_token_scalar_style(ev->scalar.value) != FYSS_PLAIN;
-        goto done;
-    }
-
-    fy_parser_event_free(c->fyp, ev);
-    ev = NULL;
     for (;;) {
         if ((rc = next_event(c, &ev)) != 0)
             goto done;
         if (ev->type == FYET_SEQUENCE_END || ev->type == FYET_MAPPING_END)
             break;
         ynode *k = NULL, *v = NULL;
-        if (type == Y_SEQ) {
-            const char *ipath = path_index(c, path, nk);
+        if (y->type == Y_SEQ) {
+            const char *ipath = path_index(c, y->path, nk);
             if (!ipath) {
                 rc = sp_fail_nomem(c);
                 goto done;
@@ -519,7 +468,7 @@ static int build_node(sp_ctx *c, struct fy_event *ev, const char *path, int dept
             continue;
         }
         /* a mapping: the key, then its value */
-        rc = build_node(c, ev, path, depth + 1, &k);
+        rc = build_node(c, ev, y->path, depth + 1, &k);
         ev = NULL;
         if (rc)
             goto done;
@@ -527,7 +476,7 @@ static int build_node(sp_ctx *c, struct fy_event *ev, const char *path, int dept
             rc = sp_fail(c, STUDY_ESCHEMA, k, "a key must be a name, not %s", sp_kind_name(k->type));
             goto done;
         }
-        const char *vpath = path_join(c, path, k->text, k->len);
+        const char *vpath = path_join(c, y->path, k->text, k->len);
         if (!vpath) {
             rc = sp_fail_nomem(c);
             goto done;
@@ -556,7 +505,8 @@ static int build_node(sp_ctx *c, struct fy_event *ev, const char *path, int dept
             goto done;
         }
     }
-    y->n = type == Y_MAP ? nk / 2 : nk;
+    /* the growing array was malloc'ed: the node keeps an arena copy */
+    y->n = y->type == Y_MAP ? nk / 2 : nk;
     if (nk) {
         y->kid = sp_arena_alloc(&c->ar, nk * sizeof *y->kid);
         if (!y->kid) {
@@ -569,6 +519,80 @@ done:
     if (ev)
         fy_parser_event_free(c->fyp, ev);
     free(kids);
+    return rc;
+}
+
+/* Build the node that starts with ev (consumed) at path. */
+static int build_node(sp_ctx *c, struct fy_event *ev, const char *path, int depth, ynode **out)
+{
+    int rc = 0;
+    ynode *y = NULL;
+    const struct fy_mark *m = fy_event_start_mark(ev);
+    int line = m && m->line >= 0 ? m->line + 1 : c->last_line;
+    int col = m && m->column >= 0 ? m->column + 1 : c->last_col;
+    struct fy_token *tag = NULL;
+    int type;
+
+    *out = NULL;
+    /* what the event starts; an alias would make the tree a graph */
+    switch (ev->type) {
+    case FYET_SCALAR:
+        tag = ev->scalar.tag;
+        type = Y_SCALAR;
+        break;
+    case FYET_SEQUENCE_START:
+        tag = ev->sequence_start.tag;
+        type = Y_SEQ;
+        break;
+    case FYET_MAPPING_START:
+        tag = ev->mapping_start.tag;
+        type = Y_MAP;
+        break;
+    case FYET_ALIAS:
+        rc = sp_fail_at(c, STUDY_ESYNTAX, line, col, path, "YAML aliases (*name) are not supported");
+        goto done;
+    default:
+        rc = sp_fail_at(c, STUDY_ESYNTAX, line, col, path, "syntax error: unexpected YAML event");
+        goto done;
+    }
+    if (type == Y_SCALAR) {
+        /* libfyaml marks a quoted scalar after its opening quote: point at
+         * the quote, where the value is written */
+        enum fy_scalar_style st = fy_token_scalar_style(ev->scalar.value);
+        if ((st == FYSS_SINGLE_QUOTED || st == FYSS_DOUBLE_QUOTED) && col > 1)
+            col--;
+    }
+    /* refused before anything is allocated: tags, and a depth that would
+     * let a hostile file recurse without bound */
+    if (tag) {
+        rc = sp_fail_at(c, STUDY_ESYNTAX, line, col, path, "YAML tags (!tag) are not supported");
+        goto done;
+    }
+    if (depth > MAX_DEPTH) {
+        rc = sp_fail_at(c, STUDY_ESCHEMA, line, col, path, "nested too deeply (more than %d levels)",
+                        MAX_DEPTH);
+        goto done;
+    }
+    y = sp_arena_alloc(&c->ar, sizeof *y);
+    if (!y) {
+        rc = sp_fail_nomem(c);
+        goto done;
+    }
+    y->type = type;
+    y->line = line;
+    y->col = col;
+    y->path = path;
+    if (type == Y_SCALAR) {
+        rc = read_scalar(c, ev, y);
+    } else {
+        /* the start event is done with: the items bring their own */
+        fy_parser_event_free(c->fyp, ev);
+        ev = NULL;
+        rc = read_items(c, y, depth);
+    }
+done:
+    if (ev)
+        fy_parser_event_free(c->fyp, ev);
     if (!rc)
         *out = y;
     return rc;
@@ -581,7 +605,7 @@ static void diag_sink(struct fy_diag *diag, void *user, const char *buf, size_t 
 
 /* YAML streams are Unicode text of printable characters (YAML 1.2, 5.1).
  * Checked before libfyaml sees the bytes: version 0.7.12 loops forever on
- * some invalid UTF-8 inside a directive ("%\xff", found by the fuzzer). */
+ * some invalid UTF-8 inside a directive ("%\xff"). */
 static int check_text(sp_ctx *c, const unsigned char *t, size_t len)
 {
     int line = 1, col = 1;
