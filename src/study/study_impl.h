@@ -81,7 +81,7 @@ typedef struct sp_ctx {
     const ynode *sweep_node;
     const ynode **axkey;  /* per axis: the entry's key node */
     const ynode ***vat;   /* per axis: the node of each value, for messages */
-    size_t naxcap;
+    size_t naxcap;        /* room in s->axes, axkey and vat (they grow together) */
 } sp_ctx;
 
 /* Check the text (printable UTF-8) and parse it into one document's root,
