@@ -11,7 +11,9 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <signal.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #define DIR_ "tests/studies/"
@@ -164,6 +166,12 @@ static const inline_case inl[] = {
     {"name: a\ntitle: t\nsweep: {zip: {input.amplitude: [1, 2]}, grid: {input.amplitude: [3]}}\n",
      0, STUDY_ESCHEMA, "3:48", "sweep.grid.input.amplitude", "swept twice (first at 3:15)"},
     {"name: a\ntitle: t\n? [a, b]\n: 1\n", 0, STUDY_ESCHEMA, "3:3", NULL, "a key must be a name"},
+    {"name: a\ntitle: t\nmodels: complete\n", 0, STUDY_ESCHEMA, "3:9", "models",
+     "expected a list of models (complete, reduced), got 'complete'"},
+    {"name: a\ntitle: t\ninput: {height_error: -1.5}\n", 0, STUDY_EVALUE, "3:23", "input.height_error",
+     "'input.height_error' -1.5 must be > -1"},
+    {"name: a\ntitle: t\ninput: {width_eror: 0.1}\n", 0, STUDY_ESCHEMA, "3:9", "input.width_eror",
+     "did you mean 'width_error'"},
     {"name: a\ntitle: [t]\n", 0, STUDY_ESCHEMA, "2:8", "title", "expected a text, got a list"},
     {"name: a\ntitle: \"two\\nlines\"\n", 0, STUDY_EVALUE, "2:8", "title", "one line"},
     {"name: a\ntitle: t\nparams: {complete: [1]}\n", 0, STUDY_ESCHEMA, "3:20", "params.complete",
@@ -229,6 +237,179 @@ static void test_inline_errors(void)
     }
 }
 
+static study *load_ok(const char *file, int force);
+
+/* ---- notes: text for the report ------------------------------------------------ */
+
+static void test_notes(void)
+{
+    char err[512];
+    study *s = NULL;
+    const char *y = "name: a\ntitle: t\nnotes: |\n  The first paragraph,\n  two lines.\n\n"
+                    "  The second, with a\ttab.\n";
+    int rc = study_load_string("notes.yaml", y, strlen(y), 0, &s, err, sizeof err);
+    CHECK(rc == 0 && s && s->notes &&
+              !strcmp(s->notes, "The first paragraph,\ntwo lines.\n\nThe second, with a\ttab.\n"),
+          "notes kept as written: %d %s '%s'", rc, err, s && s->notes ? s->notes : "(null)");
+    study_free(s);
+    s = NULL;
+    y = "name: a\ntitle: t\nnotes:\n";
+    rc = study_load_string("notes.yaml", y, strlen(y), 0, &s, err, sizeof err);
+    CHECK(rc == 0 && s && !s->notes, "null notes are absent: %d %s", rc, err);
+    study_free(s);
+    s = load_ok("good-minimal.yaml", 0);
+    CHECK(s && !s->notes, "no notes: NULL");
+    study_free(s);
+
+    /* exactly at the cap loads, one byte more is refused at the value */
+    size_t cap = (size_t)STUDY_MAX_NOTES_BYTES, head = strlen("name: a\ntitle: t\nnotes: \"");
+    char *big = malloc(head + cap + 8);
+    if (!big) {
+        CHECK(0, "malloc");
+        return;
+    }
+    for (int extra = 0; extra < 2; extra++) {
+        size_t n = cap + (size_t)extra;
+        memcpy(big, "name: a\ntitle: t\nnotes: \"", head);
+        memset(big + head, 'x', n);
+        memcpy(big + head + n, "\"\n", 3);
+        s = NULL;
+        rc = study_load_string("notes.yaml", big, head + n + 2, 0, &s, err, sizeof err);
+        if (!extra)
+            CHECK(rc == 0 && s && s->notes && strlen(s->notes) == cap, "notes of 64 KiB: %d %s", rc, err);
+        else
+            CHECK(rc == STUDY_EVALUE && !s &&
+                      !strcmp(err, "notes.yaml:3:8: key 'notes': 65537 bytes of notes: at most 65536 (64 KiB) "
+                                   "are allowed"),
+                  "notes over 64 KiB: %d %s", rc, err);
+        study_free(s);
+    }
+    free(big);
+
+    static const inline_case bad_notes[] = {
+        {"name: a\ntitle: t\nnotes: [one, two]\n", 0, STUDY_ESCHEMA, "3:8", "notes",
+         "expected a text (paragraphs, a blank line between), got a list"},
+        {"name: a\ntitle: t\nnotes: {a: b}\n", 0, STUDY_ESCHEMA, "3:8", "notes", "got a mapping"},
+        {"name: a\ntitle: t\nnotes: \"bell\\a\"\n", 0, STUDY_EVALUE, "3:8", "notes",
+         "control character U+0007 in the notes"},
+        {"name: a\ntitle: t\nnote: x\n", 0, STUDY_ESCHEMA, "3:1", "note", "did you mean 'notes'"},
+    };
+    for (size_t i = 0; i < sizeof bad_notes / sizeof bad_notes[0]; i++) {
+        s = NULL;
+        rc = study_load_string("inline.yaml", bad_notes[i].text, strlen(bad_notes[i].text), 0, &s, err,
+                               sizeof err);
+        CHECK(rc == bad_notes[i].rc && !s, "bad notes %zu: rc %d %s", i, rc, err);
+        check_message("inline.yaml", err, bad_notes[i].pos, bad_notes[i].key, bad_notes[i].msg);
+    }
+}
+
+/* The README's example of the format is a study that loads. */
+static void test_readme_example(void)
+{
+    FILE *f = fopen("README.md", "rb");
+    static char text[1 << 20];
+    size_t n = f ? fread(text, 1, sizeof text - 1, f) : 0;
+    if (f)
+        fclose(f);
+    text[n] = '\0';
+    char *a = strstr(text, "\n```yaml\n"), *b = a ? strstr(a + 9, "\n```\n") : NULL;
+    CHECK(a && b, "README.md has a ```yaml example");
+    if (!a || !b)
+        return;
+    a += 9;
+    char err[512];
+    study *s = NULL;
+    int rc = study_load_string("README.md", a, (size_t)(b - a) + 1, 0, &s, err, sizeof err);
+    CHECK(rc == 0 && s && s->njobs == 12 && s->notes && strstr(s->notes, "\n\nThe reduced model"),
+          "the README example: %d %s", rc, err);
+    study_free(s);
+}
+
+/* ---- large mappings: the duplicate check is O(n log n) -------------------------- */
+
+/* A figure option mapping of n keys k<perm(i)> (line 8 + i, column 9),
+ * then, when dup < n, key number dup again.  Returns the text (malloc'ed). */
+static char *big_mapping(size_t n, int order, size_t dup, size_t *len)
+{
+    static const char head[] = "name: a\ntitle: t\noutputs:\n  figures:\n    - kind: k\n      name: n\n      o:\n";
+    size_t cap = sizeof head + (n + 1) * 32;
+    char *t = malloc(cap);
+    if (!t)
+        return NULL;
+    size_t used = sizeof head - 1;
+    memcpy(t, head, used);
+    for (size_t i = 0; i <= n; i++) {
+        size_t j = i < n ? i : dup;
+        if (i == n && dup >= n)
+            break;
+        /* 0: ascending, 1: descending, 2: a permutation (7919 is prime to n) */
+        size_t key = order == 0 ? j : order == 1 ? n - 1 - j : (j * 7919) % n;
+        used += (size_t)snprintf(t + used, cap - used, "        k%07zu: %zu\n", key, j);
+    }
+    *len = used;
+    return t;
+}
+
+static void test_large_mappings(void)
+{
+    /* a generous watchdog, not a speed test: the quadratic check took
+     * minutes for 150,000 keys; this whole test takes about a second */
+    alarm(120);
+    static const struct {
+        size_t n;
+        int order;
+        size_t dup;
+    } cases[] = {
+        {150000, 0, 150000}, {150000, 0, 7}, {20000, 1, 19999}, {20000, 2, 0}, {20000, 2, 12345},
+        {20000, 2, 20000},
+    };
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+        size_t n = cases[c].n, dup = cases[c].dup, len = 0;
+        char *text = big_mapping(n, cases[c].order, dup, &len), err[512];
+        study *s = NULL;
+        if (!text) {
+            CHECK(0, "malloc");
+            return;
+        }
+        int rc = study_load_string("big.yaml", text, len, 0, &s, err, sizeof err);
+        if (dup >= n) {
+            const study_opt *o = s && s->nfigures == 1 ? study_figure_opt(&s->figures[0], "o") : NULL;
+            CHECK(rc == 0 && o && o->type == STUDY_OPT_MAP && o->n == n, "%zu keys load: %d %s", n, rc, err);
+        } else {
+            char key[32], want[256];
+            size_t k = cases[c].order == 0 ? dup : cases[c].order == 1 ? n - 1 - dup : (dup * 7919) % n;
+            snprintf(key, sizeof key, "k%07zu", k);
+            snprintf(want, sizeof want,
+                     "big.yaml:%zu:9: key 'outputs.figures[0].o.%s': duplicate key (first at %zu:9)", 8 + n, key,
+                     8 + dup);
+            CHECK(rc == STUDY_ESCHEMA && !s && !strcmp(err, want), "case %zu: %d '%s', want '%s'", c, rc, err,
+                  want);
+        }
+        study_free(s);
+        free(text);
+    }
+    /* figure names, the other duplicate check: 60,000 figures, the last a repeat */
+    {
+        size_t n = 60000, cap = 64 + (n + 1) * 40, used = 0;
+        char *text = malloc(cap), err[512];
+        study *s = NULL;
+        if (!text) {
+            CHECK(0, "malloc");
+            return;
+        }
+        used += (size_t)snprintf(text, cap, "name: a\ntitle: t\noutputs:\n  figures:\n");
+        for (size_t i = 0; i <= n; i++)
+            used += (size_t)snprintf(text + used, cap - used, "    - {kind: k, name: f%zu}\n", i < n ? i : 4321);
+        int rc = study_load_string("figs.yaml", text, used, 0, &s, err, sizeof err);
+        CHECK(rc == STUDY_ESCHEMA && !strcmp(err, "figs.yaml:60005:23: key 'outputs.figures[60000].name': "
+                                                  "figure name 'f4321' used twice (first at 4326:7)"),
+              "figure names: %d %s", rc, err);
+        study_free(s);
+        free(text);
+    }
+    alarm(0);
+}
+
 /* ---- good files -------------------------------------------------------------- */
 
 static study *load_ok(const char *file, int force)
@@ -257,7 +438,9 @@ static void test_example(void)
     CHECK(!strcmp(s->swept_paths[0], "input.amplitude") && !strcmp(s->swept_paths[1], "params.M") &&
               !strcmp(s->swept_paths[2], "params.Bpm"),
           "swept paths in expansion order");
-    CHECK(s->axes[0].zip == 0 && s->axes[1].zip == 1 && s->axes[2].zip == 1, "axis kinds");
+    CHECK(s->axes[0].kind == STUDY_AXIS_GRID && s->axes[1].kind == STUDY_AXIS_ZIP &&
+              s->axes[2].kind == STUDY_AXIS_ZIP,
+          "axis kinds");
     CHECK(s->axes[1].line == 17 && s->axes[1].col == 5, "axis position %d:%d", s->axes[1].line,
           s->axes[1].col);
     /* zip fastest: jobs 0..5 at 10 deg, 6..11 at 25 deg */
@@ -364,6 +547,25 @@ static void test_grid_zip(void)
         CHECK(s->max_jobs == 6, "max_jobs 6 allows exactly 6");
         study_free(s);
     }
+    {
+        /* two grid keys and a zip of two: digits amplitude, M, then the zip pair */
+        const char *y = "name: a\ntitle: t\nsweep:\n  zip: {params.Bpm: [0.02, 0.03], time.end: [0.2, 0.3]}\n"
+                        "  grid: {input.amplitude: [5, 10], params.M: [0.5, 0.6, 0.7]}\n";
+        char err[512];
+        s = NULL;
+        int rc = study_load_string("digits.yaml", y, strlen(y), 0, &s, err, sizeof err);
+        CHECK(rc == 0 && s && s->njobs == 12 && s->ngrid == 2, "2 x 3 x zip 2: %s", err);
+        static const double mass[3] = {0.5, 0.6, 0.7};
+        for (size_t j = 0; rc == 0 && j < s->njobs; j++) {
+            const sim_config *c = &s->jobs[j].cfg;
+            size_t z = j % 2, m = j / 2 % 3, a = j / 6;
+            CHECK(c->input.amplitude == (a ? 10 : 5) && c->prm[0].M == mass[m] &&
+                      c->prm[1].Bpm == (z ? 0.03 : 0.02) && c->t_end == (z ? 0.3 : 0.2),
+                  "job %zu: amplitude %g M %g Bpm %g end %g", j, c->input.amplitude, c->prm[0].M,
+                  c->prm[1].Bpm, c->t_end);
+        }
+        study_free(s);
+    }
     s = load_ok("good-ranges.yaml", 0);
     if (s) {
         CHECK(s->njobs == 3 && s->axes[0].n == 1 && s->axes[0].value[0] == 0.5, "steps 1 = from");
@@ -435,6 +637,15 @@ static void test_other_good(void)
         CHECK(s->njobs == 1000 && !strcmp(s->jobs[0].id, "0001") && !strcmp(s->jobs[999].id, "1000"),
               "ids padded to 4: %s %s", s->jobs[0].id, s->jobs[s->njobs - 1].id);
         CHECK(s->jobs[999].cfg.prm[0].M == 1.0 && s->jobs[0].cfg.prm[0].M == 0.5, "endpoints");
+        study_free(s);
+    }
+    s = load_ok("good-input-errors.yaml", 0);
+    if (s) {
+        CHECK(s->njobs == 2 && s->base.input.width_error == 0.002 && s->base.input.height_error == -0.1,
+              "input.width_error, input.height_error in the base");
+        for (size_t j = 0; j < s->njobs; j++)
+            CHECK(s->jobs[j].cfg.input.width_error == 0.002 && s->jobs[j].cfg.input.height_error == -0.1,
+                  "job %zu keeps the pulse errors", j);
         study_free(s);
     }
     s = load_ok("good-nulls.yaml", 0);
@@ -547,6 +758,110 @@ static void test_list(void)
     rmdir(dir);
 }
 
+/* ---- read once: FIFOs, exact limits, memory = file ------------------------------ */
+
+/* A child that writes text into the FIFO at path once, then exits. */
+static pid_t fifo_writer(const char *path, const char *text)
+{
+    pid_t pid = fork();
+    if (pid == 0) {
+        FILE *f = fopen(path, "w"); /* blocks until a reader opens it */
+        if (f) {
+            fputs(text, f);
+            fclose(f);
+        }
+        _exit(0);
+    }
+    return pid;
+}
+
+static void reap(pid_t pid)
+{
+    if (pid > 0) {
+        kill(pid, SIGKILL); /* gone already, unless nobody opened the FIFO */
+        waitpid(pid, NULL, 0);
+    }
+}
+
+static void test_read_once(void)
+{
+    char dir[] = "/tmp/unit_study_XXXXXX", path[512], err[512];
+    if (!mkdtemp(dir)) {
+        CHECK(0, "mkdtemp");
+        return;
+    }
+    /* a watchdog: a second open of a FIFO that was written once blocks for ever */
+    alarm(60);
+    const char *big = "name: dee\ntitle: big\nmax_jobs: 2\nsweep: {grid: {params.M: [1, 2, 3]}}\n";
+    snprintf(path, sizeof path, "%s/d-big.yaml", dir);
+    CHECK(mkfifo(path, 0600) == 0, "mkfifo");
+    pid_t w = fifo_writer(path, big);
+    study *s = NULL;
+    int rc = study_load(path, 1, &s, err, sizeof err);
+    CHECK(rc == 0 && s && s->njobs == 3, "study_load of a FIFO: %d %s", rc, err);
+    study_free(s);
+    reap(w);
+    /* list parses an over-max_jobs study twice (the forced count): from one read */
+    w = fifo_writer(path, big);
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *out = open_memstream(&buf, &len);
+    rc = out ? study_list(dir, out) : -99;
+    if (out)
+        fclose(out);
+    CHECK(rc == 0 && buf && !strcmp(buf, "dee               big  (3 jobs: more than max_jobs 2, needs force)\n"),
+          "list of a FIFO: %d '%s'", rc, buf ? buf : "");
+    free(buf);
+    reap(w);
+    unlink(path);
+
+    /* study_read_file + study_load_string is study_load */
+    char *text = NULL;
+    rc = study_read_file(DIR_ "good-example.yaml", &text, &len, err, sizeof err);
+    CHECK(rc == 0 && text && len > 100 && text[len] == '\0' && strlen(text) == len, "read_file: %d %s", rc, err);
+    s = NULL;
+    rc = text ? study_load_string(DIR_ "good-example.yaml", text, len, 0, &s, err, sizeof err) : -99;
+    CHECK(rc == 0 && s && s->njobs == 12 && !strcmp(s->path, DIR_ "good-example.yaml"), "load_string of it: %d %s",
+          rc, err);
+    study_free(s);
+    free(text);
+    text = (char *)&text;
+    rc = study_read_file(DIR_ "no-such-file.yaml", &text, &len, err, sizeof err);
+    CHECK(rc == STUDY_EIO && !text && !strcmp(err, DIR_ "no-such-file.yaml: cannot read: No such file or directory"),
+          "read_file of a missing file: %d %s", rc, err);
+
+    /* a file of exactly STUDY_MAX_FILE_BYTES loads, one byte more does not */
+    size_t max = (size_t)STUDY_MAX_FILE_BYTES;
+    char *pad = malloc(max + 2);
+    snprintf(path, sizeof path, "%s/limit.yaml", dir);
+    for (int extra = 0; pad && extra < 2; extra++) {
+        const char *head = "name: a\ntitle: t\ndescription: \"";
+        size_t hl = strlen(head), n = max + (size_t)extra;
+        memcpy(pad, head, hl);
+        memset(pad + hl, 'x', n - hl - 2);
+        memcpy(pad + n - 2, "\"\n", 2);
+        FILE *f = fopen(path, "wb");
+        if (f) {
+            fwrite(pad, 1, n, f);
+            fclose(f);
+        }
+        s = NULL;
+        rc = study_load(path, 0, &s, err, sizeof err);
+        if (!extra)
+            CHECK(rc == 0 && s && strlen(s->description) == max - hl - 2, "exactly %zu bytes: %d %s", max, rc, err);
+        else {
+            char want[600];
+            snprintf(want, sizeof want, "%s: larger than %ld bytes", path, STUDY_MAX_FILE_BYTES);
+            CHECK(rc == STUDY_ELIMIT && !s && !strcmp(err, want), "%zu bytes: %d %s", n, rc, err);
+        }
+        study_free(s);
+    }
+    free(pad);
+    unlink(path);
+    rmdir(dir);
+    alarm(0);
+}
+
 /* ---- allocation failures --------------------------------------------------------- */
 
 /* Fail each allocation in turn: every run must report STUDY_ENOMEM (never
@@ -609,11 +924,15 @@ int main(void)
 {
     test_bad_files();
     test_inline_errors();
+    test_notes();
+    test_large_mappings();
+    test_readme_example();
     test_example();
     test_grid_zip();
     test_other_good();
     test_limit();
     test_list();
+    test_read_once();
     fail_each_alloc("good-example.yaml", 0);
     fail_each_alloc("bad-dt-sweep.yaml", STUDY_EVALUE);
     fail_each_alloc("bad-figure-dup.yaml", STUDY_ESCHEMA);

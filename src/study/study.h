@@ -12,6 +12,10 @@
  *                                  at most 64 characters; out/<name>/
  *   title: "10 vs 25 deg saccades" required; one line, at most 256 bytes
  *   description: "free text"       optional; any text
+ *   notes: |                       optional; text for the report: Markdown-ish
+ *     First paragraph ...          paragraphs, a blank line between; tabs and
+ *                                  line breaks but no other control characters,
+ *     Second paragraph ...         at most STUDY_MAX_NOTES_BYTES (64 KiB)
  *   models: [complete, reduced]    optional, default both; non-empty, no repeats
  *   max_jobs: 10000                optional, integer in [1, STUDY_JOBS_HARD_LIMIT];
  *                                  a larger expansion is an error unless forced
@@ -23,7 +27,9 @@
  *     reduced: {Bg_reduced: 0.2}   the reduced model    (params.reduced.Bg_reduced)
  *   input:                         optional: amplitude, pulse_width (a number or
  *                                  matched), pulse_onset, pulse_ag, pulse_ant,
- *                                  step_ag, step_ant, initial (thesis|equilibrium)
+ *                                  step_ag, step_ant, initial (thesis|equilibrium),
+ *                                  width_error (s), height_error (relative): the
+ *                                  input.* paths of sim_set(), as time: and solver:
  *   sweep:                         optional; if present, grid and/or zip
  *     grid:                        cartesian product, first key slowest
  *       input.amplitude: [10, 25]
@@ -115,6 +121,8 @@ enum {
 #endif
 /* study_load() refuses larger files. */
 #define STUDY_MAX_FILE_BYTES (4L << 20)
+/* The most text a study's notes may hold. */
+#define STUDY_MAX_NOTES_BYTES (64L << 10)
 
 /* A loosely typed option of a figure: a scalar, a list or a mapping, kept as
  * written so that the figure module can validate it and report errors at its
@@ -140,14 +148,30 @@ typedef struct study_figure {
     study_opt *opts; /* each with key set */
 } study_figure;
 
+/* The designs of a sweep, one for each key under sweep:.  A grid makes
+ * each of its axes a digit of the job index; the axes of a point design
+ * (zip) advance together, one digit for them all.  The digits come in the
+ * order of this enum, the first slowest.
+ *
+ * Adding a design (the sensitivity designs, Sobol and Morris, will come
+ * this way): one value here, before STUDY_NAXIS_KINDS; one row in
+ * axis_kinds[] in src/study/sweep.c (its key under sweep:, product or
+ * point, its expand function); and the expand function, in sweep.c, which
+ * reads the design's mapping and appends its axes with every value. */
+typedef enum study_axis_kind {
+    STUDY_AXIS_GRID = 0, /* sweep.grid: cartesian product, first key slowest */
+    STUDY_AXIS_ZIP = 1,  /* sweep.zip: advance together, all the same length */
+    STUDY_NAXIS_KINDS
+} study_axis_kind;
+
 /* One swept setting (an "axis" of the expansion). */
 typedef struct study_axis {
-    char *path;     /* sim_set() path, e.g. "input.amplitude" */
-    int zip;        /* 0: a grid key, 1: a zip key */
-    size_t n;       /* number of values, >= 1 */
-    double *value;  /* n values; NAN for words */
-    char **text;    /* n values as text: numbers with %.10g, words as written */
-    int line, col;  /* of the entry's key in the file */
+    char *path;           /* sim_set() path, e.g. "input.amplitude" */
+    study_axis_kind kind; /* the design it comes from */
+    size_t n;             /* number of values, >= 1 */
+    double *value;        /* n values; NAN for words */
+    char **text;          /* n values as text: numbers with %.10g, words as written */
+    int line, col;        /* of the entry's key in the file */
 } study_axis;
 
 typedef struct study_job {
@@ -165,16 +189,17 @@ typedef struct study {
     char *name;        /* [a-z0-9-]+ */
     char *title;
     char *description; /* NULL when absent */
+    char *notes;       /* NULL when absent or null: paragraphs for the report, as written */
     char *path;        /* the file name given to study_load() (or the message name) */
     unsigned models;   /* SIM_MASK() bits */
     long max_jobs;
     /* Defaults plus the base settings, before the sweep.  NOT finalized (its
      * derived parameter values are stale): use the jobs' cfg to run. */
     sim_config base;
-    size_t nswept;       /* swept settings, in job-expansion order: grid keys, then zip */
+    size_t nswept;       /* swept settings, in job-expansion order: by kind, in file order */
     char **swept_paths;  /* nswept paths (the same strings as axes[k].path) */
     study_axis *axes;    /* nswept axes */
-    size_t ngrid;        /* axes[0..ngrid) are grid keys, the rest zip keys */
+    size_t ngrid;        /* axes[0..ngrid) are the grid's (kind STUDY_AXIS_GRID) */
     size_t njobs;        /* >= 1 */
     study_job *jobs;
     int trajectories;    /* outputs.trajectories */
@@ -196,6 +221,17 @@ int study_load(const char *path, int force, study **out, char *err, size_t errle
 int study_load_string(const char *name, const char *text, size_t len, int force, study **out,
                       char *err, size_t errlen);
 
+/* Read the file at path into memory in one pass, as study_load() does (so a
+ * FIFO or a process substitution works), at most STUDY_MAX_FILE_BYTES.  On
+ * success *text receives a malloc'ed copy of the *len bytes, NUL-terminated
+ * (the caller frees it), and 0 is returned.  On failure *text is NULL, err
+ * receives "FILE: cannot read: REASON", "FILE: larger than N bytes" or
+ * "FILE: out of memory", and STUDY_EIO, STUDY_ELIMIT or STUDY_ENOMEM is
+ * returned.  study_read_file() then study_load_string(path, text, len, ...)
+ * is study_load(), message for message: the way to hash and parse the same
+ * bytes of a file that may not be read twice. */
+int study_read_file(const char *path, char **text, size_t *len, char *err, size_t errlen);
+
 /* Frees everything the study owns.  Accepts NULL. */
 void study_free(study *s);
 
@@ -206,7 +242,7 @@ const char *study_strerror(int code);
  *     NAME  TITLE
  * A file that does not load is listed as "FILE  error: MESSAGE"; one that
  * only exceeds max_jobs as "NAME  TITLE  (N jobs: more than max_jobs M, needs
- * force)".  Returns 0 when every file loaded, the number of broken files
+ * force)".  Each file is read once.  Returns 0 when every file loaded, the number of broken files
  * (> 0) otherwise, STUDY_EIO (errno set) when dir cannot be read, and
  * STUDY_ENOMEM. */
 int study_list(const char *dir, FILE *out);
