@@ -75,6 +75,7 @@ WARN := -Wall -Wextra -Wshadow -Wmissing-prototypes -Wstrict-prototypes \
         -Wpointer-arith -Wwrite-strings -Wformat=2 -Wundef -Wvla \
         -Wold-style-definition -Wnull-dereference -Wdouble-promotion -Werror=implicit-function-declaration
 PKGS := libpng freetype2 libfyaml gsl
+PKGS += libwebpmux libwebpdemux
 SUNDIALS_LIBS := -lsundials_cvode -lsundials_ida -lsundials_nvecserial \
                  -lsundials_sunmatrixdense -lsundials_sunlinsoldense
 
