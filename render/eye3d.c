@@ -80,19 +80,26 @@ static const char e3_fs[] =
     "        n = normalize(v_pos);\n"
     "        vec3 e = u_eye * n;\n"
     "        float c = e.x, w = max(fwidth(c), 1e-5);\n"
-    "        float az = atan(e.z, e.y);\n"
-    "        float rr = clamp((1.0 - c) / (1.0 - u_cos.x), 0.0, 1.0);\n"
-    "        vec3 iris = u_iris * (0.82 + 0.12 * sin(37.0 * az) * sin(11.0 * az + 3.0 * rr)\n"
-    "                             + 0.22 * (1.0 - rr)) * mix(1.0, 0.55, smoothstep(0.8, 1.0, rr));\n"
-    "        float in_iris = smoothstep(u_cos.x - w, u_cos.x + w, c);\n"
-    "        float in_pupil = smoothstep(u_cos.y - w, u_cos.y + w, c);\n"
-    "        base = mix(mix(u_sclera, iris, in_iris), u_pupil, in_pupil);\n"
-    "        spec = mix(spec, 0.0, in_pupil);\n"
+    "        base = u_sclera;\n"
+    /* the iris's pattern only where it shows: most of the globe is sclera,
+     * and llvmpipe skips a branch no pixel of a block takes */
+    "        if (c > u_cos.x - 4.0 * w) {\n"
+    "            float az = atan(e.z, e.y);\n"
+    "            float rr = clamp((1.0 - c) / (1.0 - u_cos.x), 0.0, 1.0);\n"
+    "            vec3 iris = u_iris * (0.82 + 0.12 * sin(37.0 * az) * sin(11.0 * az + 3.0 * rr)\n"
+    "                                 + 0.22 * (1.0 - rr)) * mix(1.0, 0.55, smoothstep(0.8, 1.0, rr));\n"
+    "            float in_iris = smoothstep(u_cos.x - w, u_cos.x + w, c);\n"
+    "            float in_pupil = smoothstep(u_cos.y - w, u_cos.y + w, c);\n"
+    "            base = mix(mix(u_sclera, iris, in_iris), u_pupil, in_pupil);\n"
+    "            spec = mix(spec, 0.0, in_pupil);\n"
+    "        }\n"
     "    }\n"
     "    vec3 v = normalize(u_campos - v_pos);\n"
     "    if (dot(n, v) < 0.0) n = -n;\n" /* the inside of an open band seen from behind */
     "    float d1 = max(dot(n, u_l1), 0.0), d2 = max(dot(n, u_l2), 0.0);\n"
-    "    float s1 = pow(max(dot(n, normalize(u_l1 + v)), 0.0), 64.0);\n"
+    /* x^64 by six squarings: cheaper than pow's exp2(log2) */
+    "    float s1 = max(dot(n, normalize(u_l1 + v)), 0.0);\n"
+    "    s1 *= s1; s1 *= s1; s1 *= s1; s1 *= s1; s1 *= s1; s1 *= s1;\n"
     "    vec3 col = base * (0.30 + 0.62 * d1 + 0.22 * d2) + vec3(spec * s1);\n"
     "    o_color = vec4(min(col, vec3(1.0)), 1.0);\n"
     "}\n";
@@ -387,12 +394,12 @@ static void e3_path_at(const e3_path *p, double r, double s, double *x, double *
  * lateral), belly of length lm from the origin in colour belly. */
 static void e3_muscle(rnd_eye3d *e, double r, const e3_path *p, double sigma, double lm, rnd_color belly)
 {
-    enum { NT = 13 }; /* points across the top surface */
+    enum { NT = 11 }; /* points across the top surface */
     double ss[160];
     int ns = 0;
     /* samples along: dense enough for the arc (2 deg) and the taper, and
      * a pair around the belly-tendon junction to keep it sharp */
-    int nstr = 48, narc = p->la > 0 ? (int)ceil(p->la / r / (2.0 * E3_DEG)) + 1 : 0;
+    int nstr = 36, narc = p->la > 0 ? (int)ceil(p->la / r / (2.0 * E3_DEG)) + 1 : 0;
     if (narc > 60)
         narc = 60;
     for (int i = 0; i <= nstr; i++)
@@ -472,7 +479,7 @@ static void e3_muscle(rnd_eye3d *e, double r, const e3_path *p, double sigma, do
 /* The annulus of Zinn: a ring of radius E3_RING in the plane x = -d. */
 static void e3_annulus(rnd_eye3d *e, double d)
 {
-    enum { NA = 48, NB = 12 };
+    enum { NA = 40, NB = 10 };
     if (e3_reserve(e, (NA + 1) * (NB + 1), NA * NB * 6))
         return;
     size_t base = e->nv;
@@ -491,8 +498,8 @@ static void e3_annulus(rnd_eye3d *e, double d)
 
 /* ---- life -------------------------------------------------------------------------------- */
 
-#define E3_STACKS 64
-#define E3_SLICES 128
+#define E3_STACKS 48
+#define E3_SLICES 96
 
 static int e3_sphere(rnd_eye3d *e)
 {
@@ -994,7 +1001,18 @@ int rnd_eye3d_render(rnd_eye3d *e, const rnd_eye3d_in *in, rnd_canvas *out)
 
     a->Uniform1f(e->u_scale, (float)r);
     a->BindVertexArray(e->vao[0]);
+    /* the sphere's far half is never seen: cull it.  Its grid winds
+     * clockwise seen from outside; the fit's y flip makes that
+     * counter-clockwise on the canvas, GL's default front (checked by the
+     * tests: a wrong face shows the pupil's back and the far muscle) */
+    if (in->depth_test) {
+        a->Enable(GL_CULL_FACE);
+        a->CullFace(GL_BACK);
+        a->FrontFace(GL_CCW);
+    }
     a->DrawElements(GL_TRIANGLES, (GLsizei)e->nsphere, GL_UNSIGNED_INT, NULL);
+    a->Disable(GL_CULL_FACE);
+    a->FrontFace(GL_CCW);
 
     a->Uniform1f(e->u_scale, 1.0f);
     a->BindVertexArray(e->vao[1]);

@@ -108,7 +108,7 @@ void rnd_eye3d_free(rnd_eye3d *e);
  *   RND_EINVAL  |theta| > 50 deg, w or h < 64, |cam_el| > 90, r outside
  *               0.5..3 cm, ltmp that no origin between 1.05 r and 20 r
  *               behind the globe gives (the message says the range for
- *               this r: 2.6..26.1 cm for 1.24), lm1/lm2 not in
+ *               this r: 2.41..25.6 cm for 1.24), lm1/lm2 not in
  *               (0, ltm] for this theta, samples not 0/2/4/8, vmax <= vmin,
  *               a non-finite number, agonist not LATERAL/MEDIAL;
  *   RND_ESIZE   w or h over the GL limit (GL_MAX_RENDERBUFFER_SIZE), or

@@ -1,0 +1,232 @@
+/* bench_eye3d.c - speed of figures 2.1 and 2.2 and of the animation (make bench).
+ *
+ * Reports:
+ *   per backend (each in a child process, cold): context creation, the
+ *   renderer's creation (shaders, sphere mesh, fonts) and the first frame
+ *   of figure 2.1 (llvmpipe compiles its shader variants there);
+ *   warm, in this process: one 1280 x 960 frame of figure 2.1 with 4x
+ *   multisampling, PNG encoding (to memory) included, median of FRAMES,
+ *   against the budget of 25 ms; figure 2.2 likewise;
+ *   25 frames of a saccade's figure 2.1 plus the animated WebP encoding,
+ *   against 1.5 s, at 800 x 600 (an animation's size) and at 1280 x 960,
+ *   lossless (the default) and lossy q90, with the file sizes.
+ * Budgets are printed with the numbers, never asserted (speed is measured
+ * here, not tested).  BENCH_WEBP=file.webp writes the 800 x 600 animation. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "render/eye3d.h"
+#include "render/png.h"
+#include "render/schematic.h"
+#include "render/webp.h"
+
+#define FRAMES 15
+
+static double now_ms(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec * 1e3 + (double)t.tv_nsec * 1e-6;
+}
+
+static int cmp_d(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+typedef struct sink {
+    size_t n;
+    unsigned char *p;
+    int keep;
+} sink;
+
+static int sink_write(void *user, const void *data, size_t len)
+{
+    sink *s = user;
+    if (s->keep) {
+        unsigned char *q = realloc(s->p, s->n + len);
+        if (!q)
+            return 1;
+        memcpy(q + s->n, data, len);
+        s->p = q;
+    }
+    s->n += len;
+    return 0;
+}
+
+/* Cold start of one backend, in a child: prints its line. */
+static void cold(const char *backend)
+{
+    fflush(NULL);
+    pid_t pid = fork();
+    if (pid == 0) {
+        setenv("SACCADE_GL", backend, 1);
+        char why[256];
+        rnd_gl *gl = NULL;
+        rnd_eye3d *e = NULL;
+        rnd_canvas c = {0};
+        double t0 = now_ms();
+        if (rnd_gl_new(64, 64, &gl, why, sizeof why)) {
+            printf("bench_eye3d: %-6s no context: %s\n", backend, why);
+            fflush(stdout);
+            _exit(0);
+        }
+        double t1 = now_ms();
+        if (rnd_eye3d_new(gl, &e, why, sizeof why)) {
+            printf("bench_eye3d: %-6s rnd_eye3d_new: %s\n", backend, why);
+            fflush(stdout);
+            _exit(1);
+        }
+        double t2 = now_ms();
+        rnd_eye3d_in in;
+        rnd_eye3d_defaults(&in);
+        int rc = rnd_eye3d_render(e, &in, &c);
+        double t3 = now_ms();
+        printf("bench_eye3d: %-6s context %7.1f ms, renderer %7.1f ms, first frame %7.1f ms%s\n", backend, t1 - t0,
+               t2 - t1, t3 - t2, rc ? " (failed)" : "");
+        fflush(stdout); /* _exit does not flush */
+        _exit(rc ? 1 : 0);
+    }
+    int st;
+    if (pid > 0)
+        waitpid(pid, &st, 0);
+}
+
+/* The 25-frame animation at w x h: render and encode, total ms. */
+static double animation(rnd_eye3d *e, int w, int h, int lossless, size_t *bytes, const char *path)
+{
+    rnd_webp_opts o;
+    rnd_webp_defaults(&o);
+    if (!lossless) {
+        o.lossless = 0;
+        o.quality = 90;
+    }
+    rnd_webp *a = NULL;
+    rnd_canvas c = {0};
+    sink s = {0, NULL, path != NULL};
+    char why[256];
+    double t0 = now_ms();
+    if (rnd_webp_new(w, h, &o, &a, why, sizeof why)) {
+        fprintf(stderr, "bench_eye3d: rnd_webp_new: %s\n", why);
+        return NAN;
+    }
+    for (int i = 0; i < 25; i++) {
+        /* a 10 deg saccade's shape over the first 100 ms (frame every 4 ms) */
+        double t = 4.0 * i, th = 10.0 / (1.0 + exp(-(t - 25.0) / 5.0));
+        rnd_eye3d_in in;
+        rnd_eye3d_defaults(&in);
+        in.w = w;
+        in.h = h;
+        in.theta = th;
+        in.coloring = RND_EYE3D_COLOR_SCALAR;
+        in.value1 = t < 22 ? 1.0 : 0.3;
+        in.value2 = t < 22 ? 0.0 : 0.1;
+        in.cbar_label = "activation";
+        char note[64];
+        snprintf(note, sizeof note, "t = %.0f ms   θ = %.1f°", t, th);
+        in.note = note;
+        if (rnd_eye3d_render(e, &in, &c) || rnd_webp_add(a, &c, 40)) {
+            fprintf(stderr, "bench_eye3d: frame %d: %s %s\n", i, rnd_eye3d_errmsg(e), rnd_webp_errmsg(a));
+            break;
+        }
+    }
+    rnd_webp_finish(a, sink_write, &s);
+    double t1 = now_ms();
+    *bytes = s.n;
+    if (path && s.p) {
+        FILE *f = fopen(path, "wb");
+        if (f) {
+            fwrite(s.p, 1, s.n, f);
+            fclose(f);
+        }
+    }
+    free(s.p);
+    rnd_webp_free(a);
+    rnd_canvas_release(&c);
+    return t1 - t0;
+}
+
+int main(void)
+{
+    const char *backends = rnd_gl_backends();
+    if (strstr(backends, "osmesa"))
+        cold("osmesa");
+    if (strstr(backends, "egl"))
+        cold("egl");
+
+    char why[256];
+    rnd_gl *gl = NULL;
+    rnd_eye3d *e = NULL;
+    rnd_schem *sc = NULL;
+    if (rnd_gl_new(64, 64, &gl, why, sizeof why) || rnd_eye3d_new(gl, &e, why, sizeof why) ||
+        rnd_schem_new(gl, &sc, why, sizeof why)) {
+        fprintf(stderr, "bench_eye3d: %s\n", why);
+        return 1;
+    }
+    printf("bench_eye3d: %s (%s)\n", rnd_gl_describe(gl), rnd_gl_backend_of(gl));
+    rnd_canvas c = {0};
+    rnd_eye3d_in in;
+    rnd_eye3d_defaults(&in);
+    double tr[FRAMES], tp[FRAMES], tt[FRAMES];
+    size_t png_bytes = 0;
+    for (int i = -3; i < FRAMES; i++) {
+        in.theta = 0.5 * i;
+        double t0 = now_ms();
+        if (rnd_eye3d_render(e, &in, &c)) {
+            fprintf(stderr, "bench_eye3d: %s\n", rnd_eye3d_errmsg(e));
+            return 1;
+        }
+        double t1 = now_ms();
+        sink s = {0, NULL, 0};
+        rnd_png_write(&c, NULL, NULL, sink_write, &s);
+        double t2 = now_ms();
+        if (i >= 0) {
+            tr[i] = t1 - t0;
+            tp[i] = t2 - t1;
+            tt[i] = t2 - t0;
+            png_bytes = s.n;
+        }
+    }
+    qsort(tr, FRAMES, sizeof *tr, cmp_d);
+    qsort(tp, FRAMES, sizeof *tp, cmp_d);
+    qsort(tt, FRAMES, sizeof *tt, cmp_d);
+    printf("bench_eye3d: fig 2.1 1280x960 4x MSAA: render %.1f ms + PNG %.1f ms = %.1f ms (median of %d, min %.1f; "
+           "budget 25 ms) %zu bytes\n",
+           tr[FRAMES / 2], tp[FRAMES / 2], tt[FRAMES / 2], FRAMES, tt[0], png_bytes);
+
+    rnd_schem_in si;
+    rnd_schem_defaults(&si);
+    for (int i = -2; i < FRAMES; i++) {
+        double t0 = now_ms();
+        if (rnd_schem_render(sc, &si, &c)) {
+            fprintf(stderr, "bench_eye3d: %s\n", rnd_schem_errmsg(sc));
+            return 1;
+        }
+        sink s = {0, NULL, 0};
+        rnd_png_write(&c, NULL, NULL, sink_write, &s);
+        if (i >= 0)
+            tt[i] = now_ms() - t0;
+    }
+    qsort(tt, FRAMES, sizeof *tt, cmp_d);
+    printf("bench_eye3d: fig 2.2 1600x720: render + PNG %.1f ms (median of %d)\n", tt[FRAMES / 2], FRAMES);
+
+    static const int sz[2][2] = {{800, 600}, {1280, 960}};
+    for (int k = 0; k < 2; k++)
+        for (int ll = 1; ll >= 0; ll--) {
+            size_t bytes = 0;
+            double ms = animation(e, sz[k][0], sz[k][1], ll, &bytes, k == 0 && ll ? getenv("BENCH_WEBP") : NULL);
+            printf("bench_eye3d: animation 25 frames %dx%d + WebP %-12s %7.0f ms (budget 1500 ms) %8zu bytes\n",
+                   sz[k][0], sz[k][1], ll ? "lossless" : "lossy q90", ms, bytes);
+        }
+    rnd_canvas_release(&c);
+    rnd_schem_free(sc);
+    rnd_eye3d_free(e);
+    rnd_gl_free(gl);
+    return 0;
+}
