@@ -6,9 +6,11 @@
  * tests) may set a frame beside the PNG of the same moment; lossless makes
  * the two equal to the byte, and it keeps the thin axes, labels and colour
  * bar crisp, where lossy VP8 smears edges and tints thin lines (4:2:0
- * chroma).  Measured (tests/bench_eye3d.c): see the bench's lines for the
- * size and time of both at 25 frames.  Lossy (opts.lossless = 0) is there
- * for long animations where size matters more.
+ * chroma).  Measured (tests/bench_eye3d.c, 25 frames of figure 2.1 at
+ * 800 x 600, rendering included): lossless 1.19 MB in 2.13 s, lossy q90
+ * 224 KB in 2.56 s (lossy is not faster here); at 1280 x 960 2.80 MB and
+ * 354 KB.  Lossy (opts.lossless = 0) is there for long animations where
+ * size matters more.
  *
  * Frames: every frame has the size given to rnd_webp_new; a frame is shown
  * for its duration (milliseconds, 1..65535).  libwebp stores only the part
@@ -29,7 +31,7 @@
 
 typedef struct rnd_webp_opts {
     int lossless;    /* 1 (default): exact pixels; 0: lossy VP8 at quality */
-    double quality;  /* lossless: effort 0..100 (default 25: fast, measured);
+    double quality;  /* lossless: effort 0..100 (default 25, the fast end; not tuned);
                       * lossy: quality 0..100 (default 90) */
     int method;      /* 0 (fastest) .. 6; default 0 */
     int loop_count;  /* 0 (default): loop for ever */
