@@ -140,6 +140,10 @@ static void bad(const char *figure, const char *want_pos, const char *want_text)
 static void test_validate(void)
 {
     bad("{kind: four-panle, name: a}", "bad.yaml:8:7:", "did you mean 'four-panel'");
+    /* nothing close: the accepted names, never an empty "(did you mean ?)" */
+    bad("{kind: zzzzzzzzzzzz, name: a}", "bad.yaml:8:7:", "(kinds: trajectory, velocity,");
+    bad("{kind: trajectory, name: a, qqqqqqqqq: 1}", "bad.yaml:8:46:",
+        "(options: select, model, width");
     bad("{kind: trajectory, name: a, colour: red}", "bad.yaml:8:43:", "unknown option 'colour'");
     bad("{kind: metric, name: a, y: speed, x: input.amplitude}", "bad.yaml:8:34:",
         "'speed' is not a metric");

@@ -426,6 +426,22 @@ int fig_check_curves(const vctx *v, fig_spec *sp)
     return 0;
 }
 
+/* "a, b, c" of n names into buf (cut with "..." when it does not fit). */
+static const char *name_list(const char **names, size_t n, char *buf, size_t len)
+{
+    size_t used = 0;
+    buf[0] = '\0';
+    for (size_t i = 0; i < n; i++) {
+        int k = snprintf(buf + used, len - used, "%s%s", i ? ", " : "", names[i]);
+        if (k < 0 || (size_t)k >= len - used) {
+            snprintf(buf + (len > 4 ? len - 4 : 0), len > 4 ? 4 : len, "...");
+            break;
+        }
+        used += (size_t)k;
+    }
+    return buf;
+}
+
 /* The options every kind shares, then the kind's own check. */
 int fig_parse_spec(const study *s, const study_figure *f, fig_spec *sp, char *err,
                       size_t errlen)
@@ -440,7 +456,11 @@ int fig_parse_spec(const study *s, const study_figure *f, fig_spec *sp, char *er
         char near[256];
         for (size_t k = 0; k < fig_nkinds && k < 64; k++)
             names[k] = fig_kinds[k].name;
-        prm_suggest_from(f->kind, names, fig_nkinds < 64 ? fig_nkinds : 64, near, sizeof near);
+        size_t nk = fig_nkinds < 64 ? fig_nkinds : 64;
+        prm_suggest_from(f->kind, names, nk, near, sizeof near);
+        if (!near[0]) /* nothing close: say what there is */
+            return opt_fail(&v, NULL, "unknown figure kind '%s' (kinds: %s)", f->kind,
+                            name_list(names, nk, near, sizeof near));
         return opt_fail(&v, NULL, "unknown figure kind '%s' (did you mean %s?)", f->kind, near);
     }
     /* unknown options first, with suggestions */
@@ -455,6 +475,10 @@ int fig_parse_spec(const study *s, const study_figure *f, fig_spec *sp, char *er
         if (a == nallowed) {
             char near[256];
             prm_suggest_from(f->opts[i].key, allowed, nallowed, near, sizeof near);
+            if (!near[0])
+                return opt_fail(&v, &f->opts[i], "unknown option '%s' for kind '%s' (options: %s)",
+                                f->opts[i].key, f->kind,
+                                name_list((const char **)allowed, nallowed, near, sizeof near));
             return opt_fail(&v, &f->opts[i], "unknown option '%s' for kind '%s' (did you mean %s?)",
                             f->opts[i].key, f->kind, near);
         }

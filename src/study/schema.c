@@ -314,15 +314,6 @@ static int parse_settings(sp_ctx *c, const ynode *y, const char *prefix)
     return rc;
 }
 
-/* The model named name (sim_model_names[]), or -1. */
-static int model_find(const char *name)
-{
-    for (int m = 0; m < SIM_NMODELS; m++)
-        if (!strcmp(name, sim_model_names[m]))
-            return m;
-    return -1;
-}
-
 static int parse_params(sp_ctx *c, const ynode *y)
 {
     size_t np;
@@ -345,7 +336,7 @@ static int parse_params(sp_ctx *c, const ynode *y)
     for (int pass = 0; pass < 2; pass++) {
         for (size_t i = 0; i < y->n; i++) {
             const ynode *k = y->kid[2 * i], *v = y->kid[2 * i + 1];
-            int model = model_find(k->text);
+            int model = sim_model_find(k->text);
             if ((model >= 0) != pass)
                 continue;
             char path[96];
@@ -461,7 +452,7 @@ static int parse_models(sp_ctx *c, const ynode *y)
         return sp_fail(c, STUDY_ESCHEMA, y, "empty list: name at least one model");
     for (size_t i = 0; i < y->n; i++) {
         const ynode *e = y->kid[i];
-        int model = e->type == Y_SCALAR ? model_find(e->text) : -1;
+        int model = e->type == Y_SCALAR ? sim_model_find(e->text) : -1;
         if (model < 0) {
             if (e->type == Y_SCALAR && !sp_is_null(e))
                 return sp_unknown_key(c, e, sim_model_names, SIM_NMODELS, "model");
