@@ -345,8 +345,44 @@ static void test_metric_table(void)
 #undef CHECKV
 }
 
+/* The plausibility check: the smooth saccade of test 1 passes (its mean
+ * speed over the 0.5 ms after the peak is within 1 % of the peak), and the
+ * same motion with a one-step spike of dtheta (the reduced model's old
+ * explicit-substep instability gave 1.2e8 deg/s with the position barely
+ * moved) is refused with a message naming the peak. */
+static void test_plausible(void)
+{
+    static const double hs[] = {1.7e-3, 0.9e-3, 2.3e-3, 0.4e-3, 1.3e-3};
+    for (int spike = 0; spike < 2; spike++) {
+        met_acc a;
+        double q[MET_NQ], t = 0.0;
+        met_init(&a);
+        f1(0.0, q);
+        met_point(&a, 0.0, q, NULL, NULL);
+        for (int i = 0; t < 0.1; i++) {
+            t = fmin(t + hs[i % 5], 0.1);
+            f1(t, q);
+            if (spike && i == 20)
+                q[MET_W] = 1.2e8; /* a step end whose velocity the position does not show */
+            /* a new piece there (eval NULL), as after a solver restart */
+            met_point(&a, t, q, spike && (i == 20 || i == 21) ? NULL : exact_eval, (void *)f1);
+        }
+        char msg[256] = "";
+        int bad = met_plausible(&a, msg, sizeof msg);
+        if (!spike) {
+            CHECK(bad == 0, "smooth saccade judged plausible (%s)", msg);
+            CHECK(a.pk_mean > 0.99 * a.vmax, "mean speed after the peak %g vs peak %g", a.pk_mean,
+                  a.vmax);
+        } else {
+            CHECK(bad == 1, "a one-step spike of 1.2e8 deg/s is implausible");
+            CHECK(strstr(msg, "implausible") && strstr(msg, "1.2e+08"), "message: %s", msg);
+        }
+    }
+}
+
 int main(void)
 {
+    test_plausible();
     test_metric_table();
     test_damped();
     test_later_peak();

@@ -122,6 +122,9 @@ static int integrate(run_state *r, double width, trj_traj *out)
     if (r->rc != ITG_OK)
         return r->rc;
     met_finish(&s.acc, &r->met);
+    /* a non-physical result is a failed row, never an ok one */
+    if (met_plausible(&s.acc, r->err, sizeof r->err))
+        return r->rc = ITG_FAIL;
     return 0;
 }
 

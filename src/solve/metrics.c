@@ -4,6 +4,7 @@
 #include "plant/equil.h"
 
 #include <math.h>
+#include <stdio.h>
 
 /* The event functions, in the order of metrics.h: each is a function of q
  * whose sign change inside a step is an event. */
@@ -33,6 +34,7 @@ void met_init(met_acc *a)
     a->onset = a->end = a->theta_end = NAN;
     a->thmax = a->f1max = a->f2max = -INFINITY;
     a->f2min = INFINITY;
+    a->pk_theta = a->pk_mean = NAN;
 }
 
 /* A point of the solution as a candidate for every extremum. */
@@ -43,6 +45,8 @@ static void take(met_acc *a, double t, const double *q)
         a->vmax = v;
         a->t_peak = t;
         a->end = a->theta_end = NAN; /* the end is the first fall after the peak */
+        a->pk_theta = q[MET_TH];
+        a->pk_mean = NAN; /* measured again after the new peak */
     }
     a->thmax = fmax(a->thmax, q[MET_TH]);
     a->f1max = fmax(a->f1max, q[MET_F1]);
@@ -136,6 +140,19 @@ int met_point(met_acc *a, double t, const double q[MET_NQ], met_eval eval, void 
         }
     }
     take(a, t, q);
+    /* the window after the peak closed in this step: theta there from the
+     * step's polynomial (or linear between the step's ends) */
+    double tw = a->t_peak + MET_PLAUS_WINDOW;
+    if (isnan(a->pk_mean) && a->points > 0 && t >= tw && a->t_peak < t) {
+        double th, qw[MET_NQ];
+        if (eval && tw > a->t && tw < t && eval(data, tw, qw) == 0) {
+            th = qw[MET_TH];
+        } else {
+            double t0 = fmax(a->t, a->t_peak), th0 = t0 == a->t_peak ? a->pk_theta : a->q[MET_TH];
+            th = t > t0 ? th0 + (q[MET_TH] - th0) * (tw - t0) / (t - t0) : q[MET_TH];
+        }
+        a->pk_mean = fabs(th - a->pk_theta) / MET_PLAUS_WINDOW;
+    }
     a->points++;
     a->t = t;
     for (int i = 0; i < MET_NQ; i++)
@@ -169,4 +186,17 @@ int met_finish(const met_acc *a, met_values *m)
     m->glissade = m->final_position - m->theta_end;
     m->skewness = m->duration > 0 ? (m->t_peak - m->onset) / m->duration : (double)NAN;
     return 0;
+}
+
+int met_plausible(const met_acc *a, char *msg, size_t len)
+{
+    if (!(a->vmax > MET_THRESHOLD) || isnan(a->pk_mean))
+        return 0;
+    if (a->pk_mean >= MET_PLAUS_RATIO * a->vmax)
+        return 0;
+    snprintf(msg, len,
+             "implausible solution: peak velocity %.6g deg/s at t = %.6g s, but the eye moved "
+             "at %.6g deg/s on average over the next %g ms (a solver artefact)",
+             a->vmax, a->t_peak, a->pk_mean, MET_PLAUS_WINDOW * 1e3);
+    return 1;
 }

@@ -27,6 +27,8 @@
 #ifndef MET_METRICS_H
 #define MET_METRICS_H
 
+#include <stddef.h>
+
 #define MET_THRESHOLD 20.0 /* deg/s */
 
 /* What the metrics read at a point of the solution: theta, dtheta and its
@@ -77,7 +79,18 @@ typedef struct met_acc {
     double onset;         /* NaN until |dtheta| first exceeds the threshold */
     double end, theta_end; /* first fall below it after the current peak, or NaN */
     double thmax, f1max, f2max, f2min;
+    /* the plausibility check (met_plausible): theta at the peak, and the
+     * mean speed over the MET_PLAUS_WINDOW after it (NaN until known) */
+    double pk_theta, pk_mean;
 } met_acc;
+
+/* A velocity peak is a property of the motion, not of one solver step: over
+ * the 0.5 ms after it a real saccade's mean speed stays close to the peak
+ * (a model saccade's velocity profile is milliseconds wide).  A solver
+ * artefact (a one-step spike of dtheta) moves the position hardly at all,
+ * so its mean speed is a tiny fraction of the peak. */
+#define MET_PLAUS_WINDOW 0.5e-3 /* s */
+#define MET_PLAUS_RATIO 0.5     /* mean speed / peak below this: implausible */
 
 void met_init(met_acc *a);
 
@@ -91,5 +104,11 @@ int met_point(met_acc *a, double t, const double q[MET_NQ], met_eval eval, void 
 
 /* The metrics of everything taken; -1 when no point was taken. */
 int met_finish(const met_acc *a, met_values *out);
+
+/* 0 when the peak velocity is plausible (or cannot be judged: no movement
+ * above the threshold, or the run ended within the window after the peak);
+ * 1 when the mean speed over the window after the peak is below
+ * MET_PLAUS_RATIO of the peak, with a message in msg. */
+int met_plausible(const met_acc *a, char *msg, size_t len);
 
 #endif
