@@ -209,7 +209,7 @@ report: studies
 # seeds in tests/fuzz/corpus stay untouched, new inputs go to build/fuzz/corpus,
 # crashes to build/fuzz/crash-*.
 FUZZ_CC ?= clang
-FUZZ_SRC := tests/fuzz/fuzz_study.c $(wildcard src/study/*.c) src/job/sim_config.c src/plant/params.c src/plant/curves.c src/plant/input.c
+FUZZ_SRC := tests/fuzz/fuzz_study.c $(wildcard src/study/*.c) src/job/sim_config.c src/plant/params.c src/plant/curves.c src/plant/input.c src/util/util.c
 build/fuzz/fuzz_study: $(FUZZ_SRC) $(shell find src -name '*.h')
 	@mkdir -p $(dir $@)
 	$(FUZZ_CC) -std=c11 -g -O1 -D_GNU_SOURCE -DSTUDY_JOBS_HARD_LIMIT=20000L -Isrc -I. \

@@ -77,6 +77,14 @@ check "params shows derived Bg_reduced" 'grep -q "^Bg_reduced .*0.1358" "$tmp/p"
 check "a set value is labelled set, with the table's value" 'grep -q "^M  *16  *g  *set (Table 4.1: 0.748)" "$tmp/p16"'
 check "an unset value keeps its source" 'grep -q "^Fmax  *100  *gt  *Table 4.1 " "$tmp/p16"'
 
+# one number grammar for --set and study files (util.h ut_parse_number)
+"$S" params --set M=0x10 >/dev/null 2>"$tmp/e"; rc=$?
+check "--set M=0x10 refused like the study parser refuses hex" '[ $rc = 2 ] && grep -q "needs a number" "$tmp/e"'
+"$S" simulate --set M=1e-400 >/dev/null 2>"$tmp/e"; rc=$?
+check "--set M=1e-400 rounds to 0 and the range check refuses it" '[ $rc = 2 ] && grep -q "must be > 0" "$tmp/e"'
+printf 'name: n\ntitle: t\nparams:\n  M: 1e-400\n' >"$tmp/n.yaml"
+"$S" validate "$tmp/n.yaml" >/dev/null 2>"$tmp/e"; rc=$?
+check "a study's M: 1e-400 is refused the same way" '[ $rc = 2 ] && grep -q "must be > 0" "$tmp/e"'
 # a tiny globe inertia is a stiff globe mode (tau = Jg/Bg_reduced = 0.7 ns):
 # the explicit substeps that start the reduced model from rest must stay
 # stable there (they gave a 1.2e8 deg/s spike reported as ok); the peak

@@ -1,5 +1,6 @@
 /* sim_config.c - a job's settings: defaults, setting by dotted path, checks. */
 #include "job/sim.h"
+#include "util/util.h"
 
 #include <errno.h>
 #include <math.h>
@@ -239,10 +240,8 @@ int sim_set(sim_config *c, const char *path, const char *text, char *err, size_t
         c->input.matched = 1;
         return SIM_OK;
     }
-    char *end;
-    errno = 0;
-    double v = strtod(text, &end);
-    if (*text == '\0' || *end != '\0' || errno == ERANGE) {
+    double v;
+    if (!ut_parse_number(text, &v)) { /* the study files' grammar: no hex, no "inf" */
         snprintf(err, errlen, "'%s' needs a number%s, got '%s'", path,
                  strcmp(path, "input.pulse_width") ? "" : " or 'matched'", text);
         return SIM_EVALUE;

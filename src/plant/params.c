@@ -1,5 +1,6 @@
 /* params.c - parameter table, overrides and checks (spec section 2). */
 #include "plant/params.h"
+#include "util/util.h"
 
 #include "plant/curves.h"
 
@@ -148,10 +149,8 @@ int prm_set_assignment(prm_values *p, const char *assign, char *err, size_t errl
     if (!prm_find(key))
         return prm_set(p, key, 0.0, err, errlen); /* reports the unknown key */
     const char *s = eq + 1;
-    char *end;
-    errno = 0;
-    double v = strtod(s, &end);
-    if (*s == '\0' || *end != '\0' || errno == ERANGE) {
+    double v;
+    if (!ut_parse_number(s, &v)) { /* the study files' grammar (util.h) */
         snprintf(err, errlen, "parameter '%s' needs a number, got '%s'", key, s);
         return PRM_ENUMBER;
     }

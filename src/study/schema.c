@@ -8,6 +8,7 @@
  * error points at the line that set the value.  The sweep itself is read by
  * sweep.c; the figures' options are copied loosely typed for src/out. */
 #include "study/study_impl.h"
+#include "util/util.h"
 
 #include <ctype.h>
 #include <errno.h>
@@ -26,45 +27,10 @@ int sp_is_null(const ynode *y)
            !strcmp(y->text, "Null") || !strcmp(y->text, "NULL");
 }
 
-/* A YAML 1.2 core-schema number (decimal int or float, .inf, .nan). */
+/* The one number grammar (util.h): YAML 1.2's decimal numbers. */
 static int scan_number(const char *s, double *v)
 {
-    const char *p = s;
-    int neg = 0;
-    if (*p == '+' || *p == '-')
-        neg = *p++ == '-';
-    if (!strcmp(p, ".inf") || !strcmp(p, ".Inf") || !strcmp(p, ".INF")) {
-        *v = neg ? -HUGE_VAL : HUGE_VAL;
-        return 1;
-    }
-    if (p == s && (!strcmp(p, ".nan") || !strcmp(p, ".NaN") || !strcmp(p, ".NAN"))) {
-        *v = (double)NAN;
-        return 1;
-    }
-    size_t nd = 0;
-    while (isdigit((unsigned char)*p))
-        p++, nd++;
-    if (*p == '.') {
-        p++;
-        while (isdigit((unsigned char)*p))
-            p++, nd++;
-    }
-    if (!nd)
-        return 0;
-    if (*p == 'e' || *p == 'E') {
-        p++;
-        if (*p == '+' || *p == '-')
-            p++;
-        if (!isdigit((unsigned char)*p))
-            return 0;
-        while (isdigit((unsigned char)*p))
-            p++;
-    }
-    if (*p)
-        return 0;
-    /* overflow gives +-inf, which the range checks reject by name */
-    *v = strtod(s, NULL);
-    return 1;
+    return ut_parse_number(s, v);
 }
 
 int sp_node_number(const ynode *y, double *v)

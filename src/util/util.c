@@ -1,6 +1,7 @@
 /* util.c - see util.h. */
 #include "util/util.h"
 
+#include <ctype.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <math.h>
@@ -260,4 +261,45 @@ int ut_write_file(const char *path, int (*fill)(FILE *f, void *ctx), void *ctx)
         return rc;
     }
     return ut_out_commit(&o);
+}
+
+int ut_parse_number(const char *s, double *v)
+{
+    const char *p = s;
+    int neg = 0;
+    if (*p == '+' || *p == '-')
+        neg = *p++ == '-';
+    if (!strcmp(p, ".inf") || !strcmp(p, ".Inf") || !strcmp(p, ".INF")) {
+        *v = neg ? -HUGE_VAL : HUGE_VAL;
+        return 1;
+    }
+    if (p == s && (!strcmp(p, ".nan") || !strcmp(p, ".NaN") || !strcmp(p, ".NAN"))) {
+        *v = (double)NAN;
+        return 1;
+    }
+    size_t nd = 0;
+    while (isdigit((unsigned char)*p))
+        p++, nd++;
+    if (*p == '.') {
+        p++;
+        while (isdigit((unsigned char)*p))
+            p++, nd++;
+    }
+    if (!nd)
+        return 0;
+    if (*p == 'e' || *p == 'E') {
+        p++;
+        if (*p == '+' || *p == '-')
+            p++;
+        if (!isdigit((unsigned char)*p))
+            return 0;
+        while (isdigit((unsigned char)*p))
+            p++;
+    }
+    if (*p)
+        return 0;
+    /* beyond double's range the value rounds, as strtod rounds it (to
+     * +-inf or to 0), and the setting's own range check rejects it by name */
+    *v = strtod(s, NULL);
+    return 1;
 }

@@ -38,6 +38,14 @@ int ut_cmp_double(const void *a, const void *b);
 int ut_cmp_str(const void *a, const void *b);
 int ut_cmp_u64(const void *a, const void *b);
 
+/* The one number grammar of study files and --set values: YAML 1.2's core
+ * schema, i.e. an optional sign, decimal digits with an optional fraction
+ * and exponent, or .inf / .nan (and their capitalised forms).  No hex, no
+ * "inf"/"nan" words, no white space.  A value beyond double's range rounds
+ * as strtod rounds it (+-inf, or 0 for 1e-400), for the setting's range
+ * check to refuse by name.  Returns 1 with *v set, 0 when s is no number. */
+int ut_parse_number(const char *s, double *v);
+
 /* ---- test-only faults ------------------------------------------------------
  * SACCADE_TEST_FAULT=JOBID:KIND[,JOBID:KIND...] asks the runner's workers
  * (and the MPI ranks) to misbehave on 1-based job JOBID: KIND 1 a solver
