@@ -112,4 +112,9 @@ extern const mdl_model mdl_reduced;
 int mdl_ctx_init(mdl_ctx *ctx, const mdl_model *m, const prm_values *p, const inp_pulse *u);
 void mdl_ctx_release(mdl_ctx *ctx, const mdl_model *m);
 
+/* The trajectory columns every model fills the same way (traj.h): t, theta
+ * and dtheta (y[0], y[1]), Ft1, Ft2, a1, a2 (y[idx[0..3]]) and the neural
+ * inputs n1, n2 at t.  The models' outputs() add the muscle columns. */
+void mdl_row_common(const mdl_ctx *ctx, double t, const double *y, const int *idx, double *row);
+
 #endif

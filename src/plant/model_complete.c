@@ -210,19 +210,12 @@ static void rates(const mdl_ctx *ctx, const double *y, double r[3])
 static void outputs(const mdl_ctx *ctx, double t, const double *y, double *row)
 {
     const prm_values *p = ctx->p;
-    row[TRJ_T] = t;
-    row[TRJ_THETA] = y[TH];
-    row[TRJ_DTHETA] = y[W];
+    static const int idx[4] = {F1, F2, A1, A2};
+    mdl_row_common(ctx, t, y, idx, row);
     row[TRJ_LM1] = y[L1];
     row[TRJ_DLM1] = y[V1];
     row[TRJ_LM2] = y[L2];
     row[TRJ_DLM2] = y[V2];
-    row[TRJ_FT1] = y[F1];
-    row[TRJ_FT2] = y[F2];
-    row[TRJ_A1] = y[A1];
-    row[TRJ_A2] = y[A2];
-    row[TRJ_N1] = inp_n(ctx->u, 0, t);
-    row[TRJ_N2] = inp_n(ctx->u, 1, t);
     row[TRJ_FACT1] = crv_fact(p, y[A1], y[L1], y[V1]);
     row[TRJ_FACT2] = crv_fact(p, y[A2], y[L2], y[V2]);
     row[TRJ_FPE1] = crv_fpe(p, y[L1]);

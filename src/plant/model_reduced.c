@@ -329,15 +329,8 @@ static void outputs(const mdl_ctx *ctx, double t, const double *y, double *row)
         row[TRJ_FACT1 + m] = a * p->Fmax * crv_fl(p, lm) * crv_fv(u);
         row[TRJ_FPE1 + m] = crv_fpe_branch(p, lm, BR(ctx)->preg[m]);
     }
-    row[TRJ_T] = t;
-    row[TRJ_THETA] = y[TH];
-    row[TRJ_DTHETA] = y[W];
-    row[TRJ_FT1] = y[F1];
-    row[TRJ_FT2] = y[F2];
-    row[TRJ_A1] = y[A1];
-    row[TRJ_A2] = y[A2];
-    row[TRJ_N1] = inp_n(ctx->u, 0, t);
-    row[TRJ_N2] = inp_n(ctx->u, 1, t);
+    static const int idx[4] = {F1, F2, A1, A2};
+    mdl_row_common(ctx, t, y, idx, row);
 }
 
 const mdl_model mdl_reduced = {
