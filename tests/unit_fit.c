@@ -5,6 +5,7 @@
 
 #include "fit/detect.h"
 #include "fit/fit.h"
+#include "fit/fit_subject.h"
 #include "fit/recording.h"
 #include "job/sim.h"
 #include "plant/equil.h"
@@ -118,12 +119,23 @@ static void test_start(void)
 /* A recording made by the engine: the complete model's theta on its own
  * grid (dt 0.1 ms, rtol 1e-10), sampled every 1/rate s over [0, dur], with
  * Gaussian noise of sd deg; t and x receive n samples. */
+static size_t synth_fmax(int model, const double truth[4], double start, double rate,
+                         double dur, double sd, gsl_rng *rng, double *t, double *x, double fmax);
 static size_t synth(int model, const double truth[4], double start, double rate, double dur,
                     double sd, gsl_rng *rng, double *t, double *x)
+{
+    return synth_fmax(model, truth, start, rate, dur, sd, rng, t, x, NAN);
+}
+
+/* The same with params.Fmax = fmax (NAN: Table 4.1's). */
+static size_t synth_fmax(int model, const double truth[4], double start, double rate,
+                         double dur, double sd, gsl_rng *rng, double *t, double *x, double fmax)
 {
     sim_config c;
     char err[200];
     sim_config_defaults(&c);
+    if (!isnan(fmax) && sim_set_number(&c, "params.Fmax", fmax, err, sizeof err) != SIM_OK)
+        return 0;
     c.models = SIM_MASK(model);
     c.rtol = 1e-10, c.atol = 1e-12, c.dt = 1e-4, c.t_end = dur + 1e-3;
     c.input.initial = INP_INITIAL_EQUILIBRIUM;
@@ -435,8 +447,54 @@ static void test_detect(void)
     gsl_rng_free(rng);
 }
 
+/* A subject fit: 10 engine saccades (2-30 deg, 1 kHz, 0.02 deg noise) of
+ * a plant with Fmax 15 % above Table 4.1's; Fmax shared, each saccade's
+ * four controller settings its own; Fmax starts at Table 4.1's value. */
+static void test_subject(void)
+{
+    enum { S = 10, NMAX = 400 };
+    static double t[S][NMAX], x[S][NMAX];
+    const double amp[S] = {2, 5, 8, 11, 14, 17, 20, 24, 27, 30};
+    fit_data d[S];
+    fit_result per[S];
+    fit_subject_result out;
+    gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
+    gsl_rng_set(rng, 7);
+    fit_opts o;
+    fit_opts_defaults(&o);
+    double f0 = o.base.prm[SIM_COMPLETE].Fmax, truth = 1.15 * f0;
+    double start[S], pa[S];
+    for (int s = 0; s < S; s++) {
+        double tr[4] = {0.6 + 0.03 * s, 0.004 + 0.0018 * amp[s], amp[s], 0.020};
+        pa[s] = tr[0];
+        start[s] = s % 2 ? -8.0 : 3.0;
+        size_t n = synth_fmax(SIM_COMPLETE, tr, start[s], 1000.0, 0.16, 0.02, rng, t[s], x[s],
+                              truth);
+        d[s] = (fit_data){t[s], x[s], n, start[s], amp[s] * 1.02, 0.026};
+    }
+    fit_free sh = {"params.Fmax", NAN, NAN};
+    int rc = fit_subject(&o, &sh, 1, SIM_COMPLETE, d, S, 2, per, &out);
+    printf("subject: Fmax %.6g (truth %.6g, start %.6g) se %.3g, status %s, %ld iterations, "
+           "%ld simulations, rms %.4g deg\n", out.value[0], truth, f0, out.se[0],
+           fit_status_names[out.status], out.iterations, out.simulations, out.rms);
+    CHECK(rc == FIT_S_OK, "subject fit ok: %s (%s)", fit_status_names[out.status], out.message);
+    CHECK(fabs(out.value[0] / truth - 1) < 0.02, "shared Fmax within 2 %%: %g vs %g",
+          out.value[0], truth);
+    CHECK(out.se[0] > 0 && isfinite(out.se[0]), "Fmax has a standard error (%g)", out.se[0]);
+    CHECK(out.nsaccades == S && out.nparams == 1 + 4 * S, "P = 1 + 4 S (%zu)", out.nparams);
+    /* the residual is the noise */
+    CHECK(out.rms < 0.025 && out.rms > 0.015, "rms %.4g deg is the noise's (0.02)", out.rms);
+    for (int s = 0; s < S; s++) {
+        CHECK(per[s].nfree == 5 && per[s].value[4] == out.value[0], "row %d carries the shared value", s);
+        CHECK(fabs(per[s].value[0] - pa[s]) < 0.03 * pa[s], "saccade %d pulse height %g vs %g", s,
+              per[s].value[0], pa[s]);
+    }
+    gsl_rng_free(rng);
+}
+
 int main(void)
 {
+    test_subject();
     test_start();
     test_reader();
     test_detect();

@@ -19,8 +19,8 @@
 const char *const fit_status_names[FIT_NSTATUS] = {"ok", "bound", "no-convergence",
                                                    "solver-failed", "too-short"};
 
-#define FD_STEP 1e-4   /* forward-difference step in u (fit.h) */
-#define FAIL_RESID 1e3 /* deg: a trial point the model cannot run is rejected */
+#define FD_STEP FIT_FD_STEP       /* forward-difference step in u (fit.h) */
+#define FAIL_RESID FIT_FAIL_RESID /* deg: a trial point the model cannot run is rejected */
 
 static const char *const default_free[] = {"input.pulse_ag", "input.pulse_width",
                                            "input.amplitude", "input.pulse_onset"};
@@ -166,25 +166,40 @@ typedef struct fit_ctx {
     /* the last evaluation, reused by the Jacobian at the same point */
     gsl_vector *u_last, *f_last;
     int have_last;
+    sim_result *res_out; /* fit_model_eval's */
     char why[256];    /* the last failure */
 } fit_ctx;
 
-static double to_p(const fit_ctx *c, size_t k, double u)
+double fit_u_to_p(double lo, double hi, double u)
 {
-    return c->lo[k] + (c->hi[k] - c->lo[k]) / (1.0 + exp(-u));
+    return lo + (hi - lo) / (1.0 + exp(-u));
 }
 
-static double to_u(const fit_ctx *c, size_t k, double p)
+double fit_p_to_u(double lo, double hi, double p)
 {
-    double w = c->hi[k] - c->lo[k];
-    double s = (p - c->lo[k]) / w;
+    double s = (p - lo) / (hi - lo);
     s = fmin(fmax(s, 1e-6), 1.0 - 1e-6); /* a start on a bound: just inside */
     return log(s / (1.0 - s));
 }
 
+double fit_dp_du(double lo, double hi, double p)
+{
+    return (p - lo) * (hi - p) / (hi - lo);
+}
+
+static double to_p(const fit_ctx *c, size_t k, double u)
+{
+    return fit_u_to_p(c->lo[k], c->hi[k], u);
+}
+
+static double to_u(const fit_ctx *c, size_t k, double p)
+{
+    return fit_p_to_u(c->lo[k], c->hi[k], p);
+}
+
 static double dp_du(const fit_ctx *c, size_t k, double p)
 {
-    return (p - c->lo[k]) * (c->hi[k] - p) / (c->hi[k] - c->lo[k]);
+    return fit_dp_du(c->lo[k], c->hi[k], p);
 }
 
 /* Run the model with the settings values[] and write theta at t[0..n). */
@@ -225,6 +240,8 @@ static int run_at(fit_ctx *c, const double *values, const double *t, size_t n, d
         return 1;
     }
     c->last = res;
+    if (c->res_out)
+        *c->res_out = res;
     /* cubic Hermite between the grid rows around each t (fit.h) */
     const trj_traj *tr = c->traj;
     for (size_t i = 0; i < n; i++) {
@@ -497,10 +514,31 @@ out:
     return rc;
 }
 
+int fit_param_start(const fit_opts *o, int model, const fit_data *d, size_t k, double *lo,
+                    double *hi, double *init, char *why, size_t whylen)
+{
+    fit_ctx c = {.o = o, .model = model, .d = d, .p = o->nfree};
+    c.lo[k] = o->free[k].lo;
+    c.hi[k] = o->free[k].hi;
+    if (isnan(c.lo[k]) &&
+        default_bounds(o, model, d, o->free[k].key, &c.lo[k], &c.hi[k], why, whylen))
+        return FIT_EARG;
+    *lo = c.lo[k];
+    *hi = c.hi[k];
+    *init = initial_value(&c, k);
+    return 0;
+}
+
 int fit_model_at(const fit_opts *o, int model, const fit_data *d, const double *values,
                  const double *t, size_t n, double *theta)
 {
-    fit_ctx c = {.o = o, .model = model, .d = d, .p = o->nfree};
+    return fit_model_eval(o, model, d, values, t, n, theta, NULL);
+}
+
+int fit_model_eval(const fit_opts *o, int model, const fit_data *d, const double *values,
+                   const double *t, size_t n, double *theta, sim_result *res)
+{
+    fit_ctx c = {.o = o, .model = model, .d = d, .p = o->nfree, .res_out = res};
     for (size_t k = 0; k < c.p; k++)
         c.above1[k] = !strcmp(o->free[k].key, "input.pulse_ag") && values[k] > 1.0;
     fit_data dd = *d;

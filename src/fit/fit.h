@@ -147,4 +147,27 @@ int fit_one(const fit_opts *o, int model, const fit_data *d, fit_result *res);
 int fit_model_at(const fit_opts *o, int model, const fit_data *d, const double *values,
                  const double *t, size_t n, double *theta);
 
+/* The same, and the run's sim_result into *res (when not NULL: peak
+ * velocity, duration of the fitted model). */
+int fit_model_eval(const fit_opts *o, int model, const fit_data *d, const double *values,
+                   const double *t, size_t n, double *theta, sim_result *res);
+
+/* ---- for fits beyond one saccade (fit_subject.c) ---------------------------- */
+
+/* The bounds (the given ones, else the defaults above) and the initial
+ * value fit_one() uses for free setting k of o, model and d.  0, or
+ * FIT_EARG (a key without default bounds) with why. */
+int fit_param_start(const fit_opts *o, int model, const fit_data *d, size_t k, double *lo,
+                    double *hi, double *init, char *why, size_t whylen);
+
+/* The bounded transform of fit_one() (the logistic above). */
+double fit_u_to_p(double lo, double hi, double u);
+double fit_p_to_u(double lo, double hi, double p);
+double fit_dp_du(double lo, double hi, double p);
+
+/* The forward-difference step in u and the residual of a trial point the
+ * model cannot run (deg), shared by every fitter. */
+#define FIT_FD_STEP 1e-4
+#define FIT_FAIL_RESID 1e3
+
 #endif

@@ -605,13 +605,26 @@ static int parse_outputs(sp_ctx *c, const ynode *y)
     return 0;
 }
 
+/* ---- the fit section (fit_schema.c) ------------------------------------------ */
+
+/* fit: after the base settings (its bounds are checked against them); a fit
+ * replaces the sweep, so the two together are an error. */
+static int parse_fit_section(sp_ctx *c, const ynode *root, const ynode *y)
+{
+    const ynode *sw = sp_map_get(root, "sweep");
+    if (sw)
+        return sp_fail(c, STUDY_ESCHEMA, sw, "a fit study has no sweep (the saccades are its jobs)");
+    return sp_parse_fit(c, y);
+}
+
 /* ---- the whole study ------------------------------------------------------- */
 
 int sp_parse_root(sp_ctx *c, const ynode *root)
 {
     static const char *const keys[] = {"name",   "title",    "description", "models",
                                        "time",   "solver",   "params",      "input",
-                                       "sweep",  "max_jobs", "outputs",     "notes"};
+                                       "sweep",  "max_jobs", "outputs",     "notes",
+                                       "fit"};
     study *s = c->s;
     const ynode *y;
     int rc;
@@ -672,6 +685,8 @@ int sp_parse_root(sp_ctx *c, const ynode *root)
         c->sweep_node = root;
     }
     if ((y = sp_map_get(root, "outputs")) && (rc = parse_outputs(c, y)) != 0)
+        return rc;
+    if ((y = sp_map_get(root, "fit")) && (rc = parse_fit_section(c, root, y)) != 0)
         return rc;
     /* last, once everything is known: a job's finalize error may name any setting */
     return sp_expand(c);

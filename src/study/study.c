@@ -187,6 +187,7 @@ void study_free(study *s)
             free(f->opts);
         }
     free(s->figures);
+    sp_fit_free(s->fit);
     free(s);
 }
 

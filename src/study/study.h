@@ -36,6 +36,8 @@
  *     zip:                         advance together; all the same length
  *       params.M:   {from: 0.25, to: 1.5, steps: 6}
  *       params.Bpm: {from: 0.01, to: 0.10, steps: 6, scale: log}
+ *   fit:                           optional: fit recordings instead of sweeping
+ *                                  (issue 14; see "the fit section" below)
  *   outputs:                       optional
  *     trajectories: true           default false
  *     figures:                     a non-empty list of mappings; each needs
@@ -78,6 +80,46 @@
  * wins over a both-model one); sim_config_finalize().  A job whose finalize
  * fails makes the whole study invalid (STUDY_EVALUE), reported at the sweep
  * value (or base setting) the message names, with the job number.
+ *
+ * ---- the fit section (issue 14) -------------------------------------------
+ *
+ * A study with fit: fits the models to the saccades of an eye-tracker
+ * recording instead of running forward jobs (no sweep: a sweep and a fit
+ * together are an error).  The base settings (params, input, solver, models)
+ * are the starting point and the fixed settings of every fit.
+ *
+ *   fit:
+ *     recording:                   required
+ *       file: ../data/rec.csv      required; relative to the study file's folder
+ *       time: n                    the time column, or
+ *       rate: 1000                 Hz, for a file without one (exactly one of them)
+ *       time_unit: ms              s (default) or ms
+ *       x: x                       required: the horizontal position column
+ *       y: y                       optional columns: vertical position,
+ *       validity: val                validity flag (valid_value: 0 default),
+ *       target: xT                   target position
+ *       unit: deg                  deg (default) or px; px needs
+ *       screen: {width_px: 1920, width_cm: 47.4, height_px: 1080, distance_cm: 55}
+ *     labels: {column: lab, saccade: 2}   optional: saccades from the labels,
+ *                                  else the velocity detector
+ *     detect: {threshold: 30, min_duration: 0.01, min_amplitude: 0.5,
+ *              merge_gap: 0.01, half_width: 0.004, margin_before: 0.02,
+ *              margin_after: 0.08}  optional, each > 0 (s, deg, deg/s);
+ *                                  absent keys: the detector's defaults
+ *     free:                        optional; default the four controller
+ *       input.pulse_ag: [0.05, 1.5]  settings with default bounds; KEY: null
+ *       input.pulse_width: null      (default bounds) or [LO, HI], LO < HI;
+ *                                  input.pulse_ag above 1 only when its HI says
+ *     shared: [params.Fmax, params.tau_act]   optional: a subject fit, these
+ *                                  params.* settings common to every saccade
+ *                                  (a list of keys, or a mapping as free:)
+ *     max_iter: 100                optional, of the solver
+ *
+ * Keys of free: and shared: must be settings (sim.h paths; not input.initial,
+ * input.start, time.*, solver.*), each at most once over both.  Bounds are
+ * checked through sim_set() (HI of input.pulse_ag may exceed 1, up to 5).
+ * The recording itself is read when the study runs, before anything is
+ * written: a bad file is an error naming it and the row.
  *
  * ---- errors ----------------------------------------------------------------
  *
@@ -182,6 +224,36 @@ typedef struct study_job {
     double *swept_value; /* nswept entries; NAN for words (NULL if none) */
 } study_job;
 
+/* A fitted setting of a fit study: bounds NAN for the defaults (fit.h). */
+typedef struct study_fit_param {
+    char *key;      /* a sim.h path */
+    double lo, hi;
+    int line, col;  /* of the key */
+} study_fit_param;
+
+/* The fit: section (above).  Detector options NAN where not given. */
+typedef struct study_fit {
+    char *file;          /* as written */
+    char *path;          /* relative to the study file's folder (or as written when absolute) */
+    char *time_col;      /* NULL: samples 1/rate apart */
+    double rate;         /* Hz, > 0 when time_col is NULL */
+    int time_ms;
+    char *x_col, *y_col, *valid_col, *target_col; /* y, valid, target may be NULL */
+    double valid_value;
+    int unit_px;
+    double width_px, width_cm, height_px, distance_cm; /* unit px */
+    char *label_col;     /* NULL: detect by velocity */
+    double label_value;
+    double threshold, min_duration, min_amplitude, merge_gap, half_width, margin_before,
+        margin_after;
+    size_t nfree;        /* 0: the defaults */
+    study_fit_param *free;
+    size_t nshared;      /* > 0: a subject fit */
+    study_fit_param *shared;
+    long max_iter;       /* 0: default */
+    int line, col;       /* of the fit: section */
+} study_fit;
+
 /* Everything a study points to (strings, axes, jobs, their swept_text and
  * swept_value arrays, figures and options) is owned by the study and lives
  * until study_free(): never free the parts. */
@@ -205,6 +277,7 @@ typedef struct study {
     int trajectories;    /* outputs.trajectories */
     size_t nfigures;
     study_figure *figures;
+    study_fit *fit;      /* the fit: section, NULL without one */
 } study;
 
 /* Read, validate and expand the study file at path.  force != 0 lifts the

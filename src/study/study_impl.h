@@ -10,6 +10,7 @@
  *             through sim_set()), the figures' options copied.
  *   sweep.c   the sweep: its designs (grid, zip) and value forms (list,
  *             range) into axes, then the axes into finalized jobs.
+ *   fit_schema.c  the fit: section (recording, saccades, fitted settings).
  *   study.c   the public entry points: load (file or memory), free, list.
  *
  * Names with external linkage carry the prefix sp_ (study parser). */
@@ -135,6 +136,13 @@ const char *const *sp_path_words(const char *path, size_t *n);
 int sp_set_from_node(sp_ctx *c, sim_config *cfg, const char *path, const ynode *y, int *word);
 /* The whole study from the root node, through the sweep's expansion. */
 int sp_parse_root(sp_ctx *c, const ynode *root);
+
+/* ---- the fit section (fit_schema.c) ----------------------------------------- */
+
+/* fit: into c->s->fit (c->s->base complete). */
+int sp_parse_fit(sp_ctx *c, const ynode *y);
+/* Accepts NULL. */
+void sp_fit_free(study_fit *f);
 
 /* ---- the sweep (sweep.c) ---------------------------------------------------- */
 
