@@ -14,6 +14,12 @@ int cli_report(int argc, char **argv);
 int cli_merge(int argc, char **argv);    /* cli_study.c */
 int cli_fit(int argc, char **argv);      /* cli_fit.c */
 
+/* saccade run of a study with a fit: section (cli_fit.c): the options of
+ * run that apply (-j, --out, --quiet); the exit status of run. */
+struct study;
+struct run_options;
+int cli_fit_study(const struct study *s, const struct run_options *o);
+
 /* Print "saccade: MESSAGE" to stderr (one line). */
 void cli_error(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
 

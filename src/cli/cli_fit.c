@@ -4,8 +4,13 @@
 
 #include "fit/detect.h"
 #include "fit/fit.h"
+#include "fit/fit_pool.h"
+#include "fit/fit_study.h"
 #include "fit/recording.h"
 #include "job/sim.h"
+#include "out/figures.h"
+#include "run/runner.h"
+#include "util/util.h"
 
 #include <errno.h>
 #include <math.h>
@@ -125,149 +130,19 @@ static int apply_setting(sim_config *c, const char *assign)
     return 0;
 }
 
-/* One fit: saccade s, model m; its result travels over the worker's pipe. */
-typedef struct job {
-    size_t s;
-    int model;
-} job;
+/* One fit of the quick form: row i of the table. */
+typedef struct quick {
+    const fit_opts *o;
+    const fit_row *rows;
+    const fit_data *data;
+} quick;
 
-typedef struct msg {
-    size_t index;
-    fit_result r;
-} msg;
-
-static void fit_job(const fit_opts *o, const fit_recording *rec, const fit_saccade *q, int model,
-                    double *t, double *x, fit_result *r)
+static void quick_task(size_t i, void *out, void *ctx)
 {
-    fit_data d = fit_window(rec, q, t, x);
-    if (fit_one(o, model, &d, r) < 0)
+    const quick *q = ctx;
+    fit_result *r = out;
+    if (fit_one(q->o, q->rows[i].model, &q->data[q->rows[i].saccade], r) < 0)
         r->status = FIT_S_SOLVER;
-}
-
-/* Fit jobs[w], jobs[w + nw], ... (worker w of nw) into res[]; in a child,
- * each result goes to fd instead. */
-static void run_jobs(const fit_opts *o, const fit_recording *rec, const fit_saccade *sac,
-                     const job *jobs, size_t njobs, size_t w, size_t nw, int fd, fit_result *res)
-{
-    double *t = malloc(rec->n * sizeof *t), *x = malloc(rec->n * sizeof *x);
-    for (size_t i = w; i < njobs; i += nw) {
-        msg m;
-        memset(&m, 0, sizeof m);
-        m.index = i;
-        if (!t || !x) {
-            m.r.status = FIT_S_SOLVER;
-            snprintf(m.r.message, sizeof m.r.message, "out of memory");
-        } else {
-            fit_job(o, rec, &sac[jobs[i].s], jobs[i].model, t, x, &m.r);
-        }
-        if (fd < 0) {
-            res[i] = m.r;
-        } else {
-            const char *p = (const char *)&m;
-            size_t left = sizeof m;
-            while (left) {
-                ssize_t k = write(fd, p, left);
-                if (k < 0 && errno == EINTR)
-                    continue;
-                if (k <= 0)
-                    _exit(3);
-                p += k;
-                left -= (size_t)k;
-            }
-        }
-    }
-    free(t);
-    free(x);
-}
-
-/* Fork nw workers; each reports over its own pipe, read in worker order
- * (a worker blocked on a full pipe waits only for the parent). */
-static int run_parallel(const fit_opts *o, const fit_recording *rec, const fit_saccade *sac,
-                        const job *jobs, size_t njobs, size_t nw, fit_result *res)
-{
-    unsigned char *got = calloc(njobs, 1);
-    int *fds = malloc(nw * sizeof *fds);
-    pid_t *pids = malloc(nw * sizeof *pids);
-    size_t started = 0;
-    int rc = -1;
-    if (!got || !fds || !pids)
-        goto out;
-    /* all workers first, so that they run side by side */
-    for (; started < nw; started++) {
-        int fd[2];
-        if (pipe(fd) != 0)
-            goto out;
-        fflush(NULL);
-        pid_t pid = fork();
-        if (pid < 0) {
-            close(fd[0]);
-            close(fd[1]);
-            goto out;
-        }
-        if (pid == 0) {
-            close(fd[0]);
-            for (size_t w = 0; w < started; w++)
-                close(fds[w]);
-            run_jobs(o, rec, sac, jobs, njobs, started, nw, fd[1], NULL);
-            close(fd[1]);
-            _exit(0);
-        }
-        close(fd[1]);
-        fds[started] = fd[0];
-        pids[started] = pid;
-    }
-    rc = 0;
-out:
-    /* Read in worker order: a worker blocked on its full pipe waits only
-     * for the parent, which gets to it. */
-    for (size_t w = 0; w < started; w++) {
-        msg m;
-        for (;;) {
-            size_t have = 0;
-            char *p = (char *)&m;
-            while (have < sizeof m) {
-                ssize_t k = read(fds[w], p + have, sizeof m - have);
-                if (k < 0 && errno == EINTR)
-                    continue;
-                if (k <= 0)
-                    break;
-                have += (size_t)k;
-            }
-            if (have < sizeof m)
-                break;
-            if (m.index < njobs) {
-                res[m.index] = m.r;
-                got[m.index] = 1;
-            }
-        }
-        close(fds[w]);
-        int status;
-        while (waitpid(pids[w], &status, 0) < 0 && errno == EINTR)
-            ;
-    }
-    /* a worker that died leaves its fits as failed rows */
-    for (size_t i = 0; rc == 0 && i < njobs; i++)
-        if (!got[i]) {
-            memset(&res[i], 0, sizeof res[i]);
-            res[i].status = FIT_S_SOLVER;
-            for (size_t k = 0; k < FIT_MAXFREE; k++)
-                res[i].value[k] = res[i].se[k] = NAN;
-            res[i].rms = res[i].max_error = res[i].peak_velocity = res[i].duration = NAN;
-            snprintf(res[i].message, sizeof res[i].message, "the worker process died");
-        }
-    free(got);
-    free(fds);
-    free(pids);
-    return rc;
-}
-
-/* ",%.9g", or "," for NaN. */
-static void put(FILE *f, double v)
-{
-    if (isfinite(v))
-        fprintf(f, ",%.9g", v);
-    else
-        fputc(',', f);
 }
 
 int cli_fit(int argc, char **argv)
@@ -287,8 +162,11 @@ int cli_fit(int argc, char **argv)
     int rc = 2;
     fit_recording *rec = NULL;
     fit_saccade *sac = NULL;
-    job *jobs = NULL;
+    fit_row *jobs = NULL;
     fit_result *res = NULL;
+    fit_data *win = NULL;
+    double *tb = NULL, *xb = NULL;
+    unsigned char *done = NULL;
     char *out = NULL;
     size_t outlen = 0;
     FILE *mem = NULL;
@@ -446,59 +324,50 @@ int cli_fit(int argc, char **argv)
         cli_error("fit: %s", err);
         goto out;
     }
-    size_t njobs = 0;
-    if (!(jobs = malloc(2 * ns * sizeof *jobs)) ||
-        !(res = calloc(2 * ns, sizeof *res)))
+    size_t njobs = 0, total = 0;
+    for (size_t q = 0; q < ns; q++)
+        total += sac[q].last - sac[q].first + 1;
+    if (!(jobs = malloc(2 * ns * sizeof *jobs)) || !(res = calloc(2 * ns, sizeof *res)) ||
+        !(win = calloc(ns, sizeof *win)) || !(tb = malloc(total * sizeof *tb)) ||
+        !(xb = malloc(total * sizeof *xb)) || !(done = malloc(2 * ns)))
         goto nomem;
-    for (size_t s = 0; s < ns; s++)
+    for (size_t q = 0, at = 0; q < ns; q++) {
+        win[q] = fit_window(rec, &sac[q], tb + at, xb + at);
+        at += sac[q].last - sac[q].first + 1;
+    }
+    for (size_t q = 0; q < ns; q++)
         for (int m = 0; m < SIM_NMODELS; m++)
             if (models & SIM_MASK(m))
-                jobs[njobs++] = (job){s, m};
-    size_t nw = (size_t)nworkers < njobs ? (size_t)nworkers : njobs;
-    if (nw <= 1)
-        run_jobs(&fo, rec, sac, jobs, njobs, 0, 1, -1, res);
-    else if (run_parallel(&fo, rec, sac, jobs, njobs, nw, res) != 0) {
-        cli_error("fit: cannot start %zu workers: %s", nw, strerror(errno));
+                jobs[njobs++] = (fit_row){q, m};
+    quick qk = {&fo, jobs, win};
+    if (fit_pool_run(njobs, sizeof *res, quick_task, &qk, (size_t)nworkers, res, done) != 0) {
+        cli_error("fit: cannot start %ld workers: %s", nworkers, strerror(errno));
         goto out;
+    }
+    int failed = 0;
+    for (size_t i = 0; i < njobs; i++) {
+        const fit_saccade *q = &sac[jobs[i].saccade];
+        fit_result *r = &res[i];
+        if (!done[i]) {
+            memset(r, 0, sizeof *r);
+            r->status = FIT_S_SOLVER;
+            for (size_t k = 0; k < FIT_MAXFREE; k++)
+                r->value[k] = r->se[k] = NAN;
+            r->rms = r->max_error = r->peak_velocity = r->duration = NAN;
+            snprintf(r->message, sizeof r->message, "the worker process died");
+        }
+        if (r->status != FIT_S_OK && r->status != FIT_S_BOUND) {
+            failed = 1;
+            fprintf(stderr, "saccade: fit: saccade %zu (rows %ld-%ld), %s model: %s: %s\n",
+                    jobs[i].saccade + 1, rec->row[q->onset], rec->row[q->end],
+                    sim_model_names[jobs[i].model], fit_status_names[r->status], r->message);
+        }
     }
 
     /* the whole table in memory, then out at once */
     if (!(mem = open_memstream(&out, &outlen)))
         goto nomem;
-    fputs("saccade,model,status,start_row,end_row,onset,direction,amplitude,rms,max_error,"
-          "peak_velocity_data,peak_velocity_fit,duration_data,duration_fit,iterations,"
-          "simulations", mem);
-    for (size_t k = 0; k < fo.nfree; k++)
-        fprintf(mem, ",%s,%s_se", fo.free[k].key, fo.free[k].key);
-    fputc('\n', mem);
-    int failed = 0;
-    for (size_t i = 0; i < njobs; i++) {
-        const fit_saccade *q = &sac[jobs[i].s];
-        const fit_result *r = &res[i];
-        fprintf(mem, "%zu,%s,%s,%ld,%ld", jobs[i].s + 1, sim_model_names[jobs[i].model],
-                fit_status_names[r->status], rec->row[q->first], rec->row[q->last]);
-        put(mem, rec->t[q->onset]);
-        fprintf(mem, ",%d", q->direction);
-        put(mem, q->amplitude);
-        put(mem, r->rms);
-        put(mem, r->max_error);
-        put(mem, q->peak_velocity);
-        put(mem, r->peak_velocity);
-        put(mem, q->duration);
-        put(mem, r->duration);
-        fprintf(mem, ",%ld,%ld", r->iterations, r->simulations);
-        for (size_t k = 0; k < fo.nfree; k++) {
-            put(mem, r->value[k]);
-            put(mem, r->se[k]);
-        }
-        fputc('\n', mem);
-        if (r->status != FIT_S_OK && r->status != FIT_S_BOUND) {
-            failed = 1;
-            fprintf(stderr, "saccade: fit: saccade %zu (rows %ld-%ld), %s model: %s: %s\n",
-                    jobs[i].s + 1, rec->row[q->onset], rec->row[q->end],
-                    sim_model_names[jobs[i].model], fit_status_names[r->status], r->message);
-        }
-    }
+    fit_csv_write(mem, rec, sac, &fo, jobs, njobs, res);
     if (fclose(mem) != 0) {
         mem = NULL;
         goto nomem;
@@ -520,7 +389,83 @@ out:
     free(out);
     free(res);
     free(jobs);
+    free(win);
+    free(tb);
+    free(xb);
+    free(done);
     free(sac);
     fit_rec_free(rec);
     return rc;
+}
+
+/* ---- a study's fit: section (saccade run STUDY with fit:) ------------------- */
+
+int cli_fit_study(const study *s, const run_options *o)
+{
+    char err[1024], dir[4096], figdir[4200];
+    fit_study_run *r = NULL;
+    int status = 2, lock = -1, code;
+    if (o->resume || o->shard.count || o->nseed) {
+        cli_error("run: %s: a fit study runs whole: --resume and --shard are for sweeps "
+                  "(its fits are not runner jobs)", s->name);
+        return 2;
+    }
+    /* everything read and checked before anything is created */
+    if (fit_study_prepare(s, stderr, &r, err, sizeof err) != 0) {
+        fprintf(stderr, "saccade: %s\n", err);
+        return 2;
+    }
+    if ((size_t)snprintf(dir, sizeof dir, "%s/%s", o->out_dir, s->name) >= sizeof dir) {
+        cli_error("run: %s/%s: path too long", o->out_dir, s->name);
+        goto out;
+    }
+    snprintf(figdir, sizeof figdir, "%s/figures", dir);
+    if (ut_mkdir_p(dir) != 0 || (s->nfigures && ut_mkdir_p(figdir) != 0)) {
+        cli_error("run: cannot create %s: %s", dir, strerror(errno));
+        goto out;
+    }
+    if ((lock = run_lock(dir, &code, err, sizeof err)) < 0) {
+        cli_error("run: %s", err);
+        goto out;
+    }
+    int workers = o->jobs < 1 ? 1 : o->jobs;
+    int rc = fit_study_fit(r, workers);
+    if (rc < 0) {
+        cli_error("run: %s: out of memory", s->name);
+        status = 1;
+        goto out;
+    }
+    if (fit_study_write(r, dir, err, sizeof err) != 0 ||
+        (s->nfigures && fig_render_fit(s, r, figdir, err, sizeof err) != 0)) {
+        cli_error("run: %s", err);
+        status = 2;
+        goto out;
+    }
+    size_t shown = 0, bad = 0;
+    for (size_t i = 0; i < r->nrows; i++) {
+        const fit_result *x = &r->res[i];
+        if (x->status == FIT_S_OK || x->status == FIT_S_BOUND)
+            continue;
+        bad++;
+        if (shown++ < 10)
+            cli_error("%s: saccade %zu %s: %s: %s", s->name, r->rows[i].saccade + 1,
+                      sim_model_names[r->rows[i].model], fit_status_names[x->status], x->message);
+    }
+    if (!o->quiet) {
+        long sims = 0;
+        for (size_t i = 0; i < r->nrows; i++)
+            sims += r->res[i].simulations;
+        fprintf(stderr, "saccade: %s: %zu saccade%s x %zu model%s%s, %zu fitted, %zu failed, "
+                        "%ld simulations, %.2f s wall (-j %d); %s/\n",
+                s->name, r->ns, r->ns == 1 ? "" : "s", r->ns ? r->nrows / r->ns : 0,
+                r->ns && r->nrows / r->ns == 1 ? "" : "s",
+                r->nshared ? " (subject fit)" : "", r->nrows - bad, bad, sims, r->wall_seconds,
+                workers, dir);
+    }
+    status = rc == 0 ? 0 : 1;
+out:
+    if (lock >= 0)
+        close(lock);
+    fit_study_free(r);
+    return status;
 }

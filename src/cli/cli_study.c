@@ -257,6 +257,14 @@ int cli_run(int argc, char **argv)
         fprintf(stderr, "%s\n", err);
         goto out;
     }
+    if (s->fit) { /* fits, not forward jobs (cli_fit.c) */
+        if (use_mpi) {
+            cli_error("run: %s: a fit study does not run under --mpi", s->name);
+            goto out;
+        }
+        status = cli_fit_study(s, &o);
+        goto out;
+    }
     o.keep_trajectories = fig_needs_trajectories(s);
     o.figures = draw_figures;
 

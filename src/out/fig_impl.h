@@ -49,6 +49,7 @@ typedef struct rctx {
     char *err;
     size_t errlen;
     rnd_canvas canvas; /* every figure is rendered here, then encoded */
+    const struct fit_study_run *fit; /* a fit study's fits (fig_fit.c), else NULL */
 } rctx;
 
 struct fig_kind {
@@ -80,7 +81,10 @@ struct fig_kind {
     X("metric", fig_opts_metric, 0, fig_check_metric, fig_draw_metric)                  \
     X("sensitivity", fig_opts_sens, 0, fig_check_sens, fig_draw_sens)                   \
     X("curves", fig_opts_curves, 0, fig_check_curves, fig_draw_curves)                  \
-    X("glissade", fig_opts_runs, 1, fig_check_glissade, fig_draw_glissade)
+    X("glissade", fig_opts_runs, 1, fig_check_glissade, fig_draw_glissade)              \
+    X("fit-overlay", fig_opts_fit, 0, fig_check_fit, fig_draw_fit_overlay)              \
+    X("fit-main-sequence", fig_opts_fit, 0, fig_check_fit, fig_draw_fit_ms)             \
+    X("fit-params", fig_opts_fit, 0, fig_check_fit, fig_draw_fit_params)
 
 #define FIG_KIND_PROTO(name, options, traj, check, draw)                               \
     extern const char *const options[];                                                 \
@@ -145,6 +149,15 @@ int fig_write_file(rctx *r, const char *path, const char *text, size_t len,
 /* The end of a draw function: fig and tmp freed (both may be NULL), an out
  * of memory said unless r->err already says something; returns rc. */
 int fig_draw_done(rctx *r, const study_figure *f, rnd_fig *fig, void *tmp, int rc);
+
+/* The main-sequence references of spec section 11 over [lo, hi] deg of
+ * amplitude (fig_metric.c; the fit figures draw them too). */
+#define FIG_NREF 200
+typedef struct fig_refs {
+    double a[FIG_NREF], inch_v[FIG_NREF], exp_lo[FIG_NREF], exp_hi[FIG_NREF];
+    double bahill[FIG_NREF], baloh[FIG_NREF], inch_d[FIG_NREF], skew[FIG_NREF];
+} fig_refs;
+void fig_make_refs(fig_refs *q, double lo, double hi);
 
 /* A growing text buffer for CSVs; oom is set by the first failed growth
  * and later writes do nothing.  Zero-initialize; free(p) when done. */

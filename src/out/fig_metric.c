@@ -56,13 +56,10 @@ static void free_xy(series_xy *o)
 }
 
 /* Main-sequence references over [lo, hi] of amplitude (spec section 11). */
-#define NREF 200
-typedef struct refs {
-    double a[NREF], inch_v[NREF], exp_lo[NREF], exp_hi[NREF];
-    double bahill[NREF], baloh[NREF], inch_d[NREF], skew[NREF];
-} refs;
+#define NREF FIG_NREF
+typedef fig_refs refs;
 
-static void make_refs(refs *q, double lo, double hi)
+void fig_make_refs(fig_refs *q, double lo, double hi)
 {
     for (int i = 0; i < NREF; i++) {
         double A = lo + (hi - lo) * i / (NREF - 1);
@@ -104,7 +101,7 @@ int fig_draw_metric(rctx *r, const study_figure *f, const fig_spec *sp)
     if (sp->reference) {
         if (!(q = malloc(sizeof *q)))
             goto done;
-        make_refs(q, fmin(lo, 0.5), hi);
+        fig_make_refs(q, fmin(lo, 0.5), hi);
     }
     /* a panel per metric: a column of up to three, else two rows */
     int rows = (int)sp->ny, cols = 1;

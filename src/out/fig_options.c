@@ -17,6 +17,7 @@ const char *const fig_opts_metric[] = {"select", "model", "width", "height", "sc
                                        "x", "y", "reference", NULL};
 const char *const fig_opts_sens[] = {"select", "model", "width", "height", "scale", "x", "y", NULL};
 const char *const fig_opts_curves[] = {"which", "width", "height", "scale", NULL};
+const char *const fig_opts_fit[] = {"model", "width", "height", "scale", NULL};
 
 /* The figure metrics: the columns of sim.h's SIM_METRICS with an axis
  * label, those read off the solution first, then the settings echoed
@@ -427,6 +428,15 @@ int fig_check_curves(const vctx *v, fig_spec *sp)
 }
 
 /* The options every kind shares, then the kind's own check. */
+/* fit-overlay, fit-main-sequence, fit-params: a fit study's models. */
+int fig_check_fit(const vctx *v, fig_spec *sp)
+{
+    if (!v->s->fit)
+        return opt_fail(v, NULL, "kind '%s' draws the fits of a study with a fit: section",
+                        v->f->kind);
+    return check_select_models(v, sp);
+}
+
 int fig_parse_spec(const study *s, const study_figure *f, fig_spec *sp, char *err,
                       size_t errlen)
 {

@@ -103,6 +103,12 @@ int fig_render_study(const study *s, const fig_run *runs, size_t nruns, const ch
 int fig_render_study_ctx(rnd_ctx *ctx, const study *s, const fig_run *runs, size_t nruns,
                          const char *figdir, char *err, size_t errlen);
 
+/* The figures of a fit study (fig_fit.c: kinds fit-overlay,
+ * fit-main-sequence, fit-params) from its fitted run into figdir. */
+struct fit_study_run;
+int fig_render_fit(const study *s, const struct fit_study_run *fit, const char *figdir,
+                   char *err, size_t errlen);
+
 /* The figure kinds are the rows of one table (fig_impl.h); fig_kind_find()
  * gives the row of a kind name, NULL for a name that is no kind (so
  * fig_validate refuses it).  fig_kind_name(i) is the name of row i, NULL
