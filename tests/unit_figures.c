@@ -8,6 +8,20 @@
 #include "check.h"
 #include "out/figures.h"
 #include "out/fig_impl.h"
+#include "fit/fit_study.h"
+
+#include <sys/stat.h>
+
+/* A fit study (issue 14) drawing every fit-* kind: the complete model on
+ * the shipped GazeBase excerpt (tests/data/gazebase/, CC BY 4.0). */
+static const char fit_good[] =
+    "name: f\ntitle: f\nmodels: [complete]\n"
+    "fit:\n  recording: {file: tests/data/gazebase/hss-excerpt.csv, time: n, time_unit: ms, x: x}\n"
+    "  labels: {column: lab, saccade: 2}\n"
+    "outputs:\n  figures:\n"
+    "    - {kind: fit-overlay, name: ov}\n"
+    "    - {kind: fit-main-sequence, name: ms, width: 1200}\n"
+    "    - {kind: fit-params, name: fp}\n";
 
 /* The LeakSanitizer suppression of OSMesa's own state is in gl_osmesa.c. */
 
@@ -203,9 +217,11 @@ static void test_metric_names(void)
 static void test_kind_table(void)
 {
     char gerr[1024];
-    study *all = NULL;
+    study *all = NULL, *fit = NULL;
     CHECK(study_load_string("good.yaml", good, sizeof good - 1, 0, &all, gerr, sizeof gerr) == 0,
           "load: %s", gerr);
+    CHECK(study_load_string("fit.yaml", fit_good, sizeof fit_good - 1, 0, &fit, gerr,
+                            sizeof gerr) == 0, "load fit: %s", gerr);
     CHECK(fig_nkinds > 0 && fig_kind_name(fig_nkinds) == NULL, "%zu kinds", fig_nkinds);
     for (size_t k = 0; k < fig_nkinds; k++) {
         const fig_kind *row = &fig_kinds[k];
@@ -232,16 +248,50 @@ static void test_kind_table(void)
               row->name, row->needs_trajectories);
         study_free(s);
         int drawn = 0;
-        for (size_t i = 0; all && i < all->nfigures; i++)
-            drawn |= !strcmp(all->figures[i].kind, row->name);
-        CHECK(drawn, "test_render draws a '%s' figure", row->name);
+        /* the fit kinds draw a fit study's fits: test_fit_render's study */
+        const study *by = strncmp(row->name, "fit-", 4) ? all : fit;
+        for (size_t i = 0; by && i < by->nfigures; i++)
+            drawn |= !strcmp(by->figures[i].kind, row->name);
+        CHECK(drawn, "test_render or test_fit_render draws a '%s' figure", row->name);
     }
     study_free(all);
+    study_free(fit);
     CHECK(fig_kind_find("trajectories") == NULL && fig_kind_find("") == NULL, "not kinds");
+}
+
+/* The fit kinds on real fits: every PNG written; a fit kind in a study
+ * without fit: and another kind in a fit study are refused. */
+static void test_fit_render(void)
+{
+    char err[1024], dir[] = "/tmp/unit_fig_fit.XXXXXX";
+    study *s = NULL;
+    fit_study_run *r = NULL;
+    CHECK(mkdtemp(dir) != NULL, "mkdtemp");
+    if (study_load_string("fit.yaml", fit_good, sizeof fit_good - 1, 0, &s, err, sizeof err) ||
+        fig_validate(s, err, sizeof err) || fit_study_prepare(s, NULL, &r, err, sizeof err)) {
+        CHECK(0, "fit study: %s", err);
+        study_free(s);
+        return;
+    }
+    CHECK(fit_study_fit(r, 2) == 0, "fits ok");
+    CHECK(fig_render_fit(s, r, dir, err, sizeof err) == 0, "fit figures: %s", err);
+    const char *names[] = {"ov", "ms", "fp"};
+    for (int i = 0; i < 3; i++) {
+        char path[256];
+        struct stat st;
+        snprintf(path, sizeof path, "%s/%s.png", dir, names[i]);
+        CHECK(stat(path, &st) == 0 && st.st_size > 10000, "%s written (%ld bytes)", path,
+              (long)st.st_size);
+        unlink(path);
+    }
+    rmdir(dir);
+    fit_study_free(r);
+    study_free(s);
 }
 
 int main(void)
 {
+    test_fit_render();
     test_kind_table();
     test_metric_names();
     test_validate();

@@ -1322,6 +1322,87 @@ static void page_provenance(FILE *f, const info *in)
     fputs("</table>\n</body></html>\n", f);
 }
 
+/* ---- a fit study's section (issue 14) ---------------------------------- */
+
+/* A CSV as a table, numbers rounded for reading. */
+static void fit_table(FILE *f, const csv *t)
+{
+    fputs("<div class=\"scroll\"><table>\n", f);
+    for (size_t r = 0; r < t->nrows; r++) {
+        fputs("<tr>", f);
+        for (size_t k = 0; t->cell[r][k]; k++) {
+            const char *c = t->cell[r][k];
+            int text = r == 0 || strspn(c, "0123456789.eE+-") != strlen(c) || !*c;
+            fputs(r == 0 ? "<th" : "<td", f);
+            if (text && r)
+                fputs(" class=\"l\"", f);
+            fputs(">", f);
+            if (r == 0)
+                esc(f, c);
+            else
+                cell_out(f, c);
+            fputs(r == 0 ? "</th>" : "</td>", f);
+        }
+        fputs("</tr>\n", f);
+    }
+    fputs("</table></div>\n", f);
+}
+
+/* The number in row r, column name of t, NAN when absent. */
+static double fit_num(const csv *t, size_t r, const char *name)
+{
+    double v = NAN;
+    long k = column(t, name);
+    return k >= 0 && num_of(cell(t, r, k), &v) ? v : (double)NAN;
+}
+
+/* The model comparison (models.csv, computed by the fit: fit_study.h), the
+ * shared settings (shared.csv) and the fits (fits.csv). */
+static void page_fit(FILE *f, const char *dir, const csv *fits)
+{
+    char path[4200];
+    csv mc, sh;
+    fputs("<h2>Fits</h2>\n", f);
+    snprintf(path, sizeof path, "%s/models.csv", dir);
+    if (csv_read(path, &mc) != 0)
+        memset(&mc, 0, sizeof mc);
+    if (mc.nrows > 1) {
+        size_t best_r = 1, best_a = 1;
+        for (size_t r = 2; r < mc.nrows; r++) {
+            if (fit_num(&mc, r, "rms_mean") < fit_num(&mc, best_r, "rms_mean"))
+                best_r = r;
+            if (fit_num(&mc, r, "aic") < fit_num(&mc, best_a, "aic"))
+                best_a = r;
+        }
+        long km = column(&mc, "model");
+        fputs("<p>Model comparison over the saccades every model fitted: ", f);
+        if (km >= 0 && mc.nrows > 2) {
+            fputs("by RMS the <b>", f);
+            esc(f, cell(&mc, best_r, km));
+            fprintf(f, "</b> model fits better (mean %.4g deg; lowest in %.0f of %.0f saccades); "
+                       "by AIC the <b>", fit_num(&mc, best_r, "rms_mean"),
+                    fit_num(&mc, best_r, "better_rms"), fit_num(&mc, best_r, "fits"));
+            esc(f, cell(&mc, best_a, km));
+            fprintf(f, "</b> model (total AIC %.6g; lowest in %.0f saccades). "
+                       "AIC = n ln(SSR/n) + 2k per saccade, summed.</p>\n",
+                    fit_num(&mc, best_a, "aic"), fit_num(&mc, best_a, "better_aic"));
+        } else {
+            fputs("one model only.</p>\n", f);
+        }
+        fit_table(f, &mc);
+    }
+    snprintf(path, sizeof path, "%s/shared.csv", dir);
+    if (csv_read(path, &sh) == 0 && sh.nrows > 1) {
+        fputs("<h3>Shared settings (subject fit)</h3>\n", f);
+        fit_table(f, &sh);
+    }
+    fputs("<h3>Per saccade</h3>\n<p class=\"muted\">Full precision in "
+          "<a href=\"fits.csv\">fits.csv</a>; times in s, angles in deg, velocities in deg/s.</p>\n", f);
+    fit_table(f, fits);
+    csv_free(&mc);
+    csv_free(&sh);
+}
+
 /* outdir/sname/report.html; in is filled from study.json for the index. */
 static int page(const char *outdir, const char *sname, info *in, char *err, size_t errlen)
 {
@@ -1337,6 +1418,10 @@ static int page(const char *outdir, const char *sname, info *in, char *err, size
     snprintf(path, sizeof path, "%s/summary.csv", dir);
     if (csv_read(path, &t) != 0)
         memset(&t, 0, sizeof t);
+    csv fits;
+    snprintf(path, sizeof path, "%s/fits.csv", dir);
+    if (t.nrows || csv_read(path, &fits) != 0)
+        memset(&fits, 0, sizeof fits);
     snprintf(html, sizeof html, "%s/report.html", dir);
     if (ut_out_open(&o, html) != 0) {
         snprintf(err, errlen, "%s: cannot write: %s", html, strerror(errno));
@@ -1352,7 +1437,10 @@ static int page(const char *outdir, const char *sname, info *in, char *err, size
         rc = REP_ENOMEM;
         goto done;
     }
-    page_summary(o.f, &t);
+    if (fits.nrows)
+        page_fit(o.f, dir, &fits); /* a fit study: its fits, not a summary */
+    else
+        page_summary(o.f, &t);
     page_params(o.f, in);
     page_provenance(o.f, in);
     if (ut_out_commit(&o) != 0) {
@@ -1361,6 +1449,7 @@ static int page(const char *outdir, const char *sname, info *in, char *err, size
     }
 done:
     csv_free(&t);
+    csv_free(&fits);
     return rc;
 }
 
@@ -1383,8 +1472,12 @@ static int study_dirs(const char *outdir, char ***names, size_t *n, char *err, s
         if (e->d_name[0] == '.')
             continue;
         snprintf(path, sizeof path, "%s/%s/summary.csv", outdir, e->d_name);
-        if (stat(path, &st) != 0)
-            continue;
+        if (stat(path, &st) != 0) {
+            /* a fit study's directory has fits.csv instead */
+            snprintf(path, sizeof path, "%s/%s/fits.csv", outdir, e->d_name);
+            if (stat(path, &st) != 0)
+                continue;
+        }
         if (*n + 1 > cap) {
             cap = cap ? cap * 2 : 16;
             char **q = realloc(*names, cap * sizeof *q);
