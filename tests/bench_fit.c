@@ -8,6 +8,7 @@
  * Goal (issue 14): <= 50 ms CPU for the one-saccade fit. */
 #include "fit/detect.h"
 #include "fit/fit.h"
+#include "fit/fit_subject.h"
 #include "fit/recording.h"
 #include "util/util.h"
 
@@ -121,11 +122,51 @@ int main(void)
     int rc = system(cmd);
     printf("saccade fit -j 2, both models, the whole excerpt: %.3f s wall (exit %d)\n",
            ut_now_mono() - w0, rc);
+    /* a subject fit of 10 engine saccades (2-30 deg, 1 kHz, 0.02 deg noise),
+     * Fmax and tau_act shared, over 2 workers */
+    {
+        enum { S = 10 };
+        static double bt[S][200], bx[S][200];
+        fit_data bd[S];
+        fit_result per[S];
+        fit_subject_result so;
+        fit_free sh[2] = {{"params.Fmax", NAN, NAN}, {"params.tau_act", NAN, NAN}};
+        for (int q = 0; q < S; q++) {
+            sim_config cq = c;
+            double A = 2 + 3.1 * q;
+            cq.input.start = q % 2 ? -6 : 2, cq.input.amplitude = A;
+            cq.input.pulse_ag = 0.6 + 0.03 * q, cq.input.pulse_width = 0.004 + 0.0018 * A;
+            size_t n = 0;
+            if (sim_config_finalize(&cq, err, sizeof err) || sim_run(&cq, SIM_COMPLETE, &sr, tr))
+                return 1;
+            for (size_t k = 0; k < tr->n && n < 161; k += 10, n++) {
+                bt[q][n] = trj_row(tr, k)[TRJ_T];
+                bx[q][n] = trj_row(tr, k)[TRJ_THETA] + gsl_ran_gaussian(rng, 0.02);
+            }
+            bd[q] = (fit_data){bt[q], bx[q], n, cq.input.start, A * 1.02, 0.026};
+        }
+        double w1 = ut_now_mono(), c1 = cpu();
+        fit_subject(&o, sh, 2, SIM_COMPLETE, bd, S, 2, per, &so);
+        printf("subject fit, complete, 10 engine saccades, Fmax and tau_act shared, 2 workers: "
+               "%.3f s wall (%.3f s CPU in the parent), %ld iterations, %ld simulations "
+               "(%.0f per saccade), status %s\n", ut_now_mono() - w1, cpu() - c1,
+               so.iterations, so.simulations, (double)so.simulations / S,
+               fit_status_names[so.status]);
+    }
     free(t);
     free(x);
     free(sac);
     fit_rec_free(rec);
     trj_free(tr);
     gsl_rng_free(rng);
+    /* the two shipped fit studies, as make study-fit-gazebase runs them */
+    const char *studies[] = {"studies/fit-gazebase.yaml", "studies/fit-gazebase-subject.yaml"};
+    for (int k = 0; k < 2; k++) {
+        snprintf(cmd, sizeof cmd, "%s run %s -q -j 2 --out build/bench-fit-out", bin, studies[k]);
+        double ws = ut_now_mono();
+        int rc2 = system(cmd);
+        printf("saccade run %s -j 2: %.3f s wall (exit %d)\n", studies[k], ut_now_mono() - ws,
+               rc2);
+    }
     return 0;
 }
