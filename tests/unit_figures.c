@@ -8,7 +8,7 @@
 #include "check.h"
 #include "out/figures.h"
 #include "out/fig_impl.h"
-#include "fit/fit_study.h"
+#include "run/fit_study.h"
 
 #include <sys/stat.h>
 

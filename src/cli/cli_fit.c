@@ -5,7 +5,7 @@
 #include "fit/detect.h"
 #include "fit/fit.h"
 #include "fit/fit_pool.h"
-#include "fit/fit_study.h"
+#include "run/fit_study.h"
 #include "fit/recording.h"
 #include "job/sim.h"
 #include "out/figures.h"

@@ -5,7 +5,7 @@
  * (the fitted pulse height and width against amplitude). */
 #include "out/fig_impl.h"
 
-#include "fit/fit_study.h"
+#include "run/fit_study.h"
 
 #include <math.h>
 #include <stdio.h>

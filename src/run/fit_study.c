@@ -1,6 +1,6 @@
 /* fit_study.c - a study's fit: section, from the recording to the tables
  * (fit_study.h). */
-#include "fit/fit_study.h"
+#include "run/fit_study.h"
 
 #include "fit/fit_pool.h"
 #include "job/jobkey.h"
