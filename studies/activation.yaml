@@ -11,3 +11,8 @@ outputs:
   trajectories: true
   figures:
     - {kind: activation, name: fig-3-3, title: "Agonist and antagonist activation, 10 deg saccade"}
+notes: |
+  Activation follows innervation with tau_act = {param:tau_act|ms} ms during
+  the pulse and tau_deact = {param:tau_deact|ms} ms after it (convention 1,
+  Enderle & Zhou 2010; the thesis gives no values). The initial activation
+  {param:a0} is the thesis's a0, which is not exactly at rest (convention 5).

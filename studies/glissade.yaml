@@ -21,3 +21,9 @@ outputs:
        y: [peak_velocity, glissade, overshoot], title: "Pulse-width errors: peak velocity and glissade"}
     - {kind: metric, name: glissade-height-metrics, x: input.height_error, select: {input.width_error: 0},
        y: [peak_velocity, glissade, overshoot], title: "Pulse-height errors: peak velocity and glissade"}
+notes: |
+  Pulse-width errors change the amplitude with almost the same peak
+  velocity; pulse-height errors change the peak velocity markedly. This is
+  the thesis's conclusion for figure 6.4: glissadic overshoot with normal peak
+  velocity points to a pulse-width error. Heights above {input:pulse_ag}
+  (positive height errors) are deliberate.

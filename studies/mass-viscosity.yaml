@@ -35,3 +35,9 @@ outputs:
        title: "Normalized sensitivity to muscle mass M (complete model)"}
     - {kind: sensitivity, name: sensitivity-Bpm, x: params.Bpm, select: {params.M: 0.748},
        title: "Normalized sensitivity to muscle viscosity Bpm"}
+notes: |
+  The reduced model has no muscle mass, so M leaves it unchanged; Bpm reaches
+  it only through Bg_reduced = Bg + 2 Bpm. Sensitivity coefficients are d
+  ln(metric)/d ln(parameter) by centred differences on the (non-uniform)
+  sweep, one-sided at its ends; where a metric is 0 (no overshoot for larger
+  Bpm) no coefficient exists and the line stops.

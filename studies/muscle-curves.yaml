@@ -12,3 +12,10 @@ outputs:
     - {kind: curves, name: fig-3-2, which: force-velocity}
     - {kind: curves, name: fig-3-4, which: tendon}
     - {kind: curves, name: fig-3-5, which: passive}
+notes: |
+  The curves are computed from Table 4.1 directly. With the printed values
+  Fpe(lmp) is {relation:Fpe(lmp):derived|2f} gt, not the
+  {relation:Fpe(lmp):printed} gt the thesis states, and the initial active
+  force is {relation:Fact(lmp):derived|2f} gt, not
+  {relation:Fact(lmp):printed} gt (see the residuals below); the table is
+  kept as printed.

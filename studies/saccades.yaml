@@ -30,3 +30,19 @@ outputs:
     - {kind: phase, name: phase-both-models, title: "Phase portraits, both models"}
     - {kind: force, name: force-10deg-both-models, select: {input.amplitude: 10}, t_max: 0.1,
        title: "Tendon forces, 10 deg, both models"}
+notes: |
+  As the thesis says (chapter 6), the reduced model is over-damped: without
+  muscle mass and muscle viscosity its globe viscosity is raised (Bg_reduced =
+  Bg + 2 Bpm, convention 4), so its phase portrait is flatter and its peak
+  velocity lower than the complete model's. The
+  {value:amplitude_target:job=001} deg runs use the
+  {value:pulse_width:job=001|ms} ms pulse of convention 6 (Clark's 20-25 ms);
+  they end slightly short of the target and drift on (a glissade), which the
+  matched width would remove. The {value:amplitude_target:job=002} deg runs
+  use the matched width.
+
+  Peak velocity is the same for {value:amplitude_target:job=001} and
+  {value:amplitude_target:job=002} deg: the pulse height is fixed at
+  {input:pulse_ag} and the velocity peaks before either pulse ends,
+  so a larger saccade is only a longer one (the thesis notes the unrealistic
+  flatness of the {value:amplitude_target:job=002} deg phase portrait).

@@ -29,14 +29,23 @@ if [ -z "$refbin" ]; then
     refbin="$work/ref/build/saccade"
 fi
 
-run_all() { # BIN OUT
-    for s in studies/*.yaml; do
-        "$1" run "$s" --out "$2" -j 2 >/dev/null 2>&1 || echo "run $s failed with $1"
+case $refbin in /*) ;; *) refbin=$top/$refbin ;; esac
+case $SACCADE in /*) ;; *) SACCADE=$top/$SACCADE ;; esac
+# REV's build runs REV's study files (a newer one may carry keys its parser
+# rejects, such as notes:), as studies/NAME.yaml from a directory of their
+# own so that the report's "study file" row reads the same
+mkdir -p "$work/rev/studies"
+for s in $(git ls-tree --name-only "$REV" studies/ | grep '\.yaml$'); do
+    git show "$REV:$s" > "$work/rev/$s" || exit 2
+done
+run_all() { # BIN OUT DIR
+    for s in $(cd "$3" && ls studies/*.yaml); do
+        (cd "$3" && "$1" run "$s" --out "$2" -j 2) >/dev/null 2>&1 || echo "run $s failed with $1"
     done
     "$1" report --out "$2" >/dev/null 2>&1 || echo "report failed with $1"
 }
-run_all "$refbin" "$work/a"
-run_all "$SACCADE" "$work/b"
+run_all "$refbin" "$work/a" "$work/rev"
+run_all "$SACCADE" "$work/b" "$top"
 
 # provenance that differs by design: times, host, commit
 mask() { sed -E '/>(git commit|started|host|wall time|CPU time of the runs)<\/th>/d;

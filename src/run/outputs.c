@@ -236,6 +236,10 @@ static int write_json(FILE *f, const study *s, const run_results *r, const run_o
     json_str(f, s->title);
     fputs(",\n  \"description\": ", f);
     json_str(f, s->description);
+    if (s->notes) { /* the study's notes: for the report, which fills in their numbers */
+        fputs(",\n  \"notes\": ", f);
+        json_str(f, s->notes);
+    }
     fputs(",\n  \"source\": ", f);
     json_str(f, s->path);
     fputs(",\n  \"engine_version\": ", f);
