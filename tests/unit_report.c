@@ -374,13 +374,12 @@ static void test_notes(void)
     one("a *b* c", "a <em>b</em> c", NULL);
     one("2 * 3 = 6", "2 * 3 = 6", NULL);
     one("\\*not\\* \\{literal\\} a\\\\b", "*not* {literal} a\\b", NULL);
-    one("<b>&amp;\"'", "&lt;b&gt;&amp;amp;&quot;&#39;", NULL);
+    one("<b>&amp;\"'", "&lt;b&gt;&amp;amp;\"'", NULL); /* element text: quotes as written */
     one("{max:peak_velocity:model=complete|0f}<script>", "474&lt;script&gt;", NULL);
     char *p = notes_page("paras", "  line one\nline two  \n\n \t\npara *two*\n\n\n", 1, &warn);
     CHECK(has(p, "<h2>Notes</h2>\n<p class=\"note fail\">1 run(s) failed;"), "failed note first");
     CHECK(has(p, "<p class=\"note\">line one line two</p>\n<p class=\"note\">para <em>two</em></p>\n"
                  "<h2>Summary</h2>"), "two paragraphs, then the summary");
-    CHECK(!has(p, "No notes for this study"), "no legacy text with notes");
     free(p), free(warn);
     /* parameters the study.json does not have: missing, warned */
     p = notes_page("noparams", "{param:M} {rest:1:0}", 0, &warn);
@@ -401,10 +400,12 @@ static void test_notes(void)
     p = get("empty/report.html");
     CHECK(p && !has(p, "<h2>Notes</h2>"), "empty notes, no failures: no section");
     free(p), free(warn), free(js);
-    /* no "notes" key: the legacy notes (until the runner writes them) */
+    /* no "notes" key: as empty notes, the section only for the failed runs */
     p = get("fields/report.html");
-    CHECK(has(p, "<h2>Notes</h2>\n<p class=\"note fail\">1 run(s) failed;") &&
-              has(p, "No notes for this study."), "no notes key: the legacy section");
+    CHECK(has(p, "<h2>Notes</h2>\n<p class=\"note fail\">1 run(s) failed; they are the empty rows "
+                 "of the summary and the gaps in the metric plots (see study.json for the "
+                 "messages).</p>\n<h2>Summary</h2>"),
+          "no notes key: the failed runs only");
     free(p);
 }
 

@@ -18,7 +18,8 @@
  * Notes.  A study.json with a string "notes" (the study file's notes:) gets
  * a Notes section rendered from it: paragraphs split at blank lines (the
  * lines of one joined by a space), *emphasis*, \ before \ { } * for the
- * character itself, all other text HTML-escaped, and placeholders filled
+ * character itself, all other text HTML-escaped (& < >; quotes kept as
+ * written), and placeholders filled
  * from the run (summary.csv, study.json's first job):
  *
  *   {max:COL[:FILTER]}   {min:COL[:FILTER]}   largest / smallest number in
@@ -40,9 +41,9 @@
  * A placeholder that cannot be filled (unknown kind, no such column, rows
  * that differ, study.json without parameters, ...) is shown as [?TEXT] in
  * the page and warned on stderr, "saccade: report: DIR/study.json: notes:
- * {TEXT}: why"; the page is still written.  Without "notes" the section
- * holds the notes typed into report.c (until the runner writes "notes");
- * with empty notes there is a section only to list failed runs.
+ * {TEXT}: why"; the page is still written.  Without "notes", or with blank
+ * notes, there is a section only to list failed runs.  The renderer is
+ * report_notes.c (report_impl.h: what it shares with the pages).
  *
  * Signals.  rep_write() ignores SIGXFSZ for its duration (and restores the
  * previous disposition), so past a file size limit a write fails with

@@ -1,0 +1,41 @@
+/* report_impl.h - what the report's files share (report.c, the pages;
+ * report_notes.c, the notes); nothing else includes it. */
+#ifndef REP_REPORT_IMPL_H
+#define REP_REPORT_IMPL_H
+
+#include <stddef.h>
+#include <stdio.h>
+
+#include "plant/params.h"
+
+/* A CSV file read whole (summary.csv): cell[r][k], each row ending in a NULL
+ * cell; row 0 is the header, nrows 0 when the file is missing. */
+typedef struct csv {
+    size_t nrows, ncols; /* rows include the header */
+    char ***cell;
+} csv;
+
+/* One scalar of study.json's jobs[0].input. */
+typedef struct jinput {
+    char *key, *str; /* str NULL: a number; "" for null */
+    double num;
+} jinput;
+
+/* What the placeholders of a study's notes read (grammar in report.h).
+ * Everything is borrowed from the caller for the call. */
+typedef struct rep_notes_src {
+    const csv *t;          /* summary.csv */
+    int have_params;       /* study.json gave the first job's parameters */
+    const prm_values *prm; /* those, finalized (Table 4.1 when have_params is 0) */
+    const jinput *input;   /* the first job's input, in document order */
+    size_t ninput;
+    const char *where;     /* study.json's path, for the warnings */
+} rep_notes_src;
+
+/* The Notes section of a study page into f: a line for the failed runs
+ * (failed > 0), then notes (NULL or blank: none) rendered with src; no
+ * section at all when there is neither.  A placeholder that cannot be
+ * filled is shown marked and warned on stderr.  0, or -1 out of memory. */
+int rep_notes_section(FILE *f, const char *notes, long failed, const rep_notes_src *src);
+
+#endif
