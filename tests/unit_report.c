@@ -119,6 +119,9 @@ static void test_fields(void)
     CHECK(has(p, "<td class=\"l\">3 (2 ok, 1 failed)</td>"), "jobs row");
     CHECK(has(p, "<th class=\"l\">workers</th><td class=\"l\">2</td>"), "workers");
     CHECK(has(p, "<td class=\"l\">1.5 s</td>"), "wall time");
+    /* 0.25 + 0.5 + 1 over both models and both jobs */
+    CHECK(has(p, "<th class=\"l\">CPU time of the runs</th><td class=\"l\">1.75 s</td>"),
+          "CPU time: the sum of every cpu_seconds");
     CHECK(has(p, "<td class=\"l\">studies/s.yaml</td>"), "source");
     /* the first model's parameters only; r differs from Table 4.1 nowhere,
      * M (0.5) does; the reduced model's r = 9 is not read */
@@ -144,6 +147,15 @@ static void test_odd_fields(void)
     put("arr/summary.csv", summary);
     put("nul/study.json", "{\"title\": null, \"failed\": 2, \"host\": \"a\\u0001b\\u00e9\\u0000c\"}");
     put("nul/summary.csv", summary);
+    /* cpu_seconds: null for a job not run, which the sum skips; a sum of 0 is shown */
+    put("cpunull/study.json", "{\"jobs\": [{\"models\": {\"complete\": {\"cpu_seconds\": null},"
+                              " \"reduced\": {\"cpu_seconds\": 2}}}, {\"models\": {\"complete\":"
+                              " {\"cpu_seconds\": null}}}]}");
+    put("cpunull/summary.csv", summary);
+    put("cpuallnull/study.json", "{\"jobs\": [{\"models\": {\"complete\": {\"cpu_seconds\": null}}}]}");
+    put("cpuallnull/summary.csv", summary);
+    put("cpuzero/study.json", "{\"jobs\": [{\"models\": {\"complete\": {\"cpu_seconds\": 0}}}]}");
+    put("cpuzero/summary.csv", summary);
     int rc = report(err, sizeof err, &warn);
     CHECK(rc == 0, "report: %d %s", rc, err);
     char *p = get("odd/report.html");
@@ -153,6 +165,7 @@ static void test_odd_fields(void)
     CHECK(!has(p, "wall time"), "wall_seconds as a string is ignored");
     CHECK(!has(p, "<p>5</p>"), "a numeric description is ignored");
     CHECK(has(p, "<th class=\"l\">host</th><td class=\"l\">true</td>"), "true reads as \"true\"");
+    CHECK(!has(p, "CPU time"), "no cpu_seconds: no CPU time row");
     CHECK(has(p, "Table 4.1 defaults: study.json had none"), "no params: the defaults");
     free(p);
     p = get("arr/report.html");
@@ -164,6 +177,19 @@ static void test_odd_fields(void)
     CHECK(has(p, "2 run(s) failed"), "failed count");
     /* a control character shows as '?', other escapes decode to UTF-8 */
     CHECK(has(p, "<td class=\"l\">a?b\xc3\xa9?c</td>"), "escapes in strings (NUL too)");
+    free(p);
+    static const char cpu_row[] = "<th class=\"l\">CPU time of the runs</th><td class=\"l\">";
+    char want[200];
+    p = get("cpunull/report.html");
+    snprintf(want, sizeof want, "%s2 s</td>", cpu_row);
+    CHECK(has(p, want), "CPU time: nulls skipped, the numbers summed");
+    free(p);
+    p = get("cpuallnull/report.html");
+    CHECK(p && !has(p, "CPU time"), "CPU time: only nulls, no row");
+    free(p);
+    p = get("cpuzero/report.html");
+    snprintf(want, sizeof want, "%s0 s</td>", cpu_row);
+    CHECK(has(p, want), "CPU time: a sum of 0 is shown");
     free(p), free(warn);
 }
 

@@ -286,7 +286,8 @@ done:
 typedef struct info {
     char *title, *description, *source, *version, *commit, *started, *host;
     char *notes; /* the study's notes text (report.h), NULL when study.json has none */
-    double wall, cpu;
+    double wall, cpu; /* cpu: the sum of the cpu_seconds met, have_cpu of them */
+    int have_cpu;
     long njobs, ok, failed, workers;
     int have_params;
     char *model0; /* the first model entry of jobs[0] with a numeric parameter */
@@ -367,8 +368,10 @@ static int on_json(void *user, const char *path, const char *str, double num, in
     else if (!strcmp(path, "failed")) in->failed = (long)num;
     else if (!strcmp(path, "workers")) in->workers = (long)num;
     const char *tail = strrchr(path, '.');
-    if (tail && !strcmp(tail, ".cpu_seconds") && isfinite(num))
+    if (tail && !strcmp(tail, ".cpu_seconds") && isfinite(num)) {
         in->cpu += num;
+        in->have_cpu = 1;
+    }
     /* jobs[0].models.MODEL.params.KEY of the first model met */
     if (!strncmp(path, "jobs[0].models.", 15)) {
         const char *m = path + 15, *dot = strchr(m, '.');
@@ -392,7 +395,7 @@ static int read_info(const char *path, info *in)
 {
     char *text = slurp(path, NULL);
     memset(in, 0, sizeof *in);
-    in->wall = in->cpu = NAN;
+    in->wall = NAN; /* cpu starts at 0 (memset): a sum */
     in->njobs = in->ok = in->failed = in->workers = -1;
     prm_defaults(&in->prm);
     if (!text)
@@ -751,7 +754,7 @@ static void page_provenance(FILE *f, const info *in)
         fprintf(f, "<tr><th class=\"l\">workers</th><td class=\"l\">%ld</td></tr>\n", in->workers);
     if (isfinite(in->wall))
         fprintf(f, "<tr><th class=\"l\">wall time</th><td class=\"l\">%.3g s</td></tr>\n", in->wall);
-    if (isfinite(in->cpu))
+    if (in->have_cpu)
         fprintf(f, "<tr><th class=\"l\">CPU time of the runs</th><td class=\"l\">%.3g s</td></tr>\n",
                 in->cpu);
     fputs("</table>\n</body></html>\n", f);
