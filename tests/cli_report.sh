@@ -3,7 +3,8 @@
 # with a message and no temporary left (issue 16 item 9), pages are written
 # through ut_out (a device at the page's path is written, never replaced),
 # and links to study directories and figures are percent-encoded (issue 16
-# item 7).  Prints "cli_report: N passed, N failed".
+# item 7); the shipped studies' notes are filled from their runs (issue
+# 12 item 4).  Prints "cli_report: N passed, N failed".
 SACCADE=${SACCADE:-build/saccade}
 S=tests/studies
 pass=0; fail=0
@@ -78,6 +79,49 @@ links = re.findall(r"(?:href|src)=\"([^\"]*)\"", open(sys.argv[1], encoding="utf
 bad = [l for l in links if not os.path.exists(os.path.join(d, urllib.parse.unquote(l)))]
 sys.exit(1 if bad or len(links) != 9 else 0)' "$I"
 fi
+
+# ---- the shipped studies' notes: every placeholder filled from the run ------
+# Copies without outputs: (figures, trajectories), which the notes do not
+# read and which take most of a run's time; the sweep, inputs and notes are
+# the shipped ones.
+N=$tmp/notes; mkdir -p "$N/src"
+strip_outputs() { sed '/^outputs:/,/^[a-z]/{/^outputs:/d;/^ /d}' "$1"; }
+for f in studies/*.yaml; do
+    s=$(basename "$f" .yaml)
+    strip_outputs "$f" > "$N/src/$s.yaml"
+    $SACCADE run "$N/src/$s.yaml" --out "$N/out" --quiet 2>"$tmp/run.err" ||
+        no "notes: run $s: $(cat "$tmp/run.err")"
+done
+$SACCADE report --out "$N/out" >/dev/null 2>"$tmp/notes.err"; rc=$?
+check "notes: report of the shipped studies, exit 0 (got $rc)" [ "$rc" = 0 ]
+check "notes: no placeholder warned ($(cat "$tmp/notes.err"))" sh -c "! grep -q 'notes:' '$tmp/notes.err'"
+for f in studies/*.yaml; do
+    s=$(basename "$f" .yaml); P=$N/out/$s/report.html
+    check "notes: $s: study.json carries the notes" grep -q '"notes": "' "$N/out/$s/study.json"
+    check "notes: $s: a Notes section with paragraphs" grep -q '^<p class="note">' "$P"
+    check "notes: $s: no unfilled placeholder" sh -c "! grep -q '\[?' '$P'"
+done
+
+# ---- a number in a note follows the run ------------------------------------
+# main-sequence with a lower muscle viscosity: its notes' peak velocities
+# ("about N deg/s complete, M deg/s reduced") must be summary.csv's largest,
+# rounded, in both runs, and differ between them.
+sed 's/^notes: |$/params: {Bpm: 0.03}\nnotes: |/' "$N/src/main-sequence.yaml" > "$N/src/ms-bpm.yaml"
+grep -q '^params: {Bpm: 0.03}$' "$N/src/ms-bpm.yaml" || no "notes: could not change Bpm"
+$SACCADE run "$N/src/ms-bpm.yaml" --out "$N/bpm" --quiet 2>"$tmp/run.err" || no "notes: run ms-bpm: $(cat "$tmp/run.err")"
+$SACCADE report --out "$N/bpm" >/dev/null 2>"$tmp/bpm.err" || no "notes: report ms-bpm"
+check "notes: Bpm 0.03: no placeholder warned ($(cat "$tmp/bpm.err"))" sh -c "! grep -q 'notes:' '$tmp/bpm.err'"
+peaks_noted() { sed -n 's/.*(about \([0-9]*\) deg\/s complete, \([0-9]*\) deg\/s reduced).*/\1 \2/p' "$1"; }
+peaks_run() { # the largest peak_velocity of each model, as %.0f
+    awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) h[$i] = i; next }
+        $(h["peak_velocity"]) != "" { v = $(h["peak_velocity"]) + 0; m = $(h["model"])
+            if (!(m in x) || v > x[m]) x[m] = v }
+        END { printf "%.0f %.0f\n", x["complete"], x["reduced"] }' "$1"; }
+a=$(peaks_noted "$N/out/main-sequence/report.html"); ra=$(peaks_run "$N/out/main-sequence/summary.csv")
+b=$(peaks_noted "$N/bpm/main-sequence/report.html"); rb=$(peaks_run "$N/bpm/main-sequence/summary.csv")
+check "notes: shipped main-sequence: peak velocities '$a' are the run's '$ra'" [ -n "$a" -a "$a" = "$ra" ]
+check "notes: Bpm 0.03: peak velocities '$b' are the run's '$rb'" [ -n "$b" -a "$b" = "$rb" ]
+check "notes: Bpm 0.03: the peak velocities changed ('$a' -> '$b')" [ -n "$b" -a "$a" != "$b" ]
 
 echo "cli_report: $pass passed, $fail failed"
 [ "$fail" = 0 ]
