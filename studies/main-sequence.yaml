@@ -3,9 +3,9 @@ title: "Main sequence: peak velocity, duration and skewness vs amplitude"
 description: >
   Amplitudes 1 to 33 deg with matched pulse widths, both models, against the
   empirical main sequence of spec section 11.  With Table 4.1 the plant cannot
-  hold much more than 36.5 deg with step_ag <= 1 (no step levels exist), and
-  the reduced model cannot land on targets above about 34 deg (it settles
-  short of them), so the sweep stops at 33 deg.
+  hold more than 36.0 deg with step_ag <= 1 (no step levels exist beyond), and
+  no pulse width lands the reduced model on a target beyond 34.5 deg, so the
+  sweep stops at 33 deg.
 models: [complete, reduced]
 time: {end: 0.3, dt: 0.0002}
 input: {pulse_width: matched}
