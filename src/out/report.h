@@ -43,7 +43,8 @@
  * the page and warned on stderr, "saccade: report: DIR/study.json: notes:
  * {TEXT}: why"; the page is still written.  Without "notes", or with blank
  * notes, there is a section only to list failed runs.  The renderer is
- * report_notes.c (report_impl.h: what it shares with the pages).
+ * report_notes.c, the study.json reader report_json.c (report_impl.h: what
+ * they share with the pages in report.c).
  *
  * Signals.  rep_write() ignores SIGXFSZ for its duration (and restores the
  * previous disposition), so past a file size limit a write fails with

@@ -1,5 +1,6 @@
 /* report_impl.h - what the report's files share (report.c, the pages;
- * report_notes.c, the notes); nothing else includes it. */
+ * report_notes.c, the notes; report_json.c, the study.json reader); nothing
+ * else includes it. */
 #ifndef REP_REPORT_IMPL_H
 #define REP_REPORT_IMPL_H
 
@@ -37,5 +38,20 @@ typedef struct rep_notes_src {
  * section at all when there is neither.  A placeholder that cannot be
  * filled is shown marked and warned on stderr.  0, or -1 out of memory. */
 int rep_notes_section(FILE *f, const char *notes, long failed, const rep_notes_src *src);
+
+/* Called for every scalar of the document, in document order, with its
+ * dotted path ("jobs[0].models.complete.params.r"): a string (str, is_str 1;
+ * true, false and null arrive as the strings "true", "false" and ""), or a
+ * number (num, is_str 0).  Returns 0, or -1 to stop (out of memory). */
+typedef int (*rep_json_fn)(void *user, const char *path, const char *str, double num, int is_str);
+
+/* Walk the JSON text with libfyaml's event parser and call fn for each
+ * scalar.  Events, not a document: a document of a large study.json takes
+ * about 50 times the file in memory, the events take none, and the scalars
+ * met before a damaged part are delivered as they were read.  Content after
+ * the first value is ignored.  Returns 0, or -1 when the text is not JSON
+ * (empty, damaged, deeper than 64 levels) or memory runs out; fn has then
+ * been called for what came before. */
+int rep_json_walk(const char *text, rep_json_fn fn, void *user);
 
 #endif
