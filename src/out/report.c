@@ -1,5 +1,6 @@
 /* report.c - static HTML pages of finished studies (see report.h). */
 #include "out/report.h"
+#include "out/report_impl.h"
 
 #include <dirent.h>
 #include <errno.h>
@@ -10,9 +11,6 @@
 #include <string.h>
 #include <sys/stat.h>
 
-#include <libfyaml.h>
-
-#include "plant/equil.h"
 #include "plant/params.h"
 #include "util/util.h"
 
@@ -98,200 +96,13 @@ static void url_seg(FILE *f, const char *name, int first)
 
 /* ---- study.json, read through libfyaml ----------------------------------- */
 
-/* Called for every scalar of the document, in document order, with its
- * dotted path ("jobs[0].models.complete.params.r"): a string (str, is_str 1;
- * true, false and null arrive as the strings "true", "false" and ""), or a
- * number (num, is_str 0).  Returns 0, or -1 to stop (out of memory). */
-typedef int (*json_fn)(void *user, const char *path, const char *str, double num, int is_str);
-
-/* A path buffer that grows: keys of any length. */
-typedef struct jpath {
-    char *s;
-    size_t len, cap;
-} jpath;
-
-static int jpath_put(jpath *p, size_t at, const char *sep, const char *txt, size_t n)
-{
-    size_t need = at + strlen(sep) + n + 1;
-    if (need > p->cap) {
-        size_t nc = p->cap ? p->cap : 256;
-        while (nc < need)
-            nc *= 2;
-        char *q = realloc(p->s, nc);
-        if (!q)
-            return -1;
-        p->s = q;
-        p->cap = nc;
-    }
-    p->len = at;
-    memcpy(p->s + p->len, sep, strlen(sep));
-    p->len += strlen(sep);
-    memcpy(p->s + p->len, txt, n);
-    p->len += n;
-    p->s[p->len] = 0;
-    return 0;
-}
-
-/* A scalar's text as a C string in buf (valid until its next use); control characters other than tab and the
- * line ends become '?' (they have no place in HTML, and the runner writes
- * them as \u escapes, which the reader before libfyaml showed as '?'). */
-static const char *json_text(struct fy_token *tok, jpath *buf)
-{
-    size_t n;
-    const char *t = fy_token_get_text(tok, &n);
-    if (!t || jpath_put(buf, 0, "", t, n) < 0)
-        return NULL;
-    for (size_t i = 0; i < n; i++) {
-        unsigned char c = (unsigned char)t[i];
-        if (c < 0x20 && c != '\t' && c != '\n' && c != '\r')
-            buf->s[i] = '?';
-    }
-    return buf->s;
-}
-
-static void diag_sink(struct fy_diag *diag, void *user, const char *buf, size_t len)
-{
-    (void)diag, (void)user, (void)buf, (void)len;
-}
-
-/* One frame per open mapping or sequence. */
-typedef struct jframe {
-    int map;     /* 1 mapping, 0 sequence */
-    int want_key; /* mapping: the next event is a key */
-    long index;  /* sequence: the next element's index */
-    size_t base; /* path length of the container itself */
-} jframe;
-
-enum { JSON_MAX_DEPTH = 64 };
-
-/* Walk the JSON text with libfyaml's event parser and call fn for each
- * scalar.  Events, not a document: a document of a large study.json takes
- * about 50 times the file in memory, the events take none, and the scalars
- * met before a damaged part are delivered as they were read.  Content after
- * the first value is ignored.  Returns 0, or -1 when the text is not JSON
- * (empty, damaged, deeper than 64 levels) or memory runs out; fn has then
- * been called for what came before. */
-static int json_walk(const char *text, json_fn fn, void *user)
-{
-    struct fy_diag_cfg dc;
-    struct fy_parse_cfg pc;
-    struct fy_diag *diag = NULL;
-    struct fy_parser *fyp = NULL;
-    struct fy_event *ev = NULL;
-    jframe st[JSON_MAX_DEPTH];
-    int depth = 0, rc = -1;
-    jpath p = {0}, txt = {0}; /* the path, and a scalar's text */
-
-    /* the library must never write to stderr: a damaged study.json is said
-     * once, on the page */
-    fy_diag_cfg_default(&dc);
-    dc.fp = NULL;
-    dc.output_fn = diag_sink;
-    dc.level = FYET_ERROR;
-    dc.colorize = false;
-    memset(&pc, 0, sizeof pc);
-    pc.flags = FYPCF_QUIET | FYPCF_JSON_FORCE;
-    if (!(diag = fy_diag_create(&dc)))
-        goto done;
-    pc.diag = diag;
-    if (!(fyp = fy_parser_create(&pc)) || fy_parser_set_string(fyp, text, strlen(text)) != 0 ||
-        jpath_put(&p, 0, "", "", 0) < 0)
-        goto done;
-    while ((ev = fy_parser_parse(fyp))) {
-        enum fy_event_type ty = ev->type;
-        jframe *top = depth ? &st[depth - 1] : NULL;
-        int done_value = 0; /* a whole value ended with this event */
-        if (ty == FYET_STREAM_START || ty == FYET_DOCUMENT_START) {
-            ;
-        } else if (top && top->map && top->want_key) {
-            /* a key (always a string in JSON), or the end of the mapping */
-            if (ty == FYET_MAPPING_END) {
-                depth--;
-                done_value = 1;
-            } else {
-                const char *key =
-                    ty == FYET_SCALAR && fy_token_scalar_style(ev->scalar.value) == FYSS_DOUBLE_QUOTED
-                        ? json_text(ev->scalar.value, &txt)
-                        : NULL;
-                if (!key || jpath_put(&p, top->base, top->base ? "." : "", key, strlen(key)) < 0)
-                    goto done;
-                top->want_key = 0;
-            }
-        } else if (top && !top->map && ty == FYET_SEQUENCE_END) {
-            depth--;
-            done_value = 1;
-        } else {
-            /* a value: name its place, then a scalar or a new container */
-            if (depth + 1 > JSON_MAX_DEPTH)
-                goto done;
-            if (top && !top->map) {
-                char ix[32];
-                int n = snprintf(ix, sizeof ix, "[%ld]", top->index++);
-                if (jpath_put(&p, top->base, "", ix, (size_t)n) < 0)
-                    goto done;
-            }
-            if (ty == FYET_SCALAR) {
-                struct fy_token *tok = ev->scalar.value;
-                const char *s = json_text(tok, &txt);
-                int r = -1;
-                if (s && fy_token_scalar_style(tok) == FYSS_DOUBLE_QUOTED) {
-                    r = fn(user, p.s, s, NAN, 1);
-                } else if (s && fy_token_scalar_style(tok) == FYSS_PLAIN) {
-                    /* JSON mode lets only numbers and the three literals through */
-                    char *end;
-                    double v = strtod(s, &end);
-                    if (!strcmp(s, "true") || !strcmp(s, "false"))
-                        r = fn(user, p.s, s, NAN, 1);
-                    else if (!strcmp(s, "null"))
-                        r = fn(user, p.s, "", NAN, 1);
-                    else if (end != s && !*end)
-                        r = fn(user, p.s, NULL, v, 0);
-                }
-                if (r < 0)
-                    goto done;
-                done_value = 1;
-            } else if (ty == FYET_MAPPING_START || ty == FYET_SEQUENCE_START) {
-                st[depth++] = (jframe){ty == FYET_MAPPING_START, ty == FYET_MAPPING_START, 0,
-                                       p.len};
-            } else {
-                goto done; /* an alias, or the end before any value */
-            }
-        }
-        fy_parser_event_free(fyp, ev);
-        ev = NULL;
-        if (done_value) {
-            if (!depth) { /* the first value is complete */
-                rc = 0;
-                break;
-            }
-            top = &st[depth - 1];
-            p.s[p.len = top->base] = 0;
-            top->want_key = top->map;
-        }
-    }
-done:
-    if (ev)
-        fy_parser_event_free(fyp, ev);
-    if (fyp)
-        fy_parser_destroy(fyp);
-    if (diag)
-        fy_diag_destroy(diag);
-    free(p.s);
-    free(txt.s);
-    return rc;
-}
-
 /* What a page needs from study.json.  Strings are malloc'ed, NULL when
  * study.json does not have them; info_free() releases them. */
-typedef struct jinput { /* one scalar of jobs[0].input */
-    char *key, *str; /* str NULL: a number */
-    double num;
-} jinput;
-
 typedef struct info {
     char *title, *description, *source, *version, *commit, *started, *host;
     char *notes; /* the study's notes text (report.h), NULL when study.json has none */
-    double wall, cpu;
+    double wall, cpu; /* cpu: the sum of the cpu_seconds met, have_cpu of them */
+    int have_cpu;
     long njobs, ok, failed, workers;
     int have_params;
     char *model0; /* the first model entry of jobs[0] with a numeric parameter */
@@ -372,8 +183,10 @@ static int on_json(void *user, const char *path, const char *str, double num, in
     else if (!strcmp(path, "failed")) in->failed = (long)num;
     else if (!strcmp(path, "workers")) in->workers = (long)num;
     const char *tail = strrchr(path, '.');
-    if (tail && !strcmp(tail, ".cpu_seconds") && isfinite(num))
+    if (tail && !strcmp(tail, ".cpu_seconds") && isfinite(num)) {
         in->cpu += num;
+        in->have_cpu = 1;
+    }
     /* jobs[0].models.MODEL.params.KEY of the first model met */
     if (!strncmp(path, "jobs[0].models.", 15)) {
         const char *m = path + 15, *dot = strchr(m, '.');
@@ -397,12 +210,12 @@ static int read_info(const char *path, info *in)
 {
     char *text = slurp(path, NULL);
     memset(in, 0, sizeof *in);
-    in->wall = in->cpu = NAN;
+    in->wall = NAN; /* cpu starts at 0 (memset): a sum */
     in->njobs = in->ok = in->failed = in->workers = -1;
     prm_defaults(&in->prm);
     if (!text)
         return -1;
-    int rc = json_walk(text, on_json, in);
+    int rc = rep_json_walk(text, on_json, in);
     free(text);
     if (in->have_params) {
         char e[256];
@@ -413,11 +226,6 @@ static int read_info(const char *path, info *in)
 }
 
 /* ---- CSV ---------------------------------------------------------------- */
-
-typedef struct csv {
-    size_t nrows, ncols; /* rows include the header */
-    char ***cell;
-} csv;
 
 static void csv_free(csv *t)
 {
@@ -530,483 +338,6 @@ static void cell_out(FILE *f, const char *s)
         esc(f, s);
 }
 
-/* ---- notes: the study's prose, its numbers filled from the run ----------- */
-
-/* What the placeholders of a study's notes read (grammar in report.h). */
-typedef struct nctx {
-    const info *in;
-    const csv *t;      /* summary.csv; nrows 0 when missing */
-    const char *where; /* study.json's path, for the warnings */
-} nctx;
-
-typedef struct nfmt {
-    double scale; /* ms: 1000 */
-    int prec;
-    char conv; /* 'g' significant digits, 'f' decimals */
-} nfmt;
-
-enum { NOTE_MAX_ARGS = 6, NOTE_MAX_CONDS = 8 };
-
-/* FORMAT: comma-separated "ms", "Nf", "Ng"; 0 or -1. */
-static int parse_fmt(char *s, nfmt *fm)
-{
-    char *save = NULL;
-    *fm = (nfmt){1, 3, 'g'};
-    for (char *tok = s ? strtok_r(s, ",", &save) : NULL; tok; tok = strtok_r(NULL, ",", &save)) {
-        char *end;
-        long n = strtol(tok, &end, 10);
-        if (!strcmp(tok, "ms"))
-            fm->scale = 1000;
-        else if (end != tok && n >= 0 && n <= 12 && (*end == 'f' || *end == 'g') && !end[1])
-            fm->prec = (int)n, fm->conv = *end;
-        else
-            return -1;
-    }
-    return 0;
-}
-
-static void fmt_num(char *out, size_t len, double v, const nfmt *fm)
-{
-    snprintf(out, len, fm->conv == 'f' ? "%.*f" : "%.*g", fm->prec, v * fm->scale);
-    if (out[0] == '-' && strspn(out + 1, "0.") == strlen(out + 1))
-        memmove(out, out + 1, strlen(out)); /* no "-0" from a tiny negative */
-}
-
-/* The whole of s is a finite number. */
-static int num_of(const char *s, double *v)
-{
-    char *end;
-    if (!*s)
-        return 0;
-    *v = strtod(s, &end);
-    return !*end && isfinite(*v);
-}
-
-/* Row r's cell in column k, "" past the row's end. */
-static const char *cell(const csv *t, size_t r, long k)
-{
-    for (long i = 0; i <= k; i++)
-        if (!t->cell[r][i])
-            return "";
-    return t->cell[r][k];
-}
-
-static long column(const csv *t, const char *name)
-{
-    for (long k = 0; t->nrows && t->cell[0][k]; k++)
-        if (!strcmp(t->cell[0][k], name))
-            return k;
-    return -1;
-}
-
-/* A FILTER, COL=TEXT or COL!=TEXT joined by ','; TEXT equal as text or as numbers. */
-typedef struct nfilter {
-    long col[NOTE_MAX_CONDS];
-    const char *val[NOTE_MAX_CONDS];
-    int neg[NOTE_MAX_CONDS], n;
-} nfilter;
-
-static int parse_filter(const csv *t, char *s, nfilter *fl, char *why, size_t len)
-{
-    char *save = NULL;
-    fl->n = 0;
-    for (char *tok = s ? strtok_r(s, ",", &save) : NULL; tok; tok = strtok_r(NULL, ",", &save)) {
-        char *eq = strchr(tok, '=');
-        if (!eq || eq == tok || fl->n == NOTE_MAX_CONDS) {
-            snprintf(why, len, "bad filter '%s' (COL=VALUE or COL!=VALUE, at most %d)", tok,
-                     NOTE_MAX_CONDS);
-            return -1;
-        }
-        int neg = eq[-1] == '!';
-        eq[-neg] = 0;
-        if ((fl->col[fl->n] = column(t, tok)) < 0) {
-            snprintf(why, len, "no column '%s' in summary.csv", tok);
-            return -1;
-        }
-        fl->val[fl->n] = eq + 1;
-        fl->neg[fl->n++] = neg;
-    }
-    return 0;
-}
-
-static int row_matches(const csv *t, size_t r, const nfilter *fl)
-{
-    for (int i = 0; i < fl->n; i++) {
-        const char *c = cell(t, r, fl->col[i]);
-        double a, b;
-        int eq = !strcmp(c, fl->val[i]) || (num_of(c, &a) && num_of(fl->val[i], &b) && a == b);
-        if (eq == fl->neg[i])
-            return 0;
-    }
-    return 1;
-}
-
-/* The columns named by arg[0..ncol-1] and the filter in arg[ncol] (optional). */
-static int select_cols(const nctx *c, char **arg, int narg, int ncol, long *k, nfilter *fl,
-                       char *why, size_t len)
-{
-    if (!c->t->nrows) {
-        snprintf(why, len, "summary.csv is missing or unreadable");
-        return -1;
-    }
-    for (int i = 0; i < ncol; i++)
-        if ((k[i] = column(c->t, arg[i])) < 0) {
-            snprintf(why, len, "no column '%s' in summary.csv", arg[i]);
-            return -1;
-        }
-    return parse_filter(c->t, narg > ncol ? arg[ncol] : NULL, fl, why, len);
-}
-
-/* Every kind fills out (len bytes) and returns 0, or writes why it cannot
- * into out and returns -1. */
-typedef int (*nkind_fn)(const nctx *c, const char *kind, char **arg, int narg, const nfmt *fm,
-                        char *out, size_t len);
-
-/* max:COL[:FILTER], min:COL[:FILTER] */
-static int nk_extreme(const nctx *c, const char *kind, char **arg, int narg, const nfmt *fm,
-                      char *out, size_t len)
-{
-    long k;
-    nfilter fl;
-    double best = NAN, v;
-    if (select_cols(c, arg, narg, 1, &k, &fl, out, len) < 0)
-        return -1;
-    for (size_t r = 1; r < c->t->nrows; r++)
-        if (row_matches(c->t, r, &fl) && num_of(cell(c->t, r, k), &v) &&
-            (isnan(best) || (kind[1] == 'a' ? v > best : v < best)))
-            best = v;
-    if (isnan(best)) {
-        snprintf(out, len, "no number in column '%s' of the rows that match", arg[0]);
-        return -1;
-    }
-    fmt_num(out, len, best, fm);
-    return 0;
-}
-
-/* value:COL[:FILTER]: what every matching row shows (formatted), or missing */
-static int nk_value(const nctx *c, const char *kind, char **arg, int narg, const nfmt *fm,
-                    char *out, size_t len)
-{
-    long k;
-    nfilter fl;
-    char one[128];
-    int n = 0;
-    (void)kind;
-    if (select_cols(c, arg, narg, 1, &k, &fl, out, len) < 0)
-        return -1;
-    for (size_t r = 1; r < c->t->nrows; r++) {
-        if (!row_matches(c->t, r, &fl))
-            continue;
-        const char *s = cell(c->t, r, k);
-        double v;
-        if (num_of(s, &v))
-            fmt_num(one, sizeof one, v, fm);
-        else
-            snprintf(one, sizeof one, "%s", s);
-        if (n++ && strcmp(one, out)) {
-            char first[128];
-            snprintf(first, sizeof first, "%s", out);
-            snprintf(out, len, "the rows that match differ ('%s', '%s')", first, one);
-            return -1;
-        }
-        snprintf(out, len, "%s", one);
-    }
-    if (!n) {
-        snprintf(out, len, "no row matches");
-        return -1;
-    }
-    if (!*out) {
-        snprintf(out, len, "column '%s' is empty in the rows that match", arg[0]);
-        return -1;
-    }
-    return 0;
-}
-
-/* reach:X:Y:FRACTION[:FILTER]: the smallest X at which Y reaches FRACTION
- * of its largest value over the matching rows */
-static int nk_reach(const nctx *c, const char *kind, char **arg, int narg, const nfmt *fm,
-                    char *out, size_t len)
-{
-    long k[2];
-    nfilter fl;
-    double frac, ymax = NAN, best = NAN, x, y;
-    (void)kind;
-    if (!num_of(arg[2], &frac) || frac <= 0 || frac > 1) {
-        snprintf(out, len, "FRACTION '%s' is not a number in (0, 1]", arg[2]);
-        return -1;
-    }
-    char *filt[NOTE_MAX_ARGS] = {arg[0], arg[1], narg > 3 ? arg[3] : NULL};
-    if (select_cols(c, filt, narg > 3 ? 3 : 2, 2, k, &fl, out, len) < 0)
-        return -1;
-    for (int pass = 0; pass < 2; pass++)
-        for (size_t r = 1; r < c->t->nrows; r++)
-            if (row_matches(c->t, r, &fl) && num_of(cell(c->t, r, k[0]), &x) &&
-                num_of(cell(c->t, r, k[1]), &y)) {
-                if (!pass && (isnan(ymax) || y > ymax))
-                    ymax = y;
-                if (pass && y >= frac * ymax && (isnan(best) || x < best))
-                    best = x;
-            }
-    if (isnan(best)) {
-        snprintf(out, len, "no row with numbers in '%s' and '%s' matches", arg[0], arg[1]);
-        return -1;
-    }
-    fmt_num(out, len, best, fm);
-    return 0;
-}
-
-/* Kinds that read the first job's parameters need study.json to have them. */
-static int need_params(const nctx *c, char *out, size_t len)
-{
-    if (c->in->have_params)
-        return 0;
-    snprintf(out, len, "study.json has no parameters of a first job");
-    return -1;
-}
-
-/* param:KEY, as the Parameters table shows it */
-static int nk_param(const nctx *c, const char *kind, char **arg, int narg, const nfmt *fm,
-                    char *out, size_t len)
-{
-    const prm_info *pi = prm_find(arg[0]);
-    (void)kind, (void)narg;
-    if (need_params(c, out, len) < 0)
-        return -1;
-    if (!pi) {
-        snprintf(out, len, "no parameter '%s'", arg[0]);
-        return -1;
-    }
-    double v = prm_get(&c->in->prm, pi);
-    if (!strcmp(pi->key, "Bg_reduced") && !c->in->prm.bg_reduced_set)
-        v = c->in->prm.Bg_red_eff;
-    fmt_num(out, len, v, fm);
-    return 0;
-}
-
-/* input:KEY of the first job (jobs[0].input.KEY); the last one wins */
-static int nk_input(const nctx *c, const char *kind, char **arg, int narg, const nfmt *fm,
-                    char *out, size_t len)
-{
-    (void)kind, (void)narg;
-    for (size_t i = c->in->ninput; i-- > 0;) {
-        const jinput *e = &c->in->input[i];
-        if (strcmp(e->key, arg[0]))
-            continue;
-        if (e->str && !*e->str) {
-            snprintf(out, len, "jobs[0].input.%s is null", arg[0]);
-            return -1;
-        }
-        if (e->str)
-            snprintf(out, len, "%s", e->str);
-        else
-            fmt_num(out, len, e->num, fm);
-        return 0;
-    }
-    snprintf(out, len, "study.json has no jobs[0].input.%s", arg[0]);
-    return -1;
-}
-
-/* relation:PREFIX:printed|derived|residual, a row of the derived relations */
-static int nk_relation(const nctx *c, const char *kind, char **arg, int narg, const nfmt *fm,
-                       char *out, size_t len)
-{
-    prm_residual res[16];
-    int nres = prm_residuals(&c->in->prm, res, 16), hit = -1;
-    (void)kind, (void)narg;
-    if (need_params(c, out, len) < 0)
-        return -1;
-    for (int i = 0; i < nres; i++)
-        if (!strncmp(res[i].relation, arg[0], strlen(arg[0]))) {
-            if (hit >= 0) {
-                snprintf(out, len, "more than one relation starts with '%s'", arg[0]);
-                return -1;
-            }
-            hit = i;
-        }
-    if (hit < 0) {
-        snprintf(out, len, "no relation starts with '%s'", arg[0]);
-        return -1;
-    }
-    const prm_residual *r = &res[hit];
-    if (!strcmp(arg[1], "printed"))
-        fmt_num(out, len, r->printed, fm);
-    else if (!strcmp(arg[1], "derived"))
-        fmt_num(out, len, r->derived, fm);
-    else if (!strcmp(arg[1], "residual"))
-        fmt_num(out, len, r->residual, fm);
-    else {
-        snprintf(out, len, "'%s' is not printed, derived or residual", arg[1]);
-        return -1;
-    }
-    return 0;
-}
-
-/* rest:A1:A2, the globe's rest position (deg) with those activations */
-static int nk_rest(const nctx *c, const char *kind, char **arg, int narg, const nfmt *fm,
-                   char *out, size_t len)
-{
-    double a1, a2, theta;
-    (void)kind, (void)narg;
-    if (need_params(c, out, len) < 0)
-        return -1;
-    if (!num_of(arg[0], &a1) || !num_of(arg[1], &a2) || a1 < 0 || a1 > 1 || a2 < 0 || a2 > 1) {
-        snprintf(out, len, "activations must be numbers in [0, 1]");
-        return -1;
-    }
-    if (eq_rest(&c->in->prm, a1, a2, &theta) != EQ_OK) {
-        snprintf(out, len, "no rest position with these activations");
-        return -1;
-    }
-    fmt_num(out, len, theta, fm);
-    return 0;
-}
-
-/* The placeholder kinds: a new one is a row and its function. */
-static const struct nkind {
-    const char *name;
-    int min, max; /* arguments after the kind */
-    nkind_fn fn;
-} nkinds[] = {
-    {"max", 1, 2, nk_extreme},   {"min", 1, 2, nk_extreme},  {"value", 1, 2, nk_value},
-    {"reach", 3, 4, nk_reach},   {"param", 1, 1, nk_param},  {"input", 1, 1, nk_input},
-    {"relation", 2, 2, nk_relation}, {"rest", 2, 2, nk_rest},
-};
-
-/* One placeholder's text (between the braces, n bytes) into the page: its
- * value, or "[?text]" marked and a warning on stderr. */
-static void placeholder(FILE *f, const nctx *c, const char *spec, size_t n)
-{
-    char buf[512], out[512], *arg[NOTE_MAX_ARGS + 1];
-    int narg = 0, rc = -1;
-    nfmt fm;
-    if (n >= sizeof buf) {
-        snprintf(out, sizeof out, "too long");
-        goto shown;
-    }
-    memcpy(buf, spec, n);
-    buf[n] = 0;
-    char *bar = strchr(buf, '|');
-    if (bar)
-        *bar++ = 0;
-    if (parse_fmt(bar, &fm) < 0) {
-        snprintf(out, sizeof out, "bad format '%s' (ms, Nf, Ng, comma-separated)", bar);
-        goto shown;
-    }
-    /* KIND:ARG:...: the kind, then its arguments */
-    for (char *p = buf; p && narg <= NOTE_MAX_ARGS; narg++) {
-        arg[narg] = p;
-        if ((p = strchr(p, ':')))
-            *p++ = 0;
-    }
-    for (size_t i = 0; i < sizeof nkinds / sizeof nkinds[0]; i++) {
-        const struct nkind *k = &nkinds[i];
-        if (strcmp(arg[0], k->name))
-            continue;
-        if (narg - 1 < k->min || narg - 1 > k->max) {
-            snprintf(out, sizeof out, "%s takes %d to %d arguments", k->name, k->min, k->max);
-            goto shown;
-        }
-        rc = k->fn(c, k->name, arg + 1, narg - 1, &fm, out, sizeof out);
-        goto shown;
-    }
-    snprintf(out, sizeof out, "unknown kind '%s' (max, min, value, reach, param, input, "
-                              "relation, rest)", arg[0]);
-shown:
-    if (rc == 0) {
-        esc(f, out);
-        return;
-    }
-    fprintf(stderr, "saccade: report: %s: notes: {%.*s}: %s\n", c->where, (int)n, spec, out);
-    fputs("<span class=\"fail\">[?", f);
-    escn(f, spec, n);
-    fputs("]</span>", f);
-}
-
-/* Is there a closing '*' (not escaped) after s? */
-static int star_closes(const char *s)
-{
-    for (; *s; s++)
-        if (*s == '\\' && s[1])
-            s++;
-        else if (*s == '*')
-            return 1;
-    return 0;
-}
-
-/* One paragraph: HTML escaped, *emphasis*, placeholders, \ escapes. */
-static void note_para(FILE *f, const char *s, const nctx *c)
-{
-    int em = 0;
-    fputs("<p class=\"note\">", f);
-    for (; *s; s++) {
-        if (*s == '\\' && s[1] && strchr("\\{}*", s[1])) {
-            escn(f, ++s, 1);
-        } else if (*s == '{') {
-            const char *e = strchr(s + 1, '}');
-            if (!e) {
-                fprintf(stderr, "saccade: report: %s: notes: '{%s': no closing '}'\n", c->where,
-                        s + 1);
-                fputs("<span class=\"fail\">[?", f);
-                esc(f, s + 1);
-                fputs("]</span>", f);
-                break;
-            }
-            placeholder(f, c, s + 1, (size_t)(e - s - 1));
-            s = e;
-        } else if (*s == '*' && (em || star_closes(s + 1))) {
-            fputs(em ? "</em>" : "<em>", f);
-            em = !em;
-        } else {
-            escn(f, s, 1);
-        }
-    }
-    fputs("</p>\n", f);
-}
-
-/* The notes text: paragraphs split at blank lines, the lines of one joined
- * by a space.  Returns 0, or -1 when out of memory. */
-static int render_notes(FILE *f, const char *text, const nctx *c)
-{
-    char *para = malloc(strlen(text) + 1);
-    size_t n = 0;
-    if (!para)
-        return -1;
-    for (const char *p = text;;) {
-        const char *eol = strchr(p, '\n');
-        size_t l = eol ? (size_t)(eol - p) : strlen(p);
-        size_t a = 0, b = l;
-        while (a < b && strchr(" \t\r", p[a]))
-            a++;
-        while (b > a && strchr(" \t\r", p[b - 1]))
-            b--;
-        if (a < b) { /* a line of the paragraph */
-            if (n)
-                para[n++] = ' ';
-            memcpy(para + n, p + a, b - a);
-            n += b - a;
-        }
-        if ((a == b || !eol) && n) { /* a blank line or the end closes it */
-            para[n] = 0;
-            note_para(f, para, c);
-            n = 0;
-        }
-        if (!eol)
-            break;
-        p = eol + 1;
-    }
-    free(para);
-    return 0;
-}
-
-/* One line per failed run count: the gaps in the tables and plots. */
-static void failed_note(FILE *f, const info *in)
-{
-    if (in->failed > 0)
-        fprintf(f, "<p class=\"note fail\">%ld run(s) failed; they are the empty rows of the "
-                   "summary and the gaps in the metric plots (see study.json for the messages).</p>\n",
-                in->failed);
-}
-
 /* ---- the pages ---------------------------------------------------------- */
 
 static const char css[] =
@@ -1074,84 +405,6 @@ static void free_list(char **v, size_t n)
     for (size_t i = 0; i < n; i++)
         free(v[i]);
     free(v);
-}
-
-/* LEGACY: the notes per study as they were typed in, shown while study.json
- * has no "notes" (the runner does not write them yet).  Their text, with the
- * numbers as placeholders, is in notes-draft.yaml for the study files; once
- * the runner writes "notes", delete this function and its call in
- * notes_section(). */
-static void notes(FILE *f, const char *name, const info *in)
-{
-    fputs("<h2>Notes</h2>\n", f);
-    failed_note(f, in);
-    if (!strcmp(name, "saccades"))
-        fputs("<p class=\"note\">As the thesis says (chapter 6), the reduced model is over-damped: "
-              "without muscle mass and muscle viscosity its globe viscosity is raised "
-              "(Bg_reduced = Bg + 2 Bpm, convention 4), so its phase portrait is flatter and its "
-              "peak velocity lower than the complete model's. The 10 deg runs use the 22 ms pulse "
-              "of convention 6 (Clark's 20-25 ms); they end slightly short of the target and drift "
-              "on (a glissade), which the matched width would remove. The 25 deg runs use the "
-              "matched width.</p>\n"
-              "<p class=\"note\">Peak velocity is the same for 10 and 25 deg: the pulse height is "
-              "fixed at 1 and the velocity peaks before either pulse ends, so a larger saccade is "
-              "only a longer one (the thesis notes the unrealistic flatness of the 25 deg phase "
-              "portrait).</p>\n", f);
-    else if (!strcmp(name, "main-sequence"))
-        fputs("<p class=\"note\">Peak velocity saturates for amplitudes above about 10 deg (about "
-              "474 deg/s complete, 406 deg/s reduced), whereas the empirical main sequence keeps "
-              "rising towards 600-700 deg/s: the agonist pulse height is fixed at 1, and the peak "
-              "is reached before the pulse ends, so the amplitude is set by the pulse width alone. "
-              "Durations therefore grow faster than linearly and exceed the empirical lines above "
-              "about 25 deg, and skewness falls well below 0.45 once the pulse is long.</p>\n"
-              "<p class=\"note\">With Table 4.1 the plant cannot hold much more than about "
-              "36.5 deg with step_ag &le; 1: there are no step levels beyond that. The reduced "
-              "model stops short of its static target above about 34 deg (its antagonist, on "
-              "the passive branch below a = c, leaves out a Fmax Fl, and it creeps for longer "
-              "than the run), so no pulse width lands it there: the sweep stops at 33 deg, "
-              "short of the 40 deg the study was asked to reach. A run whose matched width is "
-              "not found is reported as failed (a gap in the plots).</p>\n", f);
-    else if (!strcmp(name, "glissade"))
-        fputs("<p class=\"note\">Pulse-width errors change the amplitude with almost the same peak "
-              "velocity; pulse-height errors change the peak velocity markedly. This is the "
-              "thesis's conclusion for figure 6.4: glissadic overshoot with normal peak velocity "
-              "points to a pulse-width error. Heights above 1 (positive height errors) are "
-              "deliberate.</p>\n", f);
-    else if (!strcmp(name, "mass-viscosity"))
-        fputs("<p class=\"note\">The reduced model has no muscle mass, so M leaves it unchanged; "
-              "Bpm reaches it only through Bg_reduced = Bg + 2 Bpm. Sensitivity coefficients are "
-              "d ln(metric)/d ln(parameter) by centred differences on the (non-uniform) sweep, "
-              "one-sided at its ends; where a metric is 0 (no overshoot for larger Bpm) no "
-              "coefficient exists and the line stops.</p>\n", f);
-    else if (!strcmp(name, "muscle-curves"))
-        fputs("<p class=\"note\">The curves are computed from Table 4.1 directly. With the printed "
-              "values Fpe(lmp) is 2.31 gt, not the 3 gt the thesis states, and the initial active "
-              "force is 15.67 gt, not 17 gt (see the residuals below); the table is kept as "
-              "printed.</p>\n", f);
-    else if (!strcmp(name, "activation"))
-        fputs("<p class=\"note\">Activation follows innervation with tau_act = 9 ms during the "
-              "pulse and tau_deact = 5.4 ms after it (convention 1, Enderle &amp; Zhou 2010; the "
-              "thesis gives no values). The initial activation 0.17 is the thesis's a0, which is "
-              "not exactly at rest (convention 5).</p>\n", f);
-    else
-        fputs("<p class=\"muted\">No notes for this study.</p>\n", f);
-}
-
-/* The Notes section: the failed runs, then the study's notes. */
-static int notes_section(FILE *f, const char *sname, const info *in, const csv *t,
-                         const char *where)
-{
-    if (!in->notes) { /* LEGACY: delete with notes() once the runner writes "notes" */
-        notes(f, sname, in);
-        return 0;
-    }
-    int blank = !in->notes || strspn(in->notes, " \t\r\n") == strlen(in->notes);
-    if (blank && in->failed <= 0)
-        return 0; /* nothing to say, no section */
-    fputs("<h2>Notes</h2>\n", f);
-    failed_note(f, in);
-    nctx c = {in, t, where};
-    return blank ? 0 : render_notes(f, in->notes, &c);
 }
 
 /* Title, the study's name and description, and whether study.json was read. */
@@ -1316,7 +569,7 @@ static void page_provenance(FILE *f, const info *in)
         fprintf(f, "<tr><th class=\"l\">workers</th><td class=\"l\">%ld</td></tr>\n", in->workers);
     if (isfinite(in->wall))
         fprintf(f, "<tr><th class=\"l\">wall time</th><td class=\"l\">%.3g s</td></tr>\n", in->wall);
-    if (isfinite(in->cpu))
+    if (in->have_cpu)
         fprintf(f, "<tr><th class=\"l\">CPU time of the runs</th><td class=\"l\">%.3g s</td></tr>\n",
                 in->cpu);
     fputs("</table>\n</body></html>\n", f);
@@ -1431,7 +684,8 @@ static int page(const char *outdir, const char *sname, info *in, char *err, size
     /* the sections in reading order */
     page_top(o.f, sname, in->title && *in->title ? in->title : sname, in, have_json);
     page_figures(o.f, dir);
-    if (notes_section(o.f, sname, in, &t, json) < 0) {
+    rep_notes_src ns = {&t, in->have_params, &in->prm, in->input, in->ninput, json};
+    if (rep_notes_section(o.f, in->notes, in->failed, &ns) < 0) {
         snprintf(err, errlen, "%s: out of memory", html);
         ut_out_abort(&o);
         rc = REP_ENOMEM;
