@@ -10,7 +10,9 @@
  * several kinds and sizes alternate in one context.  With both backends:
  * contexts of both live in one process and their scenes, and a figure
  * rendered through plot.h, are compared pixel for pixel (tolerance 0: both
- * run Mesa's llvmpipe of one release into the same framebuffer objects).
+ * run Mesa's llvmpipe of one release into the same framebuffer objects),
+ * and a target grown in one context after the other drew a smaller one is
+ * drawn over its full width (check_both_sizes).
  * SACCADE_GL and SACCADE_EGL_PLATFORM values that are wrong fail with a
  * message naming the variable and the accepted values.
  *
@@ -537,6 +539,60 @@ figure:
     rnd_gl_free(ge);
 }
 
+/* The 3-D engineer's sequence (issue 15): a 4x MSAA 1280x960 target in the
+ * OSMesa context, the same in the EGL one, then a plain 1600x720 target
+ * back in the OSMesa one.  Every pixel of the last must be drawn: the
+ * edge scene's triangle reaches the right edge, and its white clear must
+ * cover columns 1280..1599 too (they once kept the stale contents: the
+ * OSMesa context drew into a 1280-wide buffer). */
+static void check_both_sizes(void)
+{
+    rnd_gl *go = open_backend("osmesa"), *ge = open_backend("egl");
+    scene so, se;
+    rnd_canvas a = {0}, b = {0}, c = {0};
+    if (!go || !ge)
+        goto done;
+    CHECK(scene_init(&so, go) == 0 && scene_init(&se, ge) == 0, "sizes: shaders in both contexts");
+    const rnd_gl_target ms4 = {24, 4};
+    rnd_canvas_alloc(&a, 1280, 960);
+    rnd_canvas_alloc(&b, 1280, 960);
+    rnd_canvas_alloc(&c, 1600, 720);
+    int rc = edge_scene(&so, &ms4, 1280, 960, &a);
+    CHECK(rc == 0, "sizes: osmesa 1280x960 4x MSAA: %s %s", rnd_strerror(rc), rnd_gl_errmsg(go));
+    rc = edge_scene(&se, &ms4, 1280, 960, &b);
+    CHECK(rc == 0, "sizes: egl 1280x960 4x MSAA: %s %s", rnd_strerror(rc), rnd_gl_errmsg(ge));
+    /* poison the canvas so that a pixel GL never wrote shows */
+    memset(c.pixels, 0x55, (size_t)c.stride * (size_t)c.h);
+    rc = edge_scene(&so, NULL, 1600, 720, &c);
+    CHECK(rc == 0, "sizes: osmesa 1600x720 plain: %s %s", rnd_strerror(rc), rnd_gl_errmsg(go));
+    if (rc == 0) {
+        long grey = 0, white_right = 0, black_right = 0;
+        for (int y = 0; y < c.h; y++)
+            for (int x = 0; x < c.w; x++) {
+                int v = rnd_canvas_at(&c, x, y)[0];
+                grey += v != 0 && v != 255;
+                if (x >= 1280) {
+                    white_right += v == 255;
+                    black_right += v == 0;
+                }
+            }
+        /* the triangle's long edge reaches (1600, 0.37 * 720): right of
+         * column 1280 both black (below it) and white (above) must show */
+        CHECK(grey == 0 && white_right > 0 && black_right > 0,
+              "sizes: osmesa 1600x720 after egl: %ld unwritten/grey pixels, right of 1280: %ld white %ld black",
+              grey, white_right, black_right);
+        keep("both", "sizes-osmesa-1600", &c);
+    }
+    scene_free(&so);
+    scene_free(&se);
+done:
+    rnd_canvas_release(&a);
+    rnd_canvas_release(&b);
+    rnd_canvas_release(&c);
+    rnd_gl_free(go);
+    rnd_gl_free(ge);
+}
+
 /* A plot.h figure with each backend's rnd_ctx, both alive. */
 static void check_both_figure(void)
 {
@@ -619,6 +675,7 @@ int main(int argc, char **argv)
         check_backend(b);
     if (strstr(rnd_gl_backends(), "osmesa") && strstr(rnd_gl_backends(), "egl")) {
         check_both();
+        check_both_sizes();
         check_both_figure();
     }
     return check_done("gl");
