@@ -5,6 +5,8 @@
  * struct reachable after the jump, and has a single cleanup path. */
 #include "png.h"
 
+#include "gl.h" /* rnd_gl_backend: the Renderer chunk's default */
+
 #include <errno.h>
 #include <fcntl.h>
 /* <png.h> would find this directory's png.h first (-Irender): name
@@ -123,9 +125,10 @@ int rnd_png_write(const rnd_canvas *c, const rnd_png_meta *meta, const rnd_png_o
     png_set_compression_buffer_size(png, 1u << 18);
 
     /* metadata before the pixels, where readers look first */
-    png_text text[4];
+    png_text text[5];
     int ntext = 0;
     const char *software = meta && meta->software ? meta->software : "saccade " SAC_VERSION;
+    const char *renderer = meta && meta->renderer ? meta->renderer : rnd_gl_backend();
     if (meta && meta->title)
         png_text_entry(&text[ntext++], "Title", meta->title);
     png_text_entry(&text[ntext++], "Software", software);
@@ -133,6 +136,8 @@ int rnd_png_write(const rnd_canvas *c, const rnd_png_meta *meta, const rnd_png_o
         png_text_entry(&text[ntext++], "Study", meta->study);
     if (meta && meta->description)
         png_text_entry(&text[ntext++], "Description", meta->description);
+    if (renderer && *renderer)
+        png_text_entry(&text[ntext++], "Renderer", renderer);
     png_set_text(png, info, text, ntext);
 
     /* header, rows top first (the canvas's order too), end */

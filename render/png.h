@@ -18,12 +18,17 @@
 #include "canvas.h"
 
 /* Metadata; any field may be NULL (then no chunk, except software, which
- * defaults to "saccade <version>").  Strings are copied while writing. */
+ * defaults to "saccade <version>", and renderer, which defaults to the
+ * process's GL backend, gl.h rnd_gl_backend(): "osmesa" or "egl", no chunk
+ * while the process has made no GL context).  Strings are copied while
+ * writing.  The chunks come in the order of the fields, Renderer last. */
 typedef struct rnd_png_meta {
     const char *title;       /* keyword "Title" */
     const char *software;    /* keyword "Software" */
     const char *study;       /* keyword "Study" (the study name or file) */
     const char *description; /* keyword "Description" */
+    const char *renderer;    /* keyword "Renderer": the GL backend that drew the
+                              * pixels; "" for no chunk even with a context */
 } rnd_png_meta;
 
 /* Encoder knobs, for the benchmark; NULL means the defaults above. */

@@ -8,7 +8,12 @@
 # SACCADE (default build/saccade), and compares summary.csv, trajectories/,
 # figures/ and report.html byte for byte.  The report's provenance cells
 # (started, host, commit, wall and CPU time) are the only parts masked: they
-# change from run to run by design.  Prints "same_outputs: N passed, N failed".
+# change from run to run by design.  PNGs are compared byte for byte after
+# dropping their "Renderer" tEXt chunk (the GL backend, issue 15: builds
+# before it have none, and it names the backend, not the figure), so the
+# pixels (IDAT) and every other chunk must still match exactly.  A study REV
+# cannot run (a figure kind added since) is skipped with both builds and
+# named; the report of the new build then lists it too and differs.  Prints "same_outputs: N passed, N failed".
 # Not part of `make test` (it builds a second tree, about a minute); run it
 # before landing any change meant to keep the outputs.
 set -u
@@ -29,14 +34,45 @@ if [ -z "$refbin" ]; then
     refbin="$work/ref/build/saccade"
 fi
 
-run_all() { # BIN OUT
-    for s in studies/*.yaml; do
-        "$1" run "$s" --out "$2" -j 2 >/dev/null 2>&1 || echo "run $s failed with $1"
+run_all() { # BIN OUT [STUDIES]
+    bin=$1 out=$2; shift 2
+    for s in "$@"; do
+        "$bin" run "$s" --out "$out" -j 2 >/dev/null 2>&1 || echo "run $s failed with $bin"
     done
-    "$1" report --out "$2" >/dev/null 2>&1 || echo "report failed with $1"
+    "$bin" report --out "$out" >/dev/null 2>&1 || echo "report failed with $bin"
 }
-run_all "$refbin" "$work/a"
-run_all "$SACCADE" "$work/b"
+studies=""
+for s in studies/*.yaml; do
+    if "$refbin" validate "$s" >/dev/null 2>&1; then studies="$studies $s"
+    else echo "same_outputs: skipped $s: $REV cannot run it"; fi
+done
+# shellcheck disable=SC2086
+run_all "$refbin" "$work/a" $studies
+# shellcheck disable=SC2086
+run_all "$SACCADE" "$work/b" $studies
+
+# A PNG without its Renderer tEXt chunk (every other byte kept).
+strip_renderer() { # IN OUT
+    python3 - "$1" "$2" <<'PY'
+import struct, sys
+d = open(sys.argv[1], 'rb').read()
+out, i = [d[:8]], 8
+while i + 8 <= len(d):
+    n, = struct.unpack('>I', d[i:i + 4])
+    typ, body = d[i + 4:i + 8], d[i + 8:i + 8 + n]
+    if not (typ == b'tEXt' and body.split(b'\0', 1)[0] == b'Renderer'):
+        out.append(d[i:i + 12 + n])
+    i += 12 + n
+open(sys.argv[2], 'wb').write(b''.join(out))
+PY
+}
+same_file() { # A B
+    case $1 in
+    *.png) strip_renderer "$1" "$work/sa.png" && strip_renderer "$2" "$work/sb.png" &&
+           cmp -s "$work/sa.png" "$work/sb.png" ;;
+    *) cmp -s "$1" "$2" ;;
+    esac
+}
 
 # provenance that differs by design: times, host, commit
 mask() { sed -E '/>(git commit|started|host|wall time|CPU time of the runs)<\/th>/d;
@@ -46,7 +82,7 @@ mask() { sed -E '/>(git commit|started|host|wall time|CPU time of the runs)<\/th
 for d in "$work"/a/*/; do
     name=$(basename "$d")
     for f in $(cd "$d" && find summary.csv trajectories figures -type f 2>/dev/null | LC_ALL=C sort); do
-        if cmp -s "$d/$f" "$work/b/$name/$f"; then pass=$((pass + 1))
+        if [ -e "$work/b/$name/$f" ] && same_file "$d/$f" "$work/b/$name/$f"; then pass=$((pass + 1))
         else fail=$((fail + 1)); echo "differs: $name/$f"; fi
     done
     # a file only the new build wrote is a change too

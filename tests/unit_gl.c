@@ -222,6 +222,56 @@ static double coverage(const rnd_canvas *c)
     return sum;
 }
 
+/* ---- the Renderer chunk of png.h ------------------------------------------- */
+
+typedef struct membuf {
+    unsigned char *p;
+    size_t n, cap;
+} membuf;
+
+static int mem_write(void *user, const void *data, size_t len)
+{
+    membuf *m = user;
+    if (m->n + len > m->cap) {
+        size_t nc = (m->n + len) * 2;
+        unsigned char *q = realloc(m->p, nc);
+        if (!q)
+            return -1;
+        m->p = q;
+        m->cap = nc;
+    }
+    memcpy(m->p + m->n, data, len);
+    m->n += len;
+    return 0;
+}
+
+static void text_renderer(void *user, const char *key, const char *value)
+{
+    if (!strcmp(key, "Renderer"))
+        snprintf(user, 64, "%s", value);
+}
+
+/* The Renderer tEXt of a 4x4 PNG written with meta (NULL allowed):
+ * "(none)" when there is no such chunk, "(error)" when it fails. */
+static void png_renderer(const rnd_png_meta *meta, char out[64])
+{
+    rnd_canvas c = {0};
+    membuf m = {0};
+    snprintf(out, 64, "(error)");
+    if (rnd_canvas_alloc(&c, 4, 4) == RND_OK) {
+        memset(c.pixels, 200, (size_t)c.stride * 4);
+        rnd_canvas back = {0};
+        if (rnd_png_write(&c, meta, NULL, mem_write, &m) == RND_OK) {
+            snprintf(out, 64, "(none)");
+            if (rnd_png_read(m.p, m.n, &back, text_renderer, out) != RND_OK)
+                snprintf(out, 64, "(error)");
+        }
+        rnd_canvas_release(&back);
+    }
+    rnd_canvas_release(&c);
+    free(m.p);
+}
+
 /* ---- per backend ------------------------------------------------------------ */
 
 static rnd_gl *open_backend(const char *name)
@@ -371,6 +421,13 @@ static void check_backend(const char *name)
           "%s: GL >= 3.3: \"%s\"", name, rnd_gl_describe(g));
     /* GL 3.x requires GL_MAX_SAMPLES >= 4 */
     CHECK(rnd_gl_max_samples(g) >= 4, "%s: GL_MAX_SAMPLES %d", name, rnd_gl_max_samples(g));
+    char ren[64];
+    png_renderer(NULL, ren);
+    CHECK(!strcmp(ren, name), "%s: a PNG's Renderer chunk says \"%s\"", name, ren);
+    png_renderer(&(rnd_png_meta){.renderer = "by hand"}, ren);
+    CHECK(!strcmp(ren, "by hand"), "%s: meta.renderer given: \"%s\"", name, ren);
+    png_renderer(&(rnd_png_meta){.renderer = ""}, ren);
+    CHECK(!strcmp(ren, "(none)"), "%s: meta.renderer \"\": no chunk, got \"%s\"", name, ren);
     printf("gl: %s: %s, GL_MAX_SAMPLES %d\n", name, rnd_gl_describe(g), rnd_gl_max_samples(g));
     scene s;
     CHECK(scene_init(&s, g) == 0, "%s: shader and buffers", name);
@@ -668,6 +725,9 @@ int main(int argc, char **argv)
         return compare_png(argv[2], argv[3]);
     unsetenv("SACCADE_EGL_PLATFORM");
     CHECK(rnd_gl_backend() == NULL, "rnd_gl_backend() before any context: NULL");
+    char ren[64];
+    png_renderer(NULL, ren);
+    CHECK(!strcmp(ren, "(none)"), "no GL context yet: no Renderer chunk, got \"%s\"", ren);
     check_choice();
     char list[64];
     snprintf(list, sizeof list, "%s", rnd_gl_backends());
