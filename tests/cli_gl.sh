@@ -2,7 +2,8 @@
 # cli_gl.sh - the GL backends from the command line (render/gl.h): every
 # thesis figure drawn with each backend of this build, and with two the
 # pixels compared (identical: one llvmpipe; tests/unit_gl.c says why); the
-# renderer's goldens (unit_render) checked with each backend; a wrong
+# renderer's goldens (unit_render) checked with each backend; the backend
+# named in study.json ("gl_backend") and in every PNG (tEXt "Renderer"); a wrong
 # SACCADE_GL refused with a message naming it and the accepted values,
 # no figure written.
 S=${SACCADE:-build/saccade}
@@ -22,6 +23,12 @@ for b in $backends; do
     for s in muscle-curves activation saccades glissade; do
         if SACCADE_GL=$b "$S" run "studies/$s.yaml" --out "$tmp/$b" --quiet >/dev/null 2>"$tmp/$b-$s.err"; then ok
         else ko "SACCADE_GL=$b run $s: $(cat "$tmp/$b-$s.err")"; fi
+    done
+    # the backend named in study.json and in each PNG's Renderer tEXt chunk
+    grep -q "\"gl_backend\": \"$b\"" "$tmp/$b/activation/study.json" && ok ||
+        ko "SACCADE_GL=$b: study.json: $(grep gl_backend "$tmp/$b/activation/study.json")"
+    for f in "$tmp/$b"/activation/figures/*.png; do
+        tr -d '\000' <"$f" | grep -aq "Renderer$b" && ok || ko "SACCADE_GL=$b: $f: no Renderer chunk '$b'"
     done
     if [ -x "$B/tests/unit_render" ]; then
         if SACCADE_GL=$b "$B/tests/unit_render" >"$tmp/$b-render.log" 2>&1; then ok

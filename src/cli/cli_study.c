@@ -4,6 +4,7 @@
 #include "out/figures.h"
 #include "run/merge.h"
 #include "out/report.h"
+#include "render/gl.h"
 #include "run/runner.h"
 #include "study/study.h"
 #ifdef SAC_MPI
@@ -59,7 +60,6 @@ static int parse_int(const char *v, long lo, long hi, long *out)
 static int draw_figures(const study *s, const run_results *r, const char *figdir, void *data,
                         char *err, size_t errlen)
 {
-    (void)data;
     if (s->nfigures == 0)
         return 0;
     fig_run *runs = calloc(r->njobs * SIM_NMODELS, sizeof *runs);
@@ -72,9 +72,30 @@ static int draw_figures(const study *s, const run_results *r, const char *figdir
         for (int m = 0; m < SIM_NMODELS; m++)
             if ((s->models & SIM_MASK(m)) && r->jobs[i].done)
                 runs[n++] = (fig_run){&s->jobs[i], m, &r->jobs[i].res[m], r->jobs[i].traj[m]};
-    int rc = fig_render_study(s, runs, n, figdir, err, errlen);
+    /* data: the context figures_context made before the jobs, else none */
+    int rc = data ? fig_render_study_ctx(data, s, runs, n, figdir, err, errlen)
+                  : fig_render_study(s, runs, n, figdir, err, errlen);
     free(runs);
     return rc < 0 ? -1 : 0;
+}
+
+/* The figures' GL context, made before the jobs when the study draws
+ * figures: a backend that cannot start fails the run before anything is
+ * written, and study.json can name the backend (written before the
+ * figures are drawn).  0, or -1 with the message said. */
+static int figures_context(const study *s, run_options *o, rnd_ctx **ctx)
+{
+    char why[512];
+    *ctx = NULL;
+    if (s->nfigures == 0)
+        return 0;
+    if (rnd_ctx_new(ctx, why, sizeof why) < 0) {
+        cli_error("%s: figures: %s", s->name, why);
+        return -1;
+    }
+    o->figures_data = *ctx;
+    o->gl_backend = rnd_gl_backend();
+    return 0;
 }
 
 static const char run_help[] =
@@ -154,6 +175,7 @@ int cli_run(int argc, char **argv)
     int force = 0, status = 2, no_shard = 0, use_mpi = 0;
     study *s = NULL;
     run_results *res = NULL;
+    rnd_ctx *figctx = NULL;
     char err[1024];
     run_options_defaults(&o);
     for (int i = 1; i < argc; i++) {
@@ -259,6 +281,9 @@ int cli_run(int argc, char **argv)
     }
     o.keep_trajectories = fig_needs_trajectories(s);
     o.figures = draw_figures;
+    /* not under --mpi: every rank would make one */
+    if (!use_mpi && figures_context(s, &o, &figctx) != 0)
+        goto out;
 
 #ifdef SAC_MPI
     int rc = use_mpi ? mpi_run_study(s, &o, &res, err, sizeof err)
@@ -305,6 +330,7 @@ int cli_run(int argc, char **argv)
     status = rc == RUN_OK ? 0 : 1;
 out:
     run_results_free(res);
+    rnd_ctx_free(figctx);
     study_free(s);
     return status;
 }
@@ -341,6 +367,7 @@ int cli_merge(int argc, char **argv)
     mrg_set *set = NULL;
     study *s = NULL;
     run_results *res = NULL;
+    rnd_ctx *figctx = NULL;
     char err[1024];
     run_options_defaults(&o);
     o.jobs = 1;
@@ -397,6 +424,8 @@ int cli_merge(int argc, char **argv)
     }
     o.keep_trajectories = 0; /* the figures simulate again what they draw */
     o.figures = draw_figures;
+    if (figures_context(s, &o, &figctx) != 0)
+        goto out;
     o.seed_dirs = set->dirs;
     o.nseed = (int)set->n;
     int rc = run_study(s, &o, &res, err, sizeof err);
@@ -415,6 +444,7 @@ int cli_merge(int argc, char **argv)
     status = rc == RUN_OK ? 0 : 1;
 out:
     run_results_free(res);
+    rnd_ctx_free(figctx);
     study_free(s);
     mrg_set_free(set);
     free(dirs);

@@ -246,6 +246,10 @@ static int write_json(FILE *f, const study *s, const run_results *r, const run_o
     json_str(f, r->started);
     fputs(",\n  \"host\": ", f);
     json_str(f, host);
+    if (o->gl_backend) {
+        fputs(",\n  \"gl_backend\": ", f);
+        json_str(f, o->gl_backend);
+    }
     fprintf(f, ",\n  \"workers\": %d,\n", r->workers);
     if (o->mpi_ranks > 0)
         fprintf(f, "  \"mpi_ranks\": %d,\n", o->mpi_ranks);

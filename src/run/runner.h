@@ -139,6 +139,8 @@ typedef struct run_options {
                               (for the figures); costs n rows x 17 doubles each */
     run_figure_fn figures; /* may be NULL: no figures drawn */
     void *figures_data;
+    const char *gl_backend; /* the GL backend the figures draw with ("osmesa",
+                               "egl"), written into study.json; NULL: not */
     int resume;           /* reuse the verified records of OUT/<name>/.results */
     shard_spec shard;     /* count 0: the whole study; else only that slice */
     const char *const *seed_dirs; /* merge: take every result from these */
