@@ -194,7 +194,7 @@ memcheck: $(SACCADE)
 study-%: $(SACCADE) studies/%.yaml
 	$(SACCADE) run studies/$*.yaml $(if $(JOBS),-j $(JOBS))
 
-THESIS_STUDIES := muscle-curves activation saccades glissade
+THESIS_STUDIES := eye3d muscle-curves activation saccades glissade
 study-thesis: $(SACCADE)
 	@for s in $(THESIS_STUDIES); do $(SACCADE) run studies/$$s.yaml $(if $(JOBS),-j $(JOBS)) || exit 1; done
 
@@ -224,9 +224,10 @@ fuzz: build/fuzz/fuzz_study
 
 # Regenerate the renderer's golden images on purpose (after a deliberate
 # change of the look); unit_render compares against them with a tolerance.
-golden: $(BUILD)/tests/unit_render
+golden: $(BUILD)/tests/unit_render $(BUILD)/tests/unit_eye3d
 	@mkdir -p tests/golden
 	GOLDEN_UPDATE=1 $(BUILD)/tests/unit_render
+	GOLDEN_UPDATE=1 $(BUILD)/tests/unit_eye3d
 
 clean:
 	rm -rf build

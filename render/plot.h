@@ -143,6 +143,12 @@ const char *rnd_ctx_errmsg(const rnd_ctx *ctx);
 /* GL version and renderer of the context (for logs). */
 const char *rnd_ctx_describe(const rnd_ctx *ctx);
 
+/* The GL context inside ctx (borrowed: it lives as long as ctx), for
+ * renderers that draw with GL themselves in the same context (eye3d.h,
+ * schematic.h); NULL for a NULL ctx. */
+struct rnd_gl;
+struct rnd_gl *rnd_ctx_gl(rnd_ctx *ctx);
+
 /* ---- figures ---------------------------------------------------------------- */
 
 typedef struct rnd_fig rnd_fig;

@@ -267,6 +267,8 @@ const char *rnd_ctx_errmsg(const rnd_ctx *c) { return c ? c->errmsg : ""; }
 
 const char *rnd_ctx_describe(const rnd_ctx *c) { return c && c->gl ? rnd_gl_describe(c->gl) : ""; }
 
+rnd_gl *rnd_ctx_gl(rnd_ctx *c) { return c ? c->gl : NULL; }
+
 
 /* ---- drawing ------------------------------------------------------------------ */
 

@@ -1,6 +1,8 @@
 #!/bin/sh
 # cli_gl.sh - the GL backends from the command line (render/gl.h): every
-# thesis figure drawn with each backend of this build, and with two the
+# thesis figure, and the eye figures (eye3d, plant-schematic,
+# eye3d-animation with its PNG frames), drawn with each backend of this
+# build, and with two the
 # pixels compared (identical: one llvmpipe; tests/unit_gl.c says why); the
 # renderer's goldens (unit_render) checked with each backend; the backend
 # named in study.json ("gl_backend") and in every PNG (tEXt "Renderer"); a wrong
@@ -17,9 +19,24 @@ if [ ! -x "$UG" ] || [ ! -x "$S" ]; then
     ko "cli_gl: needs $S and $UG (make test builds them)"
     echo "cli_gl: $pass passed, $fail failed"; exit 1
 fi
+# the eye figures (issue 15), small: figure 2.1, the runs at 10 ms,
+# figure 2.2, and an animation with its strip of PNG frames
+cat >"$tmp/eye.yaml" <<'EOF'
+name: eyegl
+title: eye figures per backend
+time: {end: 0.05}
+outputs:
+  figures:
+    - {kind: eye3d, name: e21, width: 480, height: 360}
+    - {kind: eye3d, name: et, time: 0.01, width: 640, height: 400, color: force}
+    - {kind: plant-schematic, name: e22, values: true, width: 800, height: 360}
+    - {kind: eye3d-animation, name: anim, width: 640, height: 400, frames: 3, duration: 0.03, strip: true}
+EOF
 backends=$("$UG" --backends)
 [ -n "$backends" ] && ok || ko "no backend listed"
 for b in $backends; do
+    if SACCADE_GL=$b "$S" run "$tmp/eye.yaml" --out "$tmp/$b" --quiet >/dev/null 2>"$tmp/$b-eye.err"; then ok
+    else ko "SACCADE_GL=$b run eye figures: $(cat "$tmp/$b-eye.err")"; fi
     for s in muscle-curves activation saccades glissade; do
         if SACCADE_GL=$b "$S" run "studies/$s.yaml" --out "$tmp/$b" --quiet >/dev/null 2>"$tmp/$b-$s.err"; then ok
         else ko "SACCADE_GL=$b run $s: $(cat "$tmp/$b-$s.err")"; fi
@@ -38,14 +55,18 @@ done
 set -- $backends
 if [ $# = 2 ]; then
     n=0
-    for f in "$tmp/$1"/*/figures/*.png; do
+    for f in "$tmp/$1"/*/figures/*.png "$tmp/$1"/eyegl/figures/anim-frames/*.png; do
         g="$tmp/$2/${f#"$tmp/$1/"}"
         n=$((n + 1))
         if "$UG" --compare "$f" "$g" >"$tmp/cmp.log" 2>&1; then ok; else ko "$1 vs $2: $(cat "$tmp/cmp.log")"; fi
     done
-    m=$(ls "$tmp/$2"/*/figures/*.png | wc -l)
-    # the four thesis studies write 16 PNGs (fig-3-1 .. fig-6-4 and more)
-    [ "$n" -ge 16 ] && [ "$n" = "$m" ] && ok || ko "$n figures of $1 compared, $2 has $m"
+    m=$(ls "$tmp/$2"/*/figures/*.png "$tmp/$2"/eyegl/figures/anim-frames/*.png | wc -l)
+    # the four thesis studies write 16 PNGs (fig-3-1 .. fig-6-4 and more),
+    # the eye study 3 and 3 frames
+    [ "$n" -ge 22 ] && [ "$n" = "$m" ] && ok || ko "$n figures of $1 compared, $2 has $m"
+    # the animations themselves: lossless, so the same bytes
+    cmp -s "$tmp/$1/eyegl/figures/anim.webp" "$tmp/$2/eyegl/figures/anim.webp" && ok ||
+        ko "anim.webp differs between $1 and $2"
 fi
 # a wrong backend name: exit 2, the variable and the accepted values named
 for bad in bogus OSMESA; do

@@ -9,6 +9,8 @@
 #include "out/figures.h"
 #include "out/fig_impl.h"
 
+#include <webp/demux.h>
+
 /* The LeakSanitizer suppression of OSMesa's own state is in gl_osmesa.c. */
 
 static const char good[] =
@@ -40,13 +42,25 @@ static const char good[] =
     "    - {kind: curves, name: c2, which: force-velocity}\n"
     "    - {kind: curves, name: c4, which: tendon}\n"
     "    - {kind: curves, name: c5, which: passive}\n"
-    "    - {kind: glissade, name: gl, select: {input.amplitude: 10}, model: complete}\n";
+    "    - {kind: glissade, name: gl, select: {input.amplitude: 10}, model: complete}\n"
+    /* the eye figures (fig_eye.c): 2.1, 2.2, the runs at 0 and 20 ms, and
+     * the animation whose first and last frames those are */
+    "    - {kind: eye3d, name: e21, theta: 12, width: 320, height: 240, samples: 0}\n"
+    "    - {kind: plant-schematic, name: e22, values: true, width: 800, height: 360}\n"
+    "    - {kind: eye3d, name: eyet0, time: 0, select: {input.amplitude: 10, input.width_error: 0,"
+    " input.height_error: 0}, width: 640, height: 320, t_max: 0.06, color: force}\n"
+    "    - {kind: eye3d, name: eyet2, time: 0.02, select: {input.amplitude: 10, input.width_error: 0,"
+    " input.height_error: 0}, width: 640, height: 320, t_max: 0.06, color: force}\n"
+    "    - {kind: eye3d-animation, name: anim, select: {input.amplitude: 10, input.width_error: 0,"
+    " input.height_error: 0}, width: 640, height: 320, t_max: 0.06, color: force, frames: 3,"
+    " duration: 0.03, strip: true}\n";
 
 static const struct { const char *name; int w, h; } expect[] = {
     {"traj", 1200, 900}, {"vel", 1200, 900}, {"phase", 1200, 900}, {"force", 1800, 750},
     {"act", 1200, 900}, {"ov", 640, 480}, {"four", 1600, 1200}, {"met", 1100, 1200},
     {"sens", 1800, 650}, {"c1", 1200, 900}, {"c2", 1200, 900}, {"c4", 1200, 900},
-    {"c5", 1200, 900}, {"gl", 1800, 800}};
+    {"c5", 1200, 900}, {"gl", 1800, 800},
+    {"e21", 320, 240}, {"e22", 800, 360}, {"eyet0", 640, 320}, {"eyet2", 640, 320}};
 
 static int text_study;
 static void on_text(void *user, const char *key, const char *value)
@@ -54,6 +68,108 @@ static void on_text(void *user, const char *key, const char *value)
     (void)user;
     if (!strcmp(key, "Study") && !strcmp(value, "figs"))
         text_study = 1;
+}
+
+/* ---- the eye animation (fig_eye.c) ------------------------------------------ */
+
+/* anim.webp of test_render's study: 3 frames of 640 x 320, each shown
+ * 10 x 30 ms / 3 = 100 ms (real time / 10), the first (t = 0) and the last
+ * (t = 20 ms) equal to the eye3d PNGs at those times, pixel for pixel
+ * (lossless WebP, one drawing function); the strip's PNGs equal the frames. */
+static void check_eye_animation(const char *dir)
+{
+    char path[512];
+    FILE *f;
+    snprintf(path, sizeof path, "%s/anim.webp", dir);
+    CHECK((f = fopen(path, "rb")) != NULL, "%s exists", path);
+    if (!f)
+        return;
+    static unsigned char buf[8 << 20];
+    size_t len = fread(buf, 1, sizeof buf, f);
+    fclose(f);
+    WebPAnimDecoderOptions o;
+    WebPAnimDecoderOptionsInit(&o);
+    o.color_mode = MODE_RGBA;
+    WebPData data = {buf, len};
+    WebPAnimDecoder *dec = WebPAnimDecoderNew(&data, &o);
+    WebPAnimInfo info;
+    CHECK(dec && WebPAnimDecoderGetInfo(dec, &info), "%s decodes", path);
+    if (!dec)
+        return;
+    CHECK(info.frame_count == 3 && info.canvas_width == 640 && info.canvas_height == 320,
+          "anim: %u frames %ux%u, want 3 of 640x320", info.frame_count, info.canvas_width, info.canvas_height);
+    int k = 0, ts_prev = 0;
+    uint8_t *px;
+    int ts;
+    while (WebPAnimDecoderHasMoreFrames(dec) && WebPAnimDecoderGetNext(dec, &px, &ts)) {
+        CHECK(ts - ts_prev == 100, "anim: frame %d shown %d ms, want 100", k, ts - ts_prev);
+        ts_prev = ts;
+        /* the strip's PNG of this frame, and the eye3d PNG at its time */
+        const char *same[2] = {NULL, NULL};
+        char strip[512], eye[512];
+        snprintf(strip, sizeof strip, "%s/anim-frames/%03d.png", dir, k);
+        same[0] = strip;
+        if (k == 0 || k == 2) {
+            snprintf(eye, sizeof eye, "%s/%s.png", dir, k == 0 ? "eyet0" : "eyet2");
+            same[1] = eye;
+        }
+        for (int q = 0; q < 2 && same[q]; q++) {
+            rnd_canvas c = {0};
+            long nd = -1;
+            if (rnd_png_read_file(same[q], &c, NULL, NULL) == 0 && c.w == 640 && c.h == 320) {
+                nd = 0;
+                for (int y = 0; y < c.h; y++)
+                    for (int x = 0; x < c.w; x++)
+                        nd += memcmp(rnd_canvas_at(&c, x, y), px + 4 * ((size_t)y * 640 + (size_t)x), 3) != 0;
+            }
+            CHECK(nd == 0, "anim frame %d vs %s: %ld pixels differ (-1: unreadable or not 640x320)", k, same[q], nd);
+            rnd_canvas_release(&c);
+        }
+        unlink(strip);
+        k++;
+    }
+    CHECK(k == 3, "anim: %d frames decoded", k);
+    WebPAnimDecoderDelete(dec);
+    unlink(path);
+    snprintf(path, sizeof path, "%s/anim-frames", dir);
+    CHECK(rmdir(path) == 0, "the strip holds the 3 frames and nothing else");
+}
+
+/* Bad eye figures at draw time: over the GL limit (8 samples where llvmpipe
+ * has 4) the error names the option at its place, and nothing is written. */
+static void check_eye_gl_limit(void)
+{
+    static const char text[] = "name: lim\ntitle: lim\n"
+                               "outputs:\n  figures:\n"
+                               "    - {kind: eye3d, name: big, samples: 8}\n"
+                               "    - {kind: eye3d-animation, name: anim, samples: 8, frames: 2, strip: true}\n";
+    char err[1024], dir[] = "/tmp/unit_figures.XXXXXX", path[256];
+    study *s = NULL;
+    if (study_load_string("lim.yaml", text, sizeof text - 1, 0, &s, err, sizeof err) != 0 ||
+        fig_validate(s, err, sizeof err) != 0 || !mkdtemp(dir)) {
+        CHECK(0, "lim.yaml: %s", err);
+        study_free(s);
+        return;
+    }
+    sim_result res[2];
+    trj_traj *tr[2] = {trj_new(256), trj_new(256)};
+    fig_run runs[2];
+    for (int m = 0; m < 2; m++) {
+        sim_run(&s->jobs[0].cfg, m, &res[m], tr[m]);
+        runs[m] = (fig_run){&s->jobs[0], m, &res[m], tr[m]};
+    }
+    int rc = fig_render_study(s, runs, 2, dir, err, sizeof err);
+    CHECK(rc == FIG_EOPTION && strstr(err, "lim.yaml:5:") && strstr(err, "samples") && strstr(err, "GL limit"),
+          "samples 8: rc %d: %s", rc, err);
+    const char *names[] = {"big.png", "anim.webp", "anim-frames/000.png", "anim-frames"};
+    for (int i = 0; i < 4; i++) {
+        snprintf(path, sizeof path, "%s/%s", dir, names[i]);
+        CHECK(access(path, F_OK) != 0, "over the GL limit: %s not written", names[i]);
+    }
+    rmdir(dir);
+    trj_free(tr[0]);
+    trj_free(tr[1]);
+    study_free(s);
 }
 
 static void test_render(void)
@@ -81,6 +197,7 @@ static void test_render(void)
     CHECK(mkdtemp(dir) != NULL, "mkdtemp");
     rc = fig_render_study(s, runs, n, dir, err, sizeof err);
     CHECK(rc == 0, "render: %d %s", rc, err);
+    check_eye_animation(dir);
     for (size_t i = 0; i < sizeof expect / sizeof expect[0]; i++) {
         char path[256];
         rnd_canvas c = {0};
@@ -151,6 +268,26 @@ static void test_validate(void)
     bad("{kind: curves, name: a, which: stiffness}", "bad.yaml:8:38:", "not one of");
     bad("{kind: overlay, name: a, y: speed}", "bad.yaml:8:35:", "not a trajectory column");
     bad("{kind: trajectory, name: a, width: 5}", "bad.yaml:8:42:", "out of range");
+    /* the eye figures */
+    bad("{kind: eye3d, name: a, theta: 60}", "bad.yaml:8:37:", "60 is out of range [-50, 50]");
+    bad("{kind: eye3d, name: a, theta: -50.5}", "bad.yaml:8:37:", "out of range [-50, 50]");
+    bad("{kind: eye3d, name: a, thetta: 5}", "bad.yaml:8:38:", "unknown option 'thetta' for kind 'eye3d'");
+    bad("{kind: eye3d, name: a, theta: 5, time: 0.01}", "bad.yaml:8:37:", "'theta' and 'time'");
+    bad("{kind: eye3d, name: a, color: force}", "bad.yaml:8:37:", "needs a run");
+    bad("{kind: eye3d, name: a, time: 5}", "bad.yaml:8:36:", "after the end of the runs");
+    bad("{kind: eye3d, name: a, time: 0.01, samples: 3}", "bad.yaml:8:51:", "0, 2, 4 or 8");
+    bad("{kind: eye3d, name: a, time: 0.01, run: '9'}", "bad.yaml:8:47:", "not a job id");
+    bad("{kind: eye3d-animation, name: a, frames: 0}", "bad.yaml:8:48:", "not an integer in [1, 2000]");
+    bad("{kind: eye3d-animation, name: a, frames: 2001}", "bad.yaml:8:48:", "not an integer in [1, 2000]");
+    bad("{kind: eye3d-animation, name: a, frames: 2.5}", "bad.yaml:8:48:", "not an integer");
+    bad("{kind: eye3d-animation, name: a, fps: 10, slowdown: 2}", "bad.yaml:8:", "'fps' and 'slowdown'");
+    bad("{kind: eye3d-animation, name: a, duration: 1}", "bad.yaml:8:50:", "after the end of the runs");
+    bad("{kind: eye3d-animation, name: a, model: [complete, reduced], select: {input.amplitude: [5, 10]},"
+        " width: 9000}", "bad.yaml:8:", "out of range");
+    bad("{kind: eye3d-animation, name: a, strip: yes}", "bad.yaml:8:47:", "not one of true, false");
+    bad("{kind: plant-schematic, name: a, values: 1}", "bad.yaml:8:48:", "not one of true, false");
+    bad("{kind: plant-schematic, name: a, theta: 1}", "bad.yaml:8:", "unknown option 'theta'");
+    check_eye_gl_limit();
 }
 
 /* The figure metric names come from the metric table (sim.h): every column

@@ -35,7 +35,24 @@ typedef struct fig_spec {
     int xaxis;         /* metric, sensitivity: swept index */
     int reference;     /* metric: main-sequence */
     const char *which; /* curves */
+    /* eye3d, plant-schematic, eye3d-animation (fig_eye.c) */
+    struct fig_eye_spec {
+        double theta;        /* deg (eye3d without time) */
+        double time;         /* s: eye3d at this moment of the runs; NaN: theta */
+        double az, el;       /* camera, deg */
+        int color;           /* FIG_EYE_COLOR_* */
+        int samples;         /* multisampling 0, 2, 4, 8 */
+        int inset;           /* position and velocity traces under the eyes */
+        int values;          /* plant-schematic: Table 4.1 values beside the elements */
+        int strip;           /* eye3d-animation: also <name>-frames/NNN.png */
+        int job;             /* run: the job's index; -1: select and model */
+        int frames;          /* eye3d-animation: 1..2000 */
+        double start, duration; /* s: frame i at start + i duration / frames */
+        int frame_ms;        /* how long each frame is shown */
+    } eye;
 } fig_spec;
+
+enum { FIG_EYE_COLOR_NONE = 0, FIG_EYE_COLOR_ACTIVATION = 1, FIG_EYE_COLOR_FORCE = 2 };
 
 /* One fig_render_study call. */
 typedef struct rctx {
@@ -49,6 +66,7 @@ typedef struct rctx {
     char *err;
     size_t errlen;
     rnd_canvas canvas; /* every figure is rendered here, then encoded */
+    struct fig_eye_state *eye; /* fig_eye.c's renderers, made on first use */
 } rctx;
 
 struct fig_kind {
@@ -80,7 +98,11 @@ struct fig_kind {
     X("metric", fig_opts_metric, 0, fig_check_metric, fig_draw_metric)                  \
     X("sensitivity", fig_opts_sens, 0, fig_check_sens, fig_draw_sens)                   \
     X("curves", fig_opts_curves, 0, fig_check_curves, fig_draw_curves)                  \
-    X("glissade", fig_opts_runs, 1, fig_check_glissade, fig_draw_glissade)
+    X("glissade", fig_opts_runs, 1, fig_check_glissade, fig_draw_glissade)              \
+    /* figures 2.1, 2.2 and the saccade in 3-D (fig_eye.c) */                           \
+    X("eye3d", fig_opts_eye3d, 1, fig_check_eye3d, fig_draw_eye3d)                      \
+    X("plant-schematic", fig_opts_schematic, 0, fig_check_schematic, fig_draw_schematic) \
+    X("eye3d-animation", fig_opts_eye3d_anim, 1, fig_check_eye3d_anim, fig_draw_eye3d_anim)
 
 #define FIG_KIND_PROTO(name, options, traj, check, draw)                               \
     extern const char *const options[];                                                 \
@@ -91,6 +113,12 @@ FIG_KINDS(FIG_KIND_PROTO)
 
 extern const struct fig_kind fig_kinds[];
 extern const size_t fig_nkinds;
+
+/* ---- the eye figures (fig_eye.c) ------------------------------------------------ */
+
+/* Free what fig_eye.c made in r (its renderers and canvases); accepts an r
+ * that drew none. */
+void fig_eye_release(rctx *r);
 
 /* ---- checking (fig_options.c) ------------------------------------------------ */
 

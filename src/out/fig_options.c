@@ -466,3 +466,164 @@ int fig_parse_spec(const study *s, const study_figure *f, fig_spec *sp, char *er
         return rc;
     return sp->kind->check(&v, sp);
 }
+
+/* ---- eye3d, plant-schematic, eye3d-animation (issue 15; drawn in fig_eye.c) ---- */
+
+#define EYE_OPTS "select", "model", "width", "height", "t_max", "azimuth", "elevation", "color", \
+                 "samples", "inset", "run"
+const char *const fig_opts_eye3d[] = {EYE_OPTS, "theta", "time", NULL};
+const char *const fig_opts_eye3d_anim[] = {EYE_OPTS, "frames", "start", "duration", "fps", "slowdown",
+                                           "strip", NULL};
+const char *const fig_opts_schematic[] = {"width", "height", "values", NULL};
+
+/* A true/false option; absent: keep *out. */
+static int opt_bool(const vctx *v, const char *key, int *out)
+{
+    static const char *const tf[] = {"true", "false", NULL};
+    const char *w;
+    int rc = opt_word(v, key, tf, &w);
+    if (rc == 0 && w)
+        *out = !strcmp(w, "true");
+    return rc;
+}
+
+/* An integer option in [lo, hi]; absent: keep *out. */
+static int opt_int(const vctx *v, const char *key, int lo, int hi, int *out)
+{
+    double x = *out;
+    int rc = opt_number(v, key, -1e300, 1e300, &x);
+    if (rc < 0)
+        return rc;
+    if (x != floor(x) || x < lo || x > hi)
+        return opt_fail(v, study_figure_opt(v->f, key), "%g is not an integer in [%d, %d]", x, lo, hi);
+    *out = (int)x;
+    return 0;
+}
+
+/* The options eye3d and eye3d-animation share: camera, colouring,
+ * multisampling, inset, and which runs (run: a job id, or select and
+ * model).  runs: whether the figure draws runs (time or animation). */
+static int check_eye_common(const vctx *v, fig_spec *sp, int runs)
+{
+    static const char *const colors[] = {"activation", "force", "none", NULL};
+    const study *s = v->s;
+    const char *c = NULL;
+    int rc;
+    sp->eye.az = -50;
+    sp->eye.el = 28;
+    sp->eye.samples = 4;
+    sp->eye.inset = runs;
+    sp->eye.color = runs ? FIG_EYE_COLOR_ACTIVATION : FIG_EYE_COLOR_NONE;
+    sp->eye.job = -1;
+    if ((rc = opt_number(v, "azimuth", -360, 360, &sp->eye.az)) < 0 ||
+        (rc = opt_number(v, "elevation", -90, 90, &sp->eye.el)) < 0 ||
+        (rc = opt_word(v, "color", colors, &c)) < 0 || (rc = opt_bool(v, "inset", &sp->eye.inset)) < 0)
+        return rc;
+    const study_opt *so = study_figure_opt(v->f, "samples");
+    if ((rc = opt_int(v, "samples", 0, 8, &sp->eye.samples)) < 0)
+        return rc;
+    if (sp->eye.samples != 0 && sp->eye.samples != 2 && sp->eye.samples != 4 && sp->eye.samples != 8)
+        return opt_fail(v, so, "%d: multisampling takes 0, 2, 4 or 8 samples", sp->eye.samples);
+    if (c)
+        sp->eye.color = !strcmp(c, "activation") ? FIG_EYE_COLOR_ACTIVATION
+                        : !strcmp(c, "force")    ? FIG_EYE_COLOR_FORCE
+                                                 : FIG_EYE_COLOR_NONE;
+    const char *need[] = {"color", "inset", "run", "select", "model", "t_max"};
+    for (size_t i = 0; !runs && i < sizeof need / sizeof need[0]; i++) {
+        const study_opt *o = study_figure_opt(v->f, need[i]);
+        if (o && !(i == 0 && sp->eye.color == FIG_EYE_COLOR_NONE) && !(i == 1 && !sp->eye.inset))
+            return opt_fail(v, o, "'%s' needs a run: give 'time: T' (s) to draw the runs at T", need[i]);
+    }
+    if (!runs)
+        return 0;
+    if ((rc = check_select_models(v, sp)) < 0)
+        return rc;
+    const study_opt *ro = study_figure_opt(v->f, "run");
+    if (ro) {
+        if (sp->select)
+            return opt_fail(v, ro, "'run' and 'select' both choose the runs: give one");
+        for (size_t j = 0; j < s->njobs && sp->eye.job < 0; j++)
+            if (ro->type == STUDY_OPT_SCALAR && !strcmp(ro->text, s->jobs[j].id))
+                sp->eye.job = (int)j;
+        if (sp->eye.job < 0)
+            return opt_fail(v, ro, "'%s' is not a job id of the study (%s .. %s)",
+                            ro->type == STUDY_OPT_SCALAR ? ro->text : "?", s->jobs[0].id,
+                            s->jobs[s->njobs - 1].id);
+    }
+    size_t njobs = 1;
+    if (sp->eye.job < 0 && (rc = check_selection(v, sp, &njobs)) < 0)
+        return rc;
+    size_t n = njobs * (size_t)fig_model_count(sp->models);
+    if (n > 4)
+        return opt_fail(v, sp->select ? sp->select : NULL,
+                        "draws the eyes of at most 4 runs side by side: select, run and model leave %zu "
+                        "(%zu job(s) x %d model(s))",
+                        n, njobs, fig_model_count(sp->models));
+    return 0;
+}
+
+/* The shortest run end (time.end) of the jobs the figure draws. */
+static double eye_t_end(const vctx *v, const fig_spec *sp)
+{
+    double t = INFINITY;
+    for (size_t j = 0; j < v->s->njobs; j++)
+        if (sp->eye.job >= 0 ? (int)j == sp->eye.job : fig_job_selected(v->s, sp->select, &v->s->jobs[j]))
+            t = fmin(t, v->s->jobs[j].cfg.t_end);
+    return t;
+}
+
+int fig_check_eye3d(const vctx *v, fig_spec *sp)
+{
+    const study_opt *to = study_figure_opt(v->f, "time"), *tho = study_figure_opt(v->f, "theta");
+    int rc;
+    sp->eye.theta = 0;
+    sp->eye.time = FIG_NAN;
+    if (to && tho)
+        return opt_fail(v, tho, "'theta' and 'time' both set the eye position: give one");
+    if ((rc = opt_number(v, "theta", -50, 50, &sp->eye.theta)) < 0 ||
+        (rc = opt_number(v, "time", 0, 1e6, &sp->eye.time)) < 0 || (rc = check_eye_common(v, sp, to != NULL)) < 0)
+        return rc;
+    if (to) {
+        double te = eye_t_end(v, sp);
+        if (sp->eye.time > te)
+            return opt_fail(v, to, "%g s is after the end of the runs (time.end %g s)", sp->eye.time, te);
+    }
+    return 0;
+}
+
+int fig_check_eye3d_anim(const vctx *v, fig_spec *sp)
+{
+    int rc;
+    double fps = FIG_NAN, slow = 10;
+    sp->eye.frames = 25;
+    sp->eye.start = 0;
+    sp->eye.duration = 0.1;
+    sp->eye.time = FIG_NAN;
+    if ((rc = check_eye_common(v, sp, 1)) < 0 || (rc = opt_int(v, "frames", 1, 2000, &sp->eye.frames)) < 0 ||
+        (rc = opt_number(v, "start", 0, 1e6, &sp->eye.start)) < 0 ||
+        (rc = opt_number(v, "duration", 1e-6, 1e6, &sp->eye.duration)) < 0 ||
+        (rc = opt_number(v, "fps", 0.01, 1000, &fps)) < 0 || (rc = opt_number(v, "slowdown", 0.01, 1e4, &slow)) < 0 ||
+        (rc = opt_bool(v, "strip", &sp->eye.strip)) < 0)
+        return rc;
+    const study_opt *fo = study_figure_opt(v->f, "fps"), *so = study_figure_opt(v->f, "slowdown");
+    if (fo && so)
+        return opt_fail(v, so, "'fps' and 'slowdown' both set the frame rate: give one");
+    /* default: played at real time / slowdown, each frame for the time it covers */
+    double ms = fo ? 1000.0 / fps : slow * 1000.0 * sp->eye.duration / sp->eye.frames;
+    if (!(ms >= 0.5 && ms < 65535.5))
+        return opt_fail(v, fo ? fo : so ? so : study_figure_opt(v->f, "frames"),
+                        "each frame would be shown %.3g ms: WebP takes 1 to 65535 ms", ms);
+    sp->eye.frame_ms = (int)lround(ms);
+    double te = eye_t_end(v, sp);
+    if (sp->eye.start + sp->eye.duration > te * (1 + 1e-12))
+        return opt_fail(v, study_figure_opt(v->f, study_figure_opt(v->f, "duration") ? "duration" : "start"),
+                        "start + duration = %g s is after the end of the runs (time.end %g s)",
+                        sp->eye.start + sp->eye.duration, te);
+    return 0;
+}
+
+int fig_check_schematic(const vctx *v, fig_spec *sp)
+{
+    sp->eye.values = 0;
+    return opt_bool(v, "values", &sp->eye.values);
+}

@@ -46,7 +46,7 @@ int fig_render_study_ctx(rnd_ctx *ctx, const study *s, const fig_run *runs, size
         errlen = sizeof dummy;
     }
     err[0] = 0;
-    rctx r = {ctx, s, runs, nruns, NULL, NULL, figdir, err, errlen, {0}};
+    rctx r = {ctx, s, runs, nruns, NULL, NULL, figdir, err, errlen, {0}, NULL};
     int first = 0;
     r.traj = calloc(nruns + 1, sizeof *r.traj);
     r.own = calloc(nruns + 1, sizeof *r.own);
@@ -84,6 +84,7 @@ done:
         trj_free(r.own[i]);
     free(r.own);
     free(r.traj);
+    fig_eye_release(&r);
     rnd_canvas_release(&r.canvas);
     return first;
 }

@@ -1179,6 +1179,21 @@ static void page_figures(FILE *f, const char *dir)
     size_t npng = 0, ncsv = 0;
     snprintf(figdir, sizeof figdir, "%s/figures", dir);
     char **png = list_dir(figdir, ".png", &npng), **csvs = list_dir(figdir, ".csv", &ncsv);
+    /* animated WebPs (eye3d-animation) among them, in name order: an <img>
+     * plays them (Chromium, Firefox) */
+    size_t nwebp = 0;
+    char **webp = list_dir(figdir, ".webp", &nwebp), **all = NULL;
+    if (nwebp && (all = realloc(png, (npng + nwebp) * sizeof *all))) {
+        memcpy(all + npng, webp, nwebp * sizeof *webp);
+        npng += nwebp;
+        nwebp = 0;
+        qsort(all, npng, sizeof *all, ut_cmp_str);
+        png = all;
+    }
+    if (nwebp)
+        free_list(webp, nwebp); /* not merged (out of memory): left out */
+    else
+        free(webp); /* its names moved into png */
     fputs("<h2>Figures</h2>\n", f);
     if (!npng)
         fputs("<p class=\"muted\">No figures.</p>\n", f);
