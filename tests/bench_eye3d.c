@@ -27,6 +27,18 @@
 
 #define FRAMES 15
 
+static double load_avg(void)
+{
+    double l = NAN;
+    FILE *f = fopen("/proc/loadavg", "r");
+    if (f) {
+        if (fscanf(f, "%lf", &l) != 1)
+            l = NAN;
+        fclose(f);
+    }
+    return l;
+}
+
 static double now_ms(void)
 {
     struct timespec t;
@@ -152,8 +164,115 @@ static double animation(rnd_eye3d *e, int w, int h, int lossless, size_t *bytes,
     return t1 - t0;
 }
 
+/* ---- the speed levers (issue 15 item 6), side by side ---------------------------- */
+
+/* fig 2.1 at w x h with samples, PNG at zlib level: median ms of FRAMES. */
+static double lever_frame(rnd_eye3d *e, int w, int h, int samples, int level)
+{
+    rnd_canvas c = {0};
+    rnd_eye3d_in in;
+    rnd_png_opts po = {level, 0, -1};
+    double tt[FRAMES];
+    rnd_eye3d_defaults(&in);
+    in.w = w;
+    in.h = h;
+    in.samples = samples;
+    for (int i = -2; i < FRAMES; i++) {
+        in.theta = 0.5 * i;
+        double t0 = now_ms();
+        sink s = {0, NULL, 0};
+        if (rnd_eye3d_render(e, &in, &c) || rnd_png_write(&c, NULL, &po, sink_write, &s))
+            return NAN;
+        if (i >= 0)
+            tt[i] = now_ms() - t0;
+    }
+    rnd_canvas_release(&c);
+    qsort(tt, FRAMES, sizeof *tt, cmp_d);
+    return tt[FRAMES / 2];
+}
+
+/* 25 frames at w x h with samples into a lossless WebP of effort q: ms. */
+static double lever_anim(rnd_eye3d *e, int w, int h, int samples, double q, size_t *bytes)
+{
+    rnd_webp_opts o;
+    rnd_webp_defaults(&o);
+    o.quality = q;
+    rnd_webp *a = NULL;
+    rnd_canvas c = {0};
+    sink s = {0, NULL, 0};
+    char why[256];
+    double t0 = now_ms();
+    if (rnd_webp_new(w, h, &o, &a, why, sizeof why))
+        return NAN;
+    for (int i = 0; i < 25; i++) {
+        double t = 4.0 * i;
+        rnd_eye3d_in in;
+        rnd_eye3d_defaults(&in);
+        in.w = w;
+        in.h = h;
+        in.samples = samples;
+        in.theta = 10.0 / (1.0 + exp(-(t - 25.0) / 5.0));
+        in.coloring = RND_EYE3D_COLOR_SCALAR;
+        in.value1 = t < 22 ? 1.0 : 0.3;
+        in.value2 = t < 22 ? 0.0 : 0.1;
+        if (rnd_eye3d_render(e, &in, &c) || rnd_webp_add(a, &c, 40))
+            break;
+    }
+    rnd_webp_finish(a, sink_write, &s);
+    double ms = now_ms() - t0;
+    *bytes = s.n;
+    free(s.p);
+    rnd_webp_free(a);
+    rnd_canvas_release(&c);
+    return ms;
+}
+
+/* The table, in a process of its own: LP_NUM_THREADS is read when the
+ * first context is made, so each thread count needs a fresh process. */
+static void levers(const char *threads)
+{
+    fflush(NULL);
+    pid_t pid = fork();
+    if (pid != 0) {
+        int st;
+        if (pid > 0)
+            waitpid(pid, &st, 0);
+        return;
+    }
+    setenv("LP_NUM_THREADS", threads, 1);
+    char why[256];
+    rnd_gl *gl = NULL;
+    rnd_eye3d *e = NULL;
+    if (rnd_gl_new(64, 64, &gl, why, sizeof why) || rnd_eye3d_new(gl, &e, why, sizeof why)) {
+        printf("bench_eye3d: levers: %s\n", why);
+        _exit(1);
+    }
+    static const struct { int w, h, samples, level; } fr[] = {
+        {1280, 960, 4, 3}, {1280, 960, 0, 3}, {1280, 960, 4, 1}, {1280, 960, 0, 1}, {800, 600, 4, 3}, {800, 600, 0, 3}};
+    for (size_t i = 0; i < sizeof fr / sizeof fr[0]; i++)
+        printf("bench_eye3d: lever LP_NUM_THREADS=%s fig 2.1 %4dx%-4d samples %d PNG level %d: %7.1f ms (budget 25)\n",
+               threads, fr[i].w, fr[i].h, fr[i].samples, fr[i].level,
+               lever_frame(e, fr[i].w, fr[i].h, fr[i].samples, fr[i].level));
+    static const struct { int w, h, samples; double q; } an[] = {
+        {800, 600, 4, 25}, {800, 600, 0, 25}, {800, 600, 0, 0}, {640, 480, 0, 0}};
+    for (size_t i = 0; i < sizeof an / sizeof an[0]; i++) {
+        size_t bytes = 0;
+        double ms = lever_anim(e, an[i].w, an[i].h, an[i].samples, an[i].q, &bytes);
+        printf("bench_eye3d: lever LP_NUM_THREADS=%s animation 25 x %dx%d samples %d WebP lossless effort %2.0f: "
+               "%6.0f ms (budget 1500) %8zu bytes\n",
+               threads, an[i].w, an[i].h, an[i].samples, an[i].q, ms, bytes);
+    }
+    rnd_eye3d_free(e);
+    rnd_gl_free(gl);
+    fflush(NULL);
+    _exit(0);
+}
+
 int main(void)
 {
+    printf("bench_eye3d: load average %.2f (2 cores shared)\n", load_avg());
+    levers("1");
+    levers("2");
     const char *backends = rnd_gl_backends();
     if (strstr(backends, "osmesa"))
         cold("osmesa");

@@ -743,9 +743,9 @@ static int cmp_render(rnd_eye3d *e, rnd_schem *s, int i, rnd_canvas *c)
 }
 
 /* Render the figures with the other backend, in a child process (one
- * backend a process, as the engine runs; two backends' contexts in one
- * process do not yet keep their targets apart: see the report of this
- * branch), and compare them with this process's. */
+ * backend a process, as the engine runs; two contexts in one process are
+ * checked in unit_gl.c, check_both_sizes), and compare them with this
+ * process's. */
 static void check_backends(void)
 {
     if (!strchr(rnd_gl_backends(), ' ')) {

@@ -48,6 +48,14 @@
  *                and of those with a pulse-height error; writes
  *                <figdir>/<name>.csv: kind,error,peak_velocity,amplitude,
  *                final_position,glissade,overshoot (errors in ms and %)
+ *   eye3d        figure 2.1 in 3-D: theta (deg, +-50), or time (s) with the
+ *                runs (select/model or run: JOB_ID, 1..4 side by side) at
+ *                that moment; color: activation | force | none; inset;
+ *                azimuth, elevation, samples (README "Figures 2.1, 2.2")
+ *   plant-schematic  figure 2.2; values: true prints Table 4.1
+ *   eye3d-animation  eye3d over the runs: frames, start, duration, fps or
+ *                slowdown, strip; writes <figdir>/<name>.webp (and with
+ *                strip <name>-frames/NNN.png)
  *
  * Failed runs (status != SIM_OK) are left out of trajectory plots and are
  * gaps in metric plots.  A run without a kept trajectory is simulated again
