@@ -86,7 +86,11 @@ fi
 # the shipped ones.
 N=$tmp/notes; mkdir -p "$N/src"
 strip_outputs() { sed '/^outputs:/,/^[a-z]/{/^outputs:/d;/^ /d}' "$1"; }
-for f in studies/*.yaml; do
+# the studies with notes, but the fits (their recording is a relative path)
+# and the global designs (thousands of jobs; cli_sens.sh runs small ones)
+noted=$(for f in studies/*.yaml; do
+    grep -q '^notes:' "$f" && ! grep -q '^fit:\|^  sobol:\|^  morris:' "$f" && echo "$f"; done)
+for f in $noted; do
     s=$(basename "$f" .yaml)
     strip_outputs "$f" > "$N/src/$s.yaml"
     $SACCADE run "$N/src/$s.yaml" --out "$N/out" --quiet 2>"$tmp/run.err" ||
@@ -95,7 +99,7 @@ done
 $SACCADE report --out "$N/out" >/dev/null 2>"$tmp/notes.err"; rc=$?
 check "notes: report of the shipped studies, exit 0 (got $rc)" [ "$rc" = 0 ]
 check "notes: no placeholder warned ($(cat "$tmp/notes.err"))" sh -c "! grep -q 'notes:' '$tmp/notes.err'"
-for f in studies/*.yaml; do
+for f in $noted; do
     s=$(basename "$f" .yaml); P=$N/out/$s/report.html
     check "notes: $s: study.json carries the notes" grep -q '"notes": "' "$N/out/$s/study.json"
     check "notes: $s: a Notes section with paragraphs" grep -q '^<p class="note">' "$P"

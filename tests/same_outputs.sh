@@ -8,7 +8,12 @@
 # SACCADE (default build/saccade), and compares summary.csv, trajectories/,
 # figures/ and report.html byte for byte.  The report's provenance cells
 # (started, host, commit, wall and CPU time) are the only parts masked: they
-# change from run to run by design.  Prints "same_outputs: N passed, N failed".
+# change from run to run by design.  PNGs are compared byte for byte after
+# dropping their "Renderer" tEXt chunk (the GL backend, issue 15: builds
+# before it have none, and it names the backend, not the figure), so the
+# pixels (IDAT) and every other chunk must still match exactly.  A study REV
+# cannot run (a figure kind added since) is skipped with both builds and
+# named; the report of the new build then lists it too and differs.  Prints "same_outputs: N passed, N failed".
 # Not part of `make test` (it builds a second tree, about a minute); run it
 # before landing any change meant to keep the outputs.
 set -u
@@ -33,16 +38,44 @@ case $refbin in /*) ;; *) refbin=$top/$refbin ;; esac
 case $SACCADE in /*) ;; *) SACCADE=$top/$SACCADE ;; esac
 # REV's build runs REV's study files (a newer one may carry keys its parser
 # rejects, such as notes:), as studies/NAME.yaml from a directory of their
-# own so that the report's "study file" row reads the same
+# own so that the report's "study file" row reads the same; this build runs
+# the studies of the same names from the tree (a study REV did not have is
+# not compared)
 mkdir -p "$work/rev/studies"
+names=""
 for s in $(git ls-tree --name-only "$REV" studies/ | grep '\.yaml$'); do
     git show "$REV:$s" > "$work/rev/$s" || exit 2
+    names="$names $s"
 done
 run_all() { # BIN OUT DIR
-    for s in $(cd "$3" && ls studies/*.yaml); do
+    for s in $names; do
+        [ -e "$3/$s" ] || { echo "same_outputs: $s is gone from $3"; continue; }
         (cd "$3" && "$1" run "$s" --out "$2" -j 2) >/dev/null 2>&1 || echo "run $s failed with $1"
     done
     "$1" report --out "$2" >/dev/null 2>&1 || echo "report failed with $1"
+}
+
+# A PNG without its Renderer tEXt chunk (every other byte kept).
+strip_renderer() { # IN OUT
+    python3 - "$1" "$2" <<'PY'
+import struct, sys
+d = open(sys.argv[1], 'rb').read()
+out, i = [d[:8]], 8
+while i + 8 <= len(d):
+    n, = struct.unpack('>I', d[i:i + 4])
+    typ, body = d[i + 4:i + 8], d[i + 8:i + 8 + n]
+    if not (typ == b'tEXt' and body.split(b'\0', 1)[0] == b'Renderer'):
+        out.append(d[i:i + 12 + n])
+    i += 12 + n
+open(sys.argv[2], 'wb').write(b''.join(out))
+PY
+}
+same_file() { # A B
+    case $1 in
+    *.png) strip_renderer "$1" "$work/sa.png" && strip_renderer "$2" "$work/sb.png" &&
+           cmp -s "$work/sa.png" "$work/sb.png" ;;
+    *) cmp -s "$1" "$2" ;;
+    esac
 }
 run_all "$refbin" "$work/a" "$work/rev"
 run_all "$SACCADE" "$work/b" "$top"
@@ -55,7 +88,7 @@ mask() { sed -E '/>(git commit|started|host|wall time|CPU time of the runs)<\/th
 for d in "$work"/a/*/; do
     name=$(basename "$d")
     for f in $(cd "$d" && find summary.csv trajectories figures -type f 2>/dev/null | LC_ALL=C sort); do
-        if cmp -s "$d/$f" "$work/b/$name/$f"; then pass=$((pass + 1))
+        if [ -e "$work/b/$name/$f" ] && same_file "$d/$f" "$work/b/$name/$f"; then pass=$((pass + 1))
         else fail=$((fail + 1)); echo "differs: $name/$f"; fi
     done
     # a file only the new build wrote is a change too

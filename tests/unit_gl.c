@@ -10,7 +10,9 @@
  * several kinds and sizes alternate in one context.  With both backends:
  * contexts of both live in one process and their scenes, and a figure
  * rendered through plot.h, are compared pixel for pixel (tolerance 0: both
- * run Mesa's llvmpipe of one release into the same framebuffer objects).
+ * run Mesa's llvmpipe of one release into the same framebuffer objects),
+ * and a target grown in one context after the other drew a smaller one is
+ * drawn over its full width (check_both_sizes).
  * SACCADE_GL and SACCADE_EGL_PLATFORM values that are wrong fail with a
  * message naming the variable and the accepted values.
  *
@@ -220,6 +222,56 @@ static double coverage(const rnd_canvas *c)
     return sum;
 }
 
+/* ---- the Renderer chunk of png.h ------------------------------------------- */
+
+typedef struct membuf {
+    unsigned char *p;
+    size_t n, cap;
+} membuf;
+
+static int mem_write(void *user, const void *data, size_t len)
+{
+    membuf *m = user;
+    if (m->n + len > m->cap) {
+        size_t nc = (m->n + len) * 2;
+        unsigned char *q = realloc(m->p, nc);
+        if (!q)
+            return -1;
+        m->p = q;
+        m->cap = nc;
+    }
+    memcpy(m->p + m->n, data, len);
+    m->n += len;
+    return 0;
+}
+
+static void text_renderer(void *user, const char *key, const char *value)
+{
+    if (!strcmp(key, "Renderer"))
+        snprintf(user, 64, "%s", value);
+}
+
+/* The Renderer tEXt of a 4x4 PNG written with meta (NULL allowed):
+ * "(none)" when there is no such chunk, "(error)" when it fails. */
+static void png_renderer(const rnd_png_meta *meta, char out[64])
+{
+    rnd_canvas c = {0};
+    membuf m = {0};
+    snprintf(out, 64, "(error)");
+    if (rnd_canvas_alloc(&c, 4, 4) == RND_OK) {
+        memset(c.pixels, 200, (size_t)c.stride * 4);
+        rnd_canvas back = {0};
+        if (rnd_png_write(&c, meta, NULL, mem_write, &m) == RND_OK) {
+            snprintf(out, 64, "(none)");
+            if (rnd_png_read(m.p, m.n, &back, text_renderer, out) != RND_OK)
+                snprintf(out, 64, "(error)");
+        }
+        rnd_canvas_release(&back);
+    }
+    rnd_canvas_release(&c);
+    free(m.p);
+}
+
 /* ---- per backend ------------------------------------------------------------ */
 
 static rnd_gl *open_backend(const char *name)
@@ -369,6 +421,13 @@ static void check_backend(const char *name)
           "%s: GL >= 3.3: \"%s\"", name, rnd_gl_describe(g));
     /* GL 3.x requires GL_MAX_SAMPLES >= 4 */
     CHECK(rnd_gl_max_samples(g) >= 4, "%s: GL_MAX_SAMPLES %d", name, rnd_gl_max_samples(g));
+    char ren[64];
+    png_renderer(NULL, ren);
+    CHECK(!strcmp(ren, name), "%s: a PNG's Renderer chunk says \"%s\"", name, ren);
+    png_renderer(&(rnd_png_meta){.renderer = "by hand"}, ren);
+    CHECK(!strcmp(ren, "by hand"), "%s: meta.renderer given: \"%s\"", name, ren);
+    png_renderer(&(rnd_png_meta){.renderer = ""}, ren);
+    CHECK(!strcmp(ren, "(none)"), "%s: meta.renderer \"\": no chunk, got \"%s\"", name, ren);
     printf("gl: %s: %s, GL_MAX_SAMPLES %d\n", name, rnd_gl_describe(g), rnd_gl_max_samples(g));
     scene s;
     CHECK(scene_init(&s, g) == 0, "%s: shader and buffers", name);
@@ -537,6 +596,60 @@ figure:
     rnd_gl_free(ge);
 }
 
+/* The 3-D engineer's sequence (issue 15): a 4x MSAA 1280x960 target in the
+ * OSMesa context, the same in the EGL one, then a plain 1600x720 target
+ * back in the OSMesa one.  Every pixel of the last must be drawn: the
+ * edge scene's triangle reaches the right edge, and its white clear must
+ * cover columns 1280..1599 too (they once kept the stale contents: the
+ * OSMesa context drew into a 1280-wide buffer). */
+static void check_both_sizes(void)
+{
+    rnd_gl *go = open_backend("osmesa"), *ge = open_backend("egl");
+    scene so, se;
+    rnd_canvas a = {0}, b = {0}, c = {0};
+    if (!go || !ge)
+        goto done;
+    CHECK(scene_init(&so, go) == 0 && scene_init(&se, ge) == 0, "sizes: shaders in both contexts");
+    const rnd_gl_target ms4 = {24, 4};
+    rnd_canvas_alloc(&a, 1280, 960);
+    rnd_canvas_alloc(&b, 1280, 960);
+    rnd_canvas_alloc(&c, 1600, 720);
+    int rc = edge_scene(&so, &ms4, 1280, 960, &a);
+    CHECK(rc == 0, "sizes: osmesa 1280x960 4x MSAA: %s %s", rnd_strerror(rc), rnd_gl_errmsg(go));
+    rc = edge_scene(&se, &ms4, 1280, 960, &b);
+    CHECK(rc == 0, "sizes: egl 1280x960 4x MSAA: %s %s", rnd_strerror(rc), rnd_gl_errmsg(ge));
+    /* poison the canvas so that a pixel GL never wrote shows */
+    memset(c.pixels, 0x55, (size_t)c.stride * (size_t)c.h);
+    rc = edge_scene(&so, NULL, 1600, 720, &c);
+    CHECK(rc == 0, "sizes: osmesa 1600x720 plain: %s %s", rnd_strerror(rc), rnd_gl_errmsg(go));
+    if (rc == 0) {
+        long grey = 0, white_right = 0, black_right = 0;
+        for (int y = 0; y < c.h; y++)
+            for (int x = 0; x < c.w; x++) {
+                int v = rnd_canvas_at(&c, x, y)[0];
+                grey += v != 0 && v != 255;
+                if (x >= 1280) {
+                    white_right += v == 255;
+                    black_right += v == 0;
+                }
+            }
+        /* the triangle's long edge reaches (1600, 0.37 * 720): right of
+         * column 1280 both black (below it) and white (above) must show */
+        CHECK(grey == 0 && white_right > 0 && black_right > 0,
+              "sizes: osmesa 1600x720 after egl: %ld unwritten/grey pixels, right of 1280: %ld white %ld black",
+              grey, white_right, black_right);
+        keep("both", "sizes-osmesa-1600", &c);
+    }
+    scene_free(&so);
+    scene_free(&se);
+done:
+    rnd_canvas_release(&a);
+    rnd_canvas_release(&b);
+    rnd_canvas_release(&c);
+    rnd_gl_free(go);
+    rnd_gl_free(ge);
+}
+
 /* A plot.h figure with each backend's rnd_ctx, both alive. */
 static void check_both_figure(void)
 {
@@ -612,6 +725,9 @@ int main(int argc, char **argv)
         return compare_png(argv[2], argv[3]);
     unsetenv("SACCADE_EGL_PLATFORM");
     CHECK(rnd_gl_backend() == NULL, "rnd_gl_backend() before any context: NULL");
+    char ren[64];
+    png_renderer(NULL, ren);
+    CHECK(!strcmp(ren, "(none)"), "no GL context yet: no Renderer chunk, got \"%s\"", ren);
     check_choice();
     char list[64];
     snprintf(list, sizeof list, "%s", rnd_gl_backends());
@@ -619,6 +735,7 @@ int main(int argc, char **argv)
         check_backend(b);
     if (strstr(rnd_gl_backends(), "osmesa") && strstr(rnd_gl_backends(), "egl")) {
         check_both();
+        check_both_sizes();
         check_both_figure();
     }
     return check_done("gl");

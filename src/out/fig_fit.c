@@ -28,7 +28,7 @@ int fig_render_fit(const study *s, const struct fit_study_run *fit, const char *
         snprintf(err, errlen, "figures of %s: %s", s->name, why);
         return FIG_ERENDER;
     }
-    rctx r = {ctx, s, NULL, 0, NULL, NULL, figdir, err, errlen, {0}, fit};
+    rctx r = {ctx, s, NULL, 0, NULL, NULL, figdir, err, errlen, {0}, fit, NULL};
     int first = 0;
     for (size_t i = 0; i < s->nfigures; i++) {
         fig_spec sp;

@@ -432,6 +432,21 @@ static void page_figures(FILE *f, const char *dir)
     size_t npng = 0, ncsv = 0;
     snprintf(figdir, sizeof figdir, "%s/figures", dir);
     char **png = list_dir(figdir, ".png", &npng), **csvs = list_dir(figdir, ".csv", &ncsv);
+    /* animated WebPs (eye3d-animation) among them, in name order: an <img>
+     * plays them (Chromium, Firefox) */
+    size_t nwebp = 0;
+    char **webp = list_dir(figdir, ".webp", &nwebp), **all = NULL;
+    if (nwebp && (all = realloc(png, (npng + nwebp) * sizeof *all))) {
+        memcpy(all + npng, webp, nwebp * sizeof *webp);
+        npng += nwebp;
+        nwebp = 0;
+        qsort(all, npng, sizeof *all, ut_cmp_str);
+        png = all;
+    }
+    if (nwebp)
+        free_list(webp, nwebp); /* not merged (out of memory): left out */
+    else
+        free(webp); /* its names moved into png */
     fputs("<h2>Figures</h2>\n", f);
     if (!npng)
         fputs("<p class=\"muted\">No figures.</p>\n", f);
@@ -605,8 +620,8 @@ static void fit_table(FILE *f, const csv *t)
 static double fit_num(const csv *t, size_t r, const char *name)
 {
     double v = NAN;
-    long k = column(t, name);
-    return k >= 0 && num_of(cell(t, r, k), &v) ? v : (double)NAN;
+    long k = rep_column(t, name);
+    return k >= 0 && rep_num_of(rep_cell(t, r, k), &v) ? v : (double)NAN;
 }
 
 /* The model comparison (models.csv, computed by the fit: fit_study.h), the
@@ -627,15 +642,15 @@ static void page_fit(FILE *f, const char *dir, const csv *fits)
             if (fit_num(&mc, r, "aic") < fit_num(&mc, best_a, "aic"))
                 best_a = r;
         }
-        long km = column(&mc, "model");
+        long km = rep_column(&mc, "model");
         fputs("<p>Model comparison over the saccades every model fitted: ", f);
         if (km >= 0 && mc.nrows > 2) {
             fputs("by RMS the <b>", f);
-            esc(f, cell(&mc, best_r, km));
+            esc(f, rep_cell(&mc, best_r, km));
             fprintf(f, "</b> model fits better (mean %.4g deg; lowest in %.0f of %.0f saccades); "
                        "by AIC the <b>", fit_num(&mc, best_r, "rms_mean"),
                     fit_num(&mc, best_r, "better_rms"), fit_num(&mc, best_r, "fits"));
-            esc(f, cell(&mc, best_a, km));
+            esc(f, rep_cell(&mc, best_a, km));
             fprintf(f, "</b> model (total AIC %.6g; lowest in %.0f saccades). "
                        "AIC = n ln(SSR/n) + 2k per saccade, summed.</p>\n",
                     fit_num(&mc, best_a, "aic"), fit_num(&mc, best_a, "better_aic"));

@@ -37,6 +37,12 @@ typedef struct rep_notes_src {
  * (failed > 0), then notes (NULL or blank: none) rendered with src; no
  * section at all when there is neither.  A placeholder that cannot be
  * filled is shown marked and warned on stderr.  0, or -1 out of memory. */
+/* Cells of a csv: the whole of s a finite number; row r's cell in column k
+ * ("" past the row's end); the column named name, or -1. */
+int rep_num_of(const char *s, double *v);
+const char *rep_cell(const csv *t, size_t r, long k);
+long rep_column(const csv *t, const char *name);
+
 int rep_notes_section(FILE *f, const char *notes, long failed, const rep_notes_src *src);
 
 /* Called for every scalar of the document, in document order, with its

@@ -58,7 +58,7 @@ static void fmt_num(char *out, size_t len, double v, const nfmt *fm)
 }
 
 /* The whole of s is a finite number. */
-static int num_of(const char *s, double *v)
+int rep_num_of(const char *s, double *v)
 {
     char *end;
     if (!*s)
@@ -68,7 +68,7 @@ static int num_of(const char *s, double *v)
 }
 
 /* Row r's cell in column k, "" past the row's end. */
-static const char *cell(const csv *t, size_t r, long k)
+const char *rep_cell(const csv *t, size_t r, long k)
 {
     for (long i = 0; i <= k; i++)
         if (!t->cell[r][i])
@@ -76,7 +76,7 @@ static const char *cell(const csv *t, size_t r, long k)
     return t->cell[r][k];
 }
 
-static long column(const csv *t, const char *name)
+long rep_column(const csv *t, const char *name)
 {
     for (long k = 0; t->nrows && t->cell[0][k]; k++)
         if (!strcmp(t->cell[0][k], name))
@@ -104,7 +104,7 @@ static int parse_filter(const csv *t, char *s, nfilter *fl, char *why, size_t le
         }
         int neg = eq[-1] == '!';
         eq[-neg] = 0;
-        if ((fl->col[fl->n] = column(t, tok)) < 0) {
+        if ((fl->col[fl->n] = rep_column(t, tok)) < 0) {
             snprintf(why, len, "no column '%s' in summary.csv", tok);
             return -1;
         }
@@ -117,9 +117,9 @@ static int parse_filter(const csv *t, char *s, nfilter *fl, char *why, size_t le
 static int row_matches(const csv *t, size_t r, const nfilter *fl)
 {
     for (int i = 0; i < fl->n; i++) {
-        const char *c = cell(t, r, fl->col[i]);
+        const char *c = rep_cell(t, r, fl->col[i]);
         double a, b;
-        int eq = !strcmp(c, fl->val[i]) || (num_of(c, &a) && num_of(fl->val[i], &b) && a == b);
+        int eq = !strcmp(c, fl->val[i]) || (rep_num_of(c, &a) && rep_num_of(fl->val[i], &b) && a == b);
         if (eq == fl->neg[i])
             return 0;
     }
@@ -135,7 +135,7 @@ static int select_cols(const nctx *c, char **arg, int narg, int ncol, long *k, n
         return -1;
     }
     for (int i = 0; i < ncol; i++)
-        if ((k[i] = column(c->t, arg[i])) < 0) {
+        if ((k[i] = rep_column(c->t, arg[i])) < 0) {
             snprintf(why, len, "no column '%s' in summary.csv", arg[i]);
             return -1;
         }
@@ -157,7 +157,7 @@ static int nk_extreme(const nctx *c, const char *kind, char **arg, int narg, con
     if (select_cols(c, arg, narg, 1, &k, &fl, out, len) < 0)
         return -1;
     for (size_t r = 1; r < c->t->nrows; r++)
-        if (row_matches(c->t, r, &fl) && num_of(cell(c->t, r, k), &v) &&
+        if (row_matches(c->t, r, &fl) && rep_num_of(rep_cell(c->t, r, k), &v) &&
             (isnan(best) || (kind[1] == 'a' ? v > best : v < best)))
             best = v;
     if (isnan(best)) {
@@ -182,9 +182,9 @@ static int nk_value(const nctx *c, const char *kind, char **arg, int narg, const
     for (size_t r = 1; r < c->t->nrows; r++) {
         if (!row_matches(c->t, r, &fl))
             continue;
-        const char *s = cell(c->t, r, k);
+        const char *s = rep_cell(c->t, r, k);
         double v;
-        if (num_of(s, &v))
+        if (rep_num_of(s, &v))
             fmt_num(one, sizeof one, v, fm);
         else
             snprintf(one, sizeof one, "%s", s);
@@ -216,7 +216,7 @@ static int nk_reach(const nctx *c, const char *kind, char **arg, int narg, const
     nfilter fl;
     double frac, ymax = NAN, best = NAN, x, y;
     (void)kind;
-    if (!num_of(arg[2], &frac) || frac <= 0 || frac > 1) {
+    if (!rep_num_of(arg[2], &frac) || frac <= 0 || frac > 1) {
         snprintf(out, len, "FRACTION '%s' is not a number in (0, 1]", arg[2]);
         return -1;
     }
@@ -225,8 +225,8 @@ static int nk_reach(const nctx *c, const char *kind, char **arg, int narg, const
         return -1;
     for (int pass = 0; pass < 2; pass++)
         for (size_t r = 1; r < c->t->nrows; r++)
-            if (row_matches(c->t, r, &fl) && num_of(cell(c->t, r, k[0]), &x) &&
-                num_of(cell(c->t, r, k[1]), &y)) {
+            if (row_matches(c->t, r, &fl) && rep_num_of(rep_cell(c->t, r, k[0]), &x) &&
+                rep_num_of(rep_cell(c->t, r, k[1]), &y)) {
                 if (!pass && (isnan(ymax) || y > ymax))
                     ymax = y;
                 if (pass && y >= frac * ymax && (isnan(best) || x < best))
@@ -334,7 +334,7 @@ static int nk_rest(const nctx *c, const char *kind, char **arg, int narg, const 
     (void)kind, (void)narg;
     if (need_params(c, out, len) < 0)
         return -1;
-    if (!num_of(arg[0], &a1) || !num_of(arg[1], &a2) || a1 < 0 || a1 > 1 || a2 < 0 || a2 > 1) {
+    if (!rep_num_of(arg[0], &a1) || !rep_num_of(arg[1], &a2) || a1 < 0 || a1 > 1 || a2 < 0 || a2 > 1) {
         snprintf(out, len, "activations must be numbers in [0, 1]");
         return -1;
     }
