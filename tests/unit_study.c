@@ -54,7 +54,7 @@ static const bad_case bad[] = {
     {"bad-empty-list.yaml", STUDY_ESCHEMA, "5:22", "sweep.grid.input.amplitude", "empty list"},
     {"bad-empty-models.yaml", STUDY_ESCHEMA, "3:9", "models", "empty list"},
     {"bad-empty-grid.yaml", STUDY_ESCHEMA, "4:9", "sweep.grid", "empty mapping"},
-    {"bad-sweep-empty.yaml", STUDY_ESCHEMA, "3:8", "sweep", "needs 'grid' or 'zip'"},
+    {"bad-sweep-empty.yaml", STUDY_ESCHEMA, "3:8", "sweep", "needs 'grid', 'zip', 'sobol', or 'morris'"},
     {"bad-empty-file.yaml", STUDY_ESCHEMA, "1:1", NULL, "empty study file"},
     {"bad-missing-name.yaml", STUDY_ESCHEMA, "1:1", "name", "missing"},
     {"bad-missing-title.yaml", STUDY_ESCHEMA, "1:1", "title", "missing"},
@@ -94,6 +94,21 @@ static const bad_case bad[] = {
     {"bad-pulse-word.yaml", STUDY_EVALUE, "3:22", "input.pulse_width", "or 'matched', got 'mached'"},
     {"bad-quoted-width.yaml", STUDY_ESCHEMA, "5:31", "sweep.grid.input.pulse_width[1]", "(quoted, so not a number)"},
     {"bad-figure-title.yaml", STUDY_ESCHEMA, "5:42", "outputs.figures[0].title", "at most 256 bytes, got 300"},
+    /* the sensitivity designs and their analysis (issue 13) */
+    {"bad-sobol-dim.yaml", STUDY_EVALUE, "7:7", "sweep.sobol.params", "21 parameters: a sobol design takes 1 to 20"},
+    {"bad-sobol-n.yaml", STUDY_EVALUE, "5:8", "sweep.sobol.N", "integer >= 1, got 0"},
+    {"bad-sobol-range.yaml", STUDY_EVALUE, "8:36", "sweep.sobol.params.params.Bpm.to",
+     "needs from < to, got from 0.08, to 0.08"},
+    {"bad-sobol-log.yaml", STUDY_EVALUE, "7:33", "sweep.sobol.params.input.width_error.from",
+     "scale log needs from > 0 and to > 0"},
+    {"bad-sobol-param.yaml", STUDY_ESCHEMA, "8:7", "sweep.sobol.params.params.reduced.Bpn",
+     "unknown parameter 'params.reduced.Bpn' (did you mean 'params.reduced.Bpm'"},
+    {"bad-sobol-with-grid.yaml", STUDY_ESCHEMA, "7:5", "sweep.sobol", "stands alone under sweep:"},
+    {"bad-sobol-jobs.yaml", STUDY_ELIMIT, "6:5", "sweep.sobol", "192 jobs, more than max_jobs (100)"},
+    {"bad-morris-levels.yaml", STUDY_EVALUE, "6:13", "sweep.morris.levels", "must be even"},
+    {"bad-analysis-metric.yaml", STUDY_ESCHEMA, "9:28", "analysis.metrics[1]", "unknown metric 'peak_speed'"},
+    {"bad-analysis-without.yaml", STUDY_ESCHEMA, "7:3", "analysis", "needs a sensitivity design"},
+    {"bad-analysis-confidence.yaml", STUDY_EVALUE, "9:15", "analysis.confidence", "must be in (0, 1)"},
     /* the job limit */
     {"bad-max-jobs.yaml", STUDY_ELIMIT, "5:3", "sweep", "expands to 12 jobs, more than max_jobs (10)"},
     /* YAML syntax, as libfyaml reports it, and what we refuse of YAML */
@@ -579,6 +594,77 @@ static void test_grid_zip(void)
     }
 }
 
+/* sobol and morris (issue 13): job i is design row i, the scoping of the
+ * paths, the analysis's values and defaults, the same design on every load. */
+static void test_sens_designs(void)
+{
+    study *s = load_ok("good-sobol.yaml", 0), *s2 = load_ok("good-sobol.yaml", 0);
+    if (s && s2) {
+        const study_sens *se = s->sens;
+        CHECK(se && se->method == STUDY_AXIS_SOBOL && se->D == 3 && se->sobol.N == 8 &&
+                  se->sobol.seed == 5 && se->opts.seed == 5,
+              "sobol: D 3, N 8, seed 5");
+        CHECK(s->njobs == 8 * (3 + 2) && s->nswept == 3 && s->ngrid == 0, "N (D + 2) = 40 jobs: %zu",
+              s->njobs);
+        CHECK(se->nmetrics == 2 && se->metric[0] == sim_metric_find("duration") &&
+                  se->metric[1] == sim_metric_find("peak_velocity") && se->opts.bootstrap == 0 &&
+                  se->opts.drop_failed == 1 && se->opts.confidence == 0.95,
+              "analysis: metrics in file order, bootstrap 0, drop_failed, default confidence");
+        CHECK(s->warning == NULL, "N 8 is a power of two: no warning");
+        const sens_sobol_design *d = se->sobol_design;
+        int same = d && d->nrows == s->njobs, again = 1;
+        for (size_t i = 0; same && i < s->njobs; i++) {
+            const sim_config *c = &s->jobs[i].cfg;
+            const double *x = d->x + i * 3;
+            /* params.M both models; params.reduced.Bpm only the reduced one */
+            same = c->prm[SIM_COMPLETE].M == x[0] && c->prm[SIM_REDUCED].M == x[0] &&
+                   c->prm[SIM_REDUCED].Bpm == x[1] && c->prm[SIM_COMPLETE].Bpm == 0.06 &&
+                   c->input.width_error == x[2] && s->jobs[i].swept_value[0] == x[0];
+            again = again && !memcmp(&c->prm, &s2->jobs[i].cfg.prm, sizeof c->prm) &&
+                    c->input.width_error == s2->jobs[i].cfg.input.width_error;
+        }
+        CHECK(same, "job i takes design row i, with the model scoping of each path");
+        CHECK(again, "two loads of the file give the same jobs, bit for bit");
+        /* the rows' roles: row 1 of base row 0 is AB_1, A's row with M from B */
+        CHECK(d && d->x[1 * 3 + 1] == d->x[0 * 3 + 1] && d->x[1 * 3 + 2] == d->x[0 * 3 + 2] &&
+                  d->x[1 * 3 + 0] == d->x[4 * 3 + 0] && d->x[1 * 3 + 0] != d->x[0 * 3 + 0],
+              "AB_1 = A with column 1 of B");
+        CHECK(d && d->x[0] >= 0.5 && d->x[0] <= 1.0 && d->x[1] >= 0.04 && d->x[1] <= 0.08,
+              "values inside their ranges");
+    }
+    study_free(s);
+    study_free(s2);
+    s = load_ok("good-morris.yaml", 0);
+    if (s) {
+        const study_sens *se = s->sens;
+        CHECK(se && se->method == STUDY_AXIS_MORRIS && se->morris.r == 4 && se->morris.pool == 8 &&
+                  se->morris.levels == 4 && s->njobs == 4 * 3,
+              "morris: r (D + 1) = 12 jobs: %zu", s->njobs);
+        size_t nrun = 0;
+        for (size_t i = 0; i < SIM_NMETRICS; i++)
+            nrun += sim_metric_table[i].source == SIM_SRC_RUN;
+        CHECK(se && se->nmetrics == nrun && se->opts.bootstrap == 1000 && !se->opts.drop_failed,
+              "default analysis: every metric read off the solution, 1000 resamples");
+        int same = se && se->morris_design;
+        for (size_t i = 0; same && i < s->njobs; i++)
+            same = s->jobs[i].cfg.prm[SIM_COMPLETE].M == se->morris_design->x[i * 2] &&
+                   s->jobs[i].cfg.prm[SIM_REDUCED].M == 0.748 &&
+                   s->jobs[i].cfg.prm[SIM_REDUCED].Bpm == se->morris_design->x[i * 2 + 1];
+        CHECK(same, "morris job i = design row i; params.complete.M leaves the reduced model alone");
+        study_free(s);
+    }
+    {
+        const char *y = "name: a\ntitle: t\nsweep:\n  sobol:\n    N: 12\n    params: {params.M: {from: 0.5, to: 1}}\n";
+        char err[512];
+        s = NULL;
+        int rc = study_load_string("warn.yaml", y, strlen(y), 0, &s, err, sizeof err);
+        CHECK(rc == 0 && s && s->njobs == 36 && s->warning &&
+                  strstr(s->warning, "warn.yaml:5:8: key 'sweep.sobol.N': warning: N = 12 is not a power of two"),
+              "N 12: loads, with a warning: %s", s && s->warning ? s->warning : err);
+        study_free(s);
+    }
+}
+
 static void test_other_good(void)
 {
     study *s = load_ok("good-minimal.yaml", 0);
@@ -929,6 +1015,7 @@ int main(void)
     test_readme_example();
     test_example();
     test_grid_zip();
+    test_sens_designs();
     test_other_good();
     test_limit();
     test_list();
@@ -936,6 +1023,8 @@ int main(void)
     fail_each_alloc("good-example.yaml", 0);
     fail_each_alloc("bad-dt-sweep.yaml", STUDY_EVALUE);
     fail_each_alloc("bad-figure-dup.yaml", STUDY_ESCHEMA);
+    fail_each_alloc("good-sobol.yaml", 0);
+    fail_each_alloc("good-morris.yaml", 0);
     test_fuzz_regressions();
     return check_done("study");
 }

@@ -4,6 +4,7 @@
 #include "out/figures.h"
 #include "run/merge.h"
 #include "out/report.h"
+#include "out/sensitivity.h"
 #include "run/runner.h"
 #include "study/study.h"
 #ifdef SAC_MPI
@@ -54,13 +55,21 @@ static int parse_int(const char *v, long lo, long hi, long *out)
     return 0;
 }
 
+/* What runs after the jobs besides the figures: the sensitivity analysis
+ * (out/sensitivity.h), whose refusal makes the exit status 1. */
+typedef struct cli_post {
+    int quiet;
+    sen_outcome sens;
+} cli_post;
+
 /* run_figure_fn for the figure module: every finished job x model as a
- * fig_run (failed runs included: the figures leave them out or gap them). */
+ * fig_run (failed runs included: the figures leave them out or gap them);
+ * the sensitivity analysis first (data: a cli_post). */
 static int draw_figures(const study *s, const run_results *r, const char *figdir, void *data,
                         char *err, size_t errlen)
 {
-    (void)data;
-    if (s->nfigures == 0)
+    cli_post *post = data;
+    if (s->nfigures == 0 && !s->sens)
         return 0;
     fig_run *runs = calloc(r->njobs * SIM_NMODELS, sizeof *runs);
     if (!runs) {
@@ -72,7 +81,11 @@ static int draw_figures(const study *s, const run_results *r, const char *figdir
         for (int m = 0; m < SIM_NMODELS; m++)
             if ((s->models & SIM_MASK(m)) && r->jobs[i].done)
                 runs[n++] = (fig_run){&s->jobs[i], m, &r->jobs[i].res[m], r->jobs[i].traj[m]};
-    int rc = fig_render_study(s, runs, n, figdir, err, errlen);
+    int rc = sen_study_outputs(s, runs, n, r->outdir, post->quiet, &post->sens, err, errlen);
+    if (rc == SEN_EREFUSED)
+        rc = 0; /* said; the other outputs and figures still come */
+    if (rc == 0 && s->nfigures)
+        rc = fig_render_study(s, runs, n, figdir, err, errlen);
     free(runs);
     return rc < 0 ? -1 : 0;
 }
@@ -244,6 +257,8 @@ int cli_run(int argc, char **argv)
         fprintf(stderr, "%s\n", err);
         return 2;
     }
+    if (s->warning)
+        fprintf(stderr, "%s\n", s->warning);
     if (hashed && (shard_file_hash(path, &h_after) != 0 || h_after != h_before)) {
         cli_error("run: the study file '%s' changed while it was read: run again", path);
         goto out;
@@ -259,6 +274,8 @@ int cli_run(int argc, char **argv)
     }
     o.keep_trajectories = fig_needs_trajectories(s);
     o.figures = draw_figures;
+    cli_post post = {o.quiet, {0}};
+    o.figures_data = &post;
 
 #ifdef SAC_MPI
     int rc = use_mpi ? mpi_run_study(s, &o, &res, err, sizeof err)
@@ -302,7 +319,7 @@ int cli_run(int argc, char **argv)
         fprintf(stderr, "saccade: %s: %zu job%s, %zu ok, %zu failed, %.2f s wall (-j %d); %s/\n",
                 s->name, res->njobs, res->njobs == 1 ? "" : "s", res->nok, res->nfailed, res->wall_seconds, res->workers,
                 res->outdir);
-    status = rc == RUN_OK ? 0 : 1;
+    status = rc == RUN_OK && !post.sens.refused ? 0 : 1;
 out:
     run_results_free(res);
     study_free(s);
@@ -397,6 +414,8 @@ int cli_merge(int argc, char **argv)
     }
     o.keep_trajectories = 0; /* the figures simulate again what they draw */
     o.figures = draw_figures;
+    cli_post post = {o.quiet, {0}};
+    o.figures_data = &post;
     o.seed_dirs = set->dirs;
     o.nseed = (int)set->n;
     int rc = run_study(s, &o, &res, err, sizeof err);
@@ -412,7 +431,7 @@ int cli_merge(int argc, char **argv)
     if (!o.quiet)
         fprintf(stderr, "saccade: %s: merged %zu shards: %zu jobs, %zu ok, %zu failed; %s/\n",
                 s->name, set->n, res->njobs, res->nok, res->nfailed, res->outdir);
-    status = rc == RUN_OK ? 0 : 1;
+    status = rc == RUN_OK && !post.sens.refused ? 0 : 1;
 out:
     run_results_free(res);
     study_free(s);
@@ -468,6 +487,8 @@ int cli_validate(int argc, char **argv)
         study_free(s);
         return 2;
     }
+    if (s->warning)
+        fprintf(stderr, "%s\n", s->warning);
     int k = 0;
     for (int m = 0; m < SIM_NMODELS; m++)
         k += (s->models & SIM_MASK(m)) != 0;

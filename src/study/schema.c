@@ -147,6 +147,11 @@ static int want_bool(sp_ctx *c, const ynode *y, int *out)
     return sp_fail(c, STUDY_ESCHEMA, y, "expected true or false, got %s", what);
 }
 
+int sp_want_bool(sp_ctx *c, const ynode *y, int *out)
+{
+    return want_bool(c, y, out);
+}
+
 /* A non-empty text scalar. */
 static int want_text(sp_ctx *c, const ynode *y, const char **out)
 {
@@ -605,13 +610,85 @@ static int parse_outputs(sp_ctx *c, const ynode *y)
     return 0;
 }
 
+/* ---- analysis (issue 13): the sensitivity analysis of a sobol or morris sweep - */
+
+/* metrics: a non-empty list of metric names (sim_metric_table), no repeats. */
+static int analysis_metrics(sp_ctx *c, const ynode *y, study_sens *se)
+{
+    char what[120];
+    const char *names[SIM_NMETRICS];
+    for (size_t i = 0; i < SIM_NMETRICS; i++)
+        names[i] = sim_metric_table[i].name;
+    if (y->type != Y_SEQ) {
+        sp_describe(y, what, sizeof what);
+        return sp_fail(c, STUDY_ESCHEMA, y, "expected a list of metrics, got %s", what);
+    }
+    if (!y->n)
+        return sp_fail(c, STUDY_ESCHEMA, y, "empty list: name at least one metric (or leave out 'metrics' for all)");
+    if (y->n > SIM_NMETRICS)
+        return sp_fail(c, STUDY_ESCHEMA, y, "%zu metrics: there are only %d", y->n, SIM_NMETRICS);
+    se->nmetrics = 0;
+    for (size_t i = 0; i < y->n; i++) {
+        const ynode *e = y->kid[i];
+        int m = e->type == Y_SCALAR ? sim_metric_find(e->text) : -1;
+        if (m < 0) {
+            if (e->type == Y_SCALAR && !sp_is_null(e))
+                return sp_unknown_key(c, e, names, SIM_NMETRICS, "metric");
+            sp_describe(e, what, sizeof what);
+            return sp_fail(c, STUDY_ESCHEMA, e, "expected a metric name, got %s", what);
+        }
+        for (size_t j = 0; j < se->nmetrics; j++)
+            if (se->metric[j] == m)
+                return sp_fail(c, STUDY_ESCHEMA, e, "metric '%s' listed twice", e->text);
+        se->metric[se->nmetrics++] = m;
+    }
+    return 0;
+}
+
+int sp_parse_analysis(sp_ctx *c, const ynode *y)
+{
+    static const char *const keys[] = {"metrics", "bootstrap", "confidence", "drop_failed"};
+    study_sens *se = c->s->sens;
+    const ynode *v;
+    int rc = sp_want_map(c, y, 1, " (metrics, bootstrap, confidence, drop_failed)");
+    if (rc)
+        return rc > 0 ? 0 : rc;
+    if (!se)
+        return sp_fail(c, STUDY_ESCHEMA, y,
+                       "an analysis needs a sensitivity design: sweep: sobol: or sweep: morris:");
+    if ((rc = sp_check_keys(c, y, keys, 4)) != 0)
+        return rc;
+    if ((v = sp_map_get(y, "metrics")) && (rc = analysis_metrics(c, v, se)) != 0)
+        return rc;
+    if ((v = sp_map_get(y, "bootstrap"))) {
+        long n = 0;
+        /* 0 is allowed: no intervals */
+        if (!(v->type == Y_SCALAR && !v->quoted && !strcmp(v->text, "0")) &&
+            (rc = sp_want_count(c, v, &n)) != 0)
+            return rc;
+        if (n > 1000000L)
+            return sp_fail(c, STUDY_EVALUE, v, "at most 1000000 resamples, got %ld", n);
+        se->opts.bootstrap = (size_t)n;
+    }
+    if ((v = sp_map_get(y, "confidence"))) {
+        if ((rc = sp_want_number(c, v, &se->opts.confidence)) != 0)
+            return rc;
+        if (!(se->opts.confidence > 0 && se->opts.confidence < 1))
+            return sp_fail(c, STUDY_EVALUE, v, "must be in (0, 1), e.g. 0.95, got %s", v->text);
+    }
+    if ((v = sp_map_get(y, "drop_failed")) && (rc = want_bool(c, v, &se->opts.drop_failed)) != 0)
+        return rc;
+    return 0;
+}
+
 /* ---- the whole study ------------------------------------------------------- */
 
 int sp_parse_root(sp_ctx *c, const ynode *root)
 {
     static const char *const keys[] = {"name",   "title",    "description", "models",
                                        "time",   "solver",   "params",      "input",
-                                       "sweep",  "max_jobs", "outputs",     "notes"};
+                                       "sweep",  "max_jobs", "outputs",     "notes",
+                                       "analysis"};
     study *s = c->s;
     const ynode *y;
     int rc;
@@ -671,6 +748,8 @@ int sp_parse_root(sp_ctx *c, const ynode *root)
     } else {
         c->sweep_node = root;
     }
+    if ((y = sp_map_get(root, "analysis")) && (rc = sp_parse_analysis(c, y)) != 0)
+        return rc;
     if ((y = sp_map_get(root, "outputs")) && (rc = parse_outputs(c, y)) != 0)
         return rc;
     /* last, once everything is known: a job's finalize error may name any setting */

@@ -187,6 +187,8 @@ void study_free(study *s)
             free(f->opts);
         }
     free(s->figures);
+    sp_sens_free(s->sens);
+    free(s->warning);
     free(s);
 }
 

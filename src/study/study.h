@@ -101,6 +101,8 @@
 #include <stdio.h>
 
 #include "job/sim.h"
+#include "sens/morris.h"
+#include "sens/sobol.h"
 
 enum {
     STUDY_OK = 0,
@@ -161,6 +163,8 @@ typedef struct study_figure {
 typedef enum study_axis_kind {
     STUDY_AXIS_GRID = 0, /* sweep.grid: cartesian product, first key slowest */
     STUDY_AXIS_ZIP = 1,  /* sweep.zip: advance together, all the same length */
+    STUDY_AXIS_SOBOL = 2,  /* sweep.sobol: Saltelli's design, job i = design row i */
+    STUDY_AXIS_MORRIS = 3, /* sweep.morris: Morris trajectories, job i = design row i */
     STUDY_NAXIS_KINDS
 } study_axis_kind;
 
@@ -181,6 +185,52 @@ typedef struct study_job {
     char **swept_text;   /* nswept entries, parallel to study.swept_paths (NULL if none) */
     double *swept_value; /* nswept entries; NAN for words (NULL if none) */
 } study_job;
+
+/* ---- global sensitivity (issue 13) -------------------------------------------
+ * A sweep whose design is sobol or morris (alone: no grid or zip beside it,
+ * so that job i is design row i):
+ *
+ *   sweep:
+ *     sobol:                      or  morris:
+ *       N: 512                          trajectories: 50   (r >= 2)
+ *       second_order: false             levels: 4          (even, default 4)
+ *       scramble: false                 pool: 200          (optional: draw pool,
+ *       seed: 1                                             keep the r that spread
+ *       params:                                             most, Campolongo 2007)
+ *         params.M:   {from: 0.5, to: 1.0}                 seed: 1
+ *         params.Bpm: {from: 0.04, to: 0.08, scale: log}   params: {same form}
+ *   analysis:                     optional (only with sobol or morris)
+ *     metrics: [peak_velocity, duration]   default: every metric read off the
+ *                                          solution (SIM_SRC_RUN, in table order)
+ *     bootstrap: 1000             resamples for the intervals (0: none)
+ *     confidence: 0.95            in (0, 1)
+ *     drop_failed: false          true: leave out base rows (trajectories) with
+ *                                 a failed run or an undefined metric, counted
+ *
+ * N: 1..SENS_SOBOL_MAX_N, a power of two recommended (otherwise a warning,
+ * study.warning); the number of params D: 1..SENS_SOBOL_MAX_D (20, GSL's
+ * Sobol generator has 40 dimensions and the design needs 2D); Morris
+ * 1..SENS_MORRIS_MAX_D.  A parameter path is params.KEY, params.MODEL.KEY
+ * or input.KEY (a number; not input.initial), each range {from, to, scale}
+ * with from < to (scale log: both > 0).  The seed (default 1) is the
+ * bootstrap's and, with scramble or morris, the design's: the same file
+ * gives the same jobs wherever it is loaded (shards, --resume, MPI), since
+ * the design depends on the file alone.  Jobs: N (D + 2), N (2D + 2) with
+ * second order, r (D + 1) for Morris; the parameter values are the axes'
+ * values (study.axes[0..D), kind STUDY_AXIS_SOBOL/MORRIS), row by row. */
+typedef struct study_sens {
+    study_axis_kind method;  /* STUDY_AXIS_SOBOL or STUDY_AXIS_MORRIS */
+    size_t D;                /* parameters: study.axes[0..D), the same order */
+    sens_param *range;       /* D ranges */
+    sens_sobol_cfg sobol;    /* method SOBOL */
+    sens_morris_cfg morris;  /* method MORRIS */
+    sens_sobol_design *sobol_design;   /* method SOBOL, else NULL */
+    sens_morris_design *morris_design; /* method MORRIS, else NULL */
+    size_t nmetrics;         /* analysis.metrics: indices into sim_metric_table */
+    int metric[SIM_NMETRICS];
+    sens_opts opts;          /* bootstrap, confidence, drop_failed; seed = the design's */
+    int line, col;           /* of the design's key (sweep.sobol / sweep.morris) */
+} study_sens;
 
 /* Everything a study points to (strings, axes, jobs, their swept_text and
  * swept_value arrays, figures and options) is owned by the study and lives
@@ -205,6 +255,9 @@ typedef struct study {
     int trajectories;    /* outputs.trajectories */
     size_t nfigures;
     study_figure *figures;
+    study_sens *sens;    /* a sobol or morris sweep, else NULL */
+    char *warning;       /* NULL, or one line the command line prints after loading
+                            (a Sobol N that is not a power of two) */
 } study;
 
 /* Read, validate and expand the study file at path.  force != 0 lifts the

@@ -121,6 +121,8 @@ void sp_describe(const ynode *y, char *buf, size_t len);
 int sp_want_number(sp_ctx *c, const ynode *y, double *v);
 /* A positive integer that fits a long. */
 int sp_want_count(sp_ctx *c, const ynode *y, long *out);
+/* true or false (also True/TRUE/False/FALSE) into *out. */
+int sp_want_bool(sp_ctx *c, const ynode *y, int *out);
 /* A mapping, or (when allow_null) nothing: returns 1 for "absent". */
 int sp_want_map(sp_ctx *c, const ynode *y, int allow_null, const char *hint);
 const ynode *sp_map_get(const ynode *map, const char *key);
@@ -133,6 +135,9 @@ const char *const *sp_path_words(const char *path, size_t *n);
 /* Set path in cfg from node y: a number, or a word the path admits.  On
  * success *word tells whether a word was used. */
 int sp_set_from_node(sp_ctx *c, sim_config *cfg, const char *path, const ynode *y, int *word);
+/* The analysis: section (issue 13) into c->s->sens, after the sweep: a
+ * study without a sobol or morris design may not have one. */
+int sp_parse_analysis(sp_ctx *c, const ynode *y);
 /* The whole study from the root node, through the sweep's expansion. */
 int sp_parse_root(sp_ctx *c, const ynode *root);
 
@@ -140,6 +145,8 @@ int sp_parse_root(sp_ctx *c, const ynode *root);
 
 /* The sweep: section into c->s->axes (c->s->base must be complete). */
 int sp_parse_sweep(sp_ctx *c, const ynode *y);
+/* Free a study's sensitivity design and its parts (NULL ok). */
+void sp_sens_free(study_sens *se);
 /* The axes into c->s->jobs, each finalized (only counted when count_only). */
 int sp_expand(sp_ctx *c);
 

@@ -217,12 +217,16 @@ typedef struct axis_kind {
 } axis_kind;
 
 static int expand_entries(sp_ctx *c, const ynode *part, study_axis_kind kind);
+static int expand_sobol(sp_ctx *c, const ynode *part, study_axis_kind kind);
+static int expand_morris(sp_ctx *c, const ynode *part, study_axis_kind kind);
 
 /* One row per study_axis_kind, in its order (the order of the job index's
  * digits, slowest first); a design's own keys are its expand function's. */
 static const axis_kind axis_kinds[] = {
     /* STUDY_AXIS_GRID */ {"grid", 1, expand_entries},
     /* STUDY_AXIS_ZIP */ {"zip", 0, expand_entries},
+    /* STUDY_AXIS_SOBOL */ {"sobol", 0, expand_sobol},
+    /* STUDY_AXIS_MORRIS */ {"morris", 0, expand_morris},
 };
 _Static_assert(sizeof axis_kinds / sizeof axis_kinds[0] == STUDY_NAXIS_KINDS,
                "one row of axis_kinds[] for each study_axis_kind");
@@ -275,6 +279,274 @@ static int expand_entries(sp_ctx *c, const ynode *part, study_axis_kind kind)
     return 0;
 }
 
+/* ---- the sensitivity designs: sobol, morris (issue 13) ----------------------
+ * Both read {params: {PATH: {from, to, scale}}, ...}, make their design
+ * (src/sens) and append one axis per parameter whose value i is design
+ * row i's: a point design (one digit), alone under sweep:, so that job i
+ * is design row i. */
+
+static int sens_fail(sp_ctx *c, const ynode *at, int code)
+{
+    if (code == SENS_ENOMEM)
+        return sp_fail_nomem(c);
+    return sp_fail(c, code == SENS_ETOOBIG ? STUDY_ELIMIT : STUDY_EVALUE, at, "%s",
+                   sens_strerror(code));
+}
+
+/* An integer in [lo, hi] (the seed may be 0, unlike sp_want_count's). */
+static int sens_want_int(sp_ctx *c, const ynode *y, long lo, long hi, long *out)
+{
+    char what[120];
+    double v;
+    if (sp_node_number(y, &v) && isfinite(v) && v == floor(v) && strspn(y->text, "+-0123456789") == y->len) {
+        if (v < (double)lo || v > (double)hi)
+            return sp_fail(c, STUDY_EVALUE, y, "must be an integer in [%ld, %ld], got %.60s", lo, hi,
+                           y->text);
+        *out = (long)v;
+        return 0;
+    }
+    sp_describe(y, what, sizeof what);
+    return sp_fail(c, STUDY_ESCHEMA, y, "expected an integer, got %s", what);
+}
+
+/* One parameter's range {from, to, scale} into *p, its end points checked
+ * as settings of path and as a range (sens_param_check), each error at
+ * the node it is about. */
+static int sens_range(sp_ctx *c, const char *path, const ynode *y, sens_param *p)
+{
+    static const char *const keys[] = {"from", "to", "scale"};
+    char msg[256], what[120];
+    int rc;
+    if (y->type != Y_MAP) {
+        sp_describe(y, what, sizeof what);
+        return sp_fail(c, STUDY_ESCHEMA, y, "expected a range {from, to, scale}, got %s", what);
+    }
+    if ((rc = sp_check_keys(c, y, keys, 3)) != 0)
+        return rc;
+    const ynode *yf = sp_map_get(y, "from"), *yt = sp_map_get(y, "to"), *yc = sp_map_get(y, "scale");
+    if (!yf || !yt)
+        return sp_fail(c, STUDY_ESCHEMA, y, "a range needs '%s' (from, to; scale optional)",
+                       !yf ? "from" : "to");
+    if ((rc = sp_want_number(c, yf, &p->from)) || (rc = sp_want_number(c, yt, &p->to)))
+        return rc;
+    p->scale = SENS_LINEAR;
+    if (yc) {
+        if (yc->type == Y_SCALAR && !strcmp(yc->text, "log"))
+            p->scale = SENS_LOG;
+        else if (yc->type != Y_SCALAR || strcmp(yc->text, "linear")) {
+            sp_describe(yc, what, sizeof what);
+            return sp_fail(c, STUDY_EVALUE, yc, "must be 'linear' or 'log', got %s", what);
+        }
+    }
+    if (sim_set_number(&c->scratch, path, p->from, msg, sizeof msg) != SIM_OK)
+        return sp_fail(c, STUDY_EVALUE, yf, "%s", msg);
+    if (sim_set_number(&c->scratch, path, p->to, msg, sizeof msg) != SIM_OK)
+        return sp_fail(c, STUDY_EVALUE, yt, "%s", msg);
+    rc = sens_param_check(p);
+    if (rc == SENS_ELOG)
+        return sp_fail(c, STUDY_EVALUE, !(p->from > 0) ? yf : yt,
+                       "scale log needs from > 0 and to > 0 (a log range cannot reach or cross 0), "
+                       "got from %g, to %g", p->from, p->to);
+    if (rc == SENS_ERANGE)
+        return sp_fail(c, STUDY_EVALUE, yt, "a range needs from < to, got from %g, to %g", p->from,
+                       p->to);
+    return rc ? sens_fail(c, y, rc) : 0;
+}
+
+/* The params: mapping of a design into axes (values to come) and ranges. */
+static int sens_params(sp_ctx *c, const ynode *y, study_axis_kind kind, study_sens *se)
+{
+    int rc = sp_want_map(c, y, 0, " of parameters {PATH: {from, to, scale}}");
+    if (rc)
+        return rc;
+    if (!y->n)
+        return sp_fail(c, STUDY_ESCHEMA, y, "empty mapping: give at least one parameter");
+    se->range = sp_calloc(y->n, sizeof *se->range);
+    if (!se->range)
+        return sp_fail_nomem(c);
+    for (size_t i = 0; i < y->n; i++) {
+        const ynode *k = y->kid[2 * i], *v = y->kid[2 * i + 1];
+        if (!sim_path_valid(k->text)) {
+            size_t n;
+            const char *const *paths = sim_paths(&n);
+            return sp_unknown_key(c, k, paths, n, "parameter");
+        }
+        if ((strncmp(k->text, "params.", 7) && strncmp(k->text, "input.", 6)) ||
+            !strcmp(k->text, "input.initial"))
+            return sp_fail(c, STUDY_ESCHEMA, k,
+                           "'%s' cannot be a sensitivity parameter: give params.KEY, "
+                           "params.MODEL.KEY or a numeric input.KEY", k->text);
+        size_t ax = 0;
+        if ((rc = sens_range(c, k->text, v, &se->range[i])) != 0 ||
+            (rc = axis_add(c, k, kind, &ax)) != 0)
+            return rc;
+        se->D++;
+    }
+    return 0;
+}
+
+/* The design's rows into the axes' values: axis j's value i is x[i D + j]. */
+static int sens_fill_axes(sp_ctx *c, const ynode *params, const double *x, size_t nrows)
+{
+    study_sens *se = c->s->sens;
+    for (size_t j = 0; j < se->D; j++) {
+        int rc = axis_values(c, j, nrows);
+        if (rc)
+            return rc;
+        study_axis *a = &c->s->axes[j];
+        for (size_t i = 0; i < nrows; i++) {
+            axis_number_text(a, i, x[i * se->D + j]);
+            c->vat[j][i] = params->kid[2 * j + 1];
+        }
+    }
+    return 0;
+}
+
+/* What sobol and morris share before their own keys: the study_sens, the
+ * params, the default analysis. */
+static int sens_begin(sp_ctx *c, const ynode *part, study_axis_kind kind, const char *const *keys,
+                      size_t nkeys, const ynode **params)
+{
+    int rc = sp_want_map(c, part, 0, " describing the design");
+    if (rc || (rc = sp_check_keys(c, part, keys, nkeys)) != 0)
+        return rc;
+    if (!(*params = sp_map_get(part, "params")))
+        return sp_fail(c, STUDY_ESCHEMA, part, "a %s design needs 'params'", axis_kinds[kind].key);
+    study_sens *se = c->s->sens = sp_calloc(1, sizeof *se);
+    if (!se)
+        return sp_fail_nomem(c);
+    se->method = kind;
+    se->line = part->line;
+    se->col = part->col;
+    /* the analysis's defaults (sp_parse_analysis may change them): every
+     * metric read off the solution, 1000 resamples, 95 % */
+    for (size_t i = 0; i < SIM_NMETRICS; i++)
+        if (sim_metric_table[i].source == SIM_SRC_RUN)
+            se->metric[se->nmetrics++] = (int)i;
+    se->opts.bootstrap = 1000;
+    se->opts.confidence = 0.95;
+    se->opts.seed = 1;
+    return sens_params(c, *params, kind, se);
+}
+
+/* The design's job count against the limits, before it is made. */
+static int sens_limit(sp_ctx *c, const ynode *at, size_t nrows)
+{
+    if (nrows > (size_t)STUDY_JOBS_HARD_LIMIT)
+        return sp_fail(c, STUDY_ELIMIT, at, "%zu jobs: more than the hard limit of %ld jobs", nrows,
+                       STUDY_JOBS_HARD_LIMIT);
+    if (!c->force && nrows > (size_t)c->s->max_jobs)
+        return sp_fail(c, STUDY_ELIMIT, at,
+                       "the design has %zu jobs, more than max_jobs (%ld); raise max_jobs or force the run",
+                       nrows, c->s->max_jobs);
+    return 0;
+}
+
+static int sens_seed(sp_ctx *c, const ynode *part, unsigned long *seed)
+{
+    const ynode *y = sp_map_get(part, "seed");
+    long v = 1;
+    int rc = y ? sens_want_int(c, y, 0, 4294967295L, &v) : 0;
+    *seed = (unsigned long)v;
+    c->s->sens->opts.seed = *seed;
+    return rc;
+}
+
+static int expand_sobol(sp_ctx *c, const ynode *part, study_axis_kind kind)
+{
+    static const char *const keys[] = {"N", "second_order", "scramble", "seed", "params"};
+    const ynode *params = NULL, *y;
+    long n = 0;
+    size_t nrows = 0, bad = 0;
+    int rc = sens_begin(c, part, kind, keys, 5, &params);
+    if (rc)
+        return rc;
+    study_sens *se = c->s->sens;
+    sens_sobol_cfg *cfg = &se->sobol;
+    if (!(y = sp_map_get(part, "N")))
+        return sp_fail(c, STUDY_ESCHEMA, part, "a sobol design needs 'N' (base rows, a power of two)");
+    if ((rc = sp_want_count(c, y, &n)) != 0)
+        return rc;
+    if (n > SENS_SOBOL_MAX_N)
+        return sp_fail(c, STUDY_EVALUE, y, "must be at most %ld, got %ld", (long)SENS_SOBOL_MAX_N, n);
+    cfg->N = (size_t)n;
+    if (sens_sobol_warn_n(cfg->N)) {
+        char w[200];
+        snprintf(w, sizeof w, "%s:%d:%d: key '%s': warning: N = %ld is not a power of two (the "
+                 "Sobol design is balanced only for powers of two)", c->file, y->line, y->col,
+                 y->path, n);
+        if (!(c->s->warning = sp_strdup(w)))
+            return sp_fail_nomem(c);
+    }
+    if ((y = sp_map_get(part, "second_order")) && (rc = sp_want_bool(c, y, &cfg->second_order)))
+        return rc;
+    if ((y = sp_map_get(part, "scramble")) && (rc = sp_want_bool(c, y, &cfg->scramble)))
+        return rc;
+    if ((rc = sens_seed(c, part, &cfg->seed)) != 0)
+        return rc;
+    if ((rc = sens_sobol_rows(se->D, cfg->N, cfg->second_order, &nrows)) != 0)
+        return rc == SENS_EDIM ? sp_fail(c, STUDY_EVALUE, params,
+                                         "%zu parameters: a sobol design takes 1 to %d (GSL's "
+                                         "Sobol sequence has 40 dimensions, the design needs 2D)",
+                                         se->D, SENS_SOBOL_MAX_D)
+                               : sens_fail(c, sp_map_get(part, "N"), rc);
+    if ((rc = sens_limit(c, part, nrows)) != 0)
+        return rc;
+    if ((rc = sens_sobol_design_new(se->range, se->D, cfg, &se->sobol_design, &bad)) != 0)
+        return sens_fail(c, params->kid[2 * (bad < se->D ? bad : 0) + 1], rc);
+    return sens_fill_axes(c, params, se->sobol_design->x, se->sobol_design->nrows);
+}
+
+static int expand_morris(sp_ctx *c, const ynode *part, study_axis_kind kind)
+{
+    static const char *const keys[] = {"trajectories", "levels", "pool", "seed", "params"};
+    const ynode *params = NULL, *y;
+    long v = 0;
+    size_t nrows = 0, bad = 0;
+    int rc = sens_begin(c, part, kind, keys, 5, &params);
+    if (rc)
+        return rc;
+    study_sens *se = c->s->sens;
+    sens_morris_cfg *cfg = &se->morris;
+    if (!(y = sp_map_get(part, "trajectories")))
+        return sp_fail(c, STUDY_ESCHEMA, part, "a morris design needs 'trajectories'");
+    if ((rc = sens_want_int(c, y, 2, SENS_MORRIS_MAX_TRAJ, &v)) != 0)
+        return rc;
+    cfg->r = (size_t)v;
+    cfg->levels = 4;
+    if ((y = sp_map_get(part, "levels"))) {
+        if ((rc = sens_want_int(c, y, 2, 1000, &v)) != 0)
+            return rc;
+        if (v % 2)
+            return sp_fail(c, STUDY_EVALUE, y, "must be even (the step is levels/2 grid levels), got %ld", v);
+        cfg->levels = (unsigned)v;
+    }
+    if ((y = sp_map_get(part, "pool"))) {
+        if ((rc = sens_want_int(c, y, (long)cfg->r + 1, SENS_MORRIS_MAX_TRAJ, &v)) != 0)
+            return rc;
+        cfg->pool = (size_t)v;
+    }
+    if ((rc = sens_seed(c, part, &cfg->seed)) != 0)
+        return rc;
+    if ((rc = sens_morris_rows(se->D, cfg, &nrows)) != 0)
+        return sens_fail(c, rc == SENS_EDIM ? params : part, rc);
+    if ((rc = sens_limit(c, part, nrows)) != 0)
+        return rc;
+    if ((rc = sens_morris_design_new(se->range, se->D, cfg, &se->morris_design, &bad)) != 0)
+        return sens_fail(c, params->kid[2 * (bad < se->D ? bad : 0) + 1], rc);
+    return sens_fill_axes(c, params, se->morris_design->x, se->morris_design->nrows);
+}
+
+void sp_sens_free(study_sens *se)
+{
+    if (!se)
+        return;
+    free(se->range);
+    sens_sobol_design_free(se->sobol_design);
+    sens_morris_design_free(se->morris_design);
+    free(se);
+}
+
 /* Does axis k start a digit of the job index (or share its neighbour's)? */
 static int starts_digit(const study *s, size_t k)
 {
@@ -310,6 +582,12 @@ int sp_parse_sweep(sp_ctx *c, const ynode *y)
         given += sp_map_get(y, keys[k]) != NULL;
     if (!given)
         return sp_fail(c, STUDY_ESCHEMA, y, "a sweep needs %s", needs);
+    /* job i is design row i: a sensitivity design stands alone */
+    for (size_t k = STUDY_AXIS_SOBOL; k <= STUDY_AXIS_MORRIS && given > 1; k++)
+        if (sp_map_get(y, keys[k]))
+            return sp_fail(c, STUDY_ESCHEMA, sp_map_get(y, keys[k]),
+                           "a %s design stands alone under sweep: (job i is design row i); "
+                           "remove the other designs", keys[k]);
     /* in table order, whatever the file's: the digits of the job index */
     for (size_t k = 0; k < nk; k++) {
         const ynode *part = sp_map_get(y, keys[k]);
