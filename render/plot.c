@@ -115,6 +115,7 @@ void rnd_fig_free(rnd_fig *f)
         rnd_panel *p = &f->panels[i];
         for (size_t k = 0; k < p->nser; k++) {
             free(p->ser[k]->label);
+            free(p->ser[k]->text);
             free(p->ser[k]);
         }
         free(p->ser);
@@ -316,6 +317,42 @@ rnd_series *rnd_panel_hline(rnd_panel *p, double y, const char *label)
 rnd_series *rnd_panel_vline(rnd_panel *p, double x, const char *label)
 {
     return panel_refline(p, PL_VLINE, x, label);
+}
+
+rnd_series *rnd_panel_barh(rnd_panel *p, const double *y, const double *x, size_t n,
+                           size_t stride, double half_height, const char *label)
+{
+    rnd_series *s = panel_add(p, PL_BARH, label);
+    if (!s)
+        return NULL;
+    s->x = x;
+    s->y = y;
+    s->n = x && y ? n : 0;
+    s->stride = stride ? stride : 1;
+    s->at = half_height;
+    return s;
+}
+
+rnd_series *rnd_panel_text(rnd_panel *p, double x, double y, const char *text)
+{
+    rnd_series *s = panel_add(p, PL_TEXT, NULL);
+    if (!s)
+        return NULL;
+    if (!(s->text = strdup(text ? text : ""))) {
+        fig_record(p->fig, RND_ENOMEM);
+        return NULL; /* s stays in the panel, freed with it */
+    }
+    s->tx = x;
+    s->ty = y;
+    s->color = PL_COL_TEXT;
+    s->color_set = 1;
+    return s;
+}
+
+void rnd_panel_set_yticks(rnd_panel *p, int on)
+{
+    if (p)
+        p->no_yticks = !on;
 }
 
 void rnd_series_set_color(rnd_series *s, rnd_color c)

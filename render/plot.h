@@ -208,6 +208,25 @@ rnd_series *rnd_panel_band(rnd_panel *p, const double *x, const double *ylo, con
 /* Reference lines across the whole plot area at y (hline) or x (vline);
  * default dark grey, width 1.5, dashed.  They count in automatic ranges. */
 rnd_series *rnd_panel_hline(rnd_panel *p, double y, const char *label);
+
+/* Horizontal bars: bar i spans x from 0 to x[i] (either side) at height
+ * y[i], half_height data units above and below it, filled in the series
+ * colour (rnd_series_set_color), opaque; the legend shows a filled box.  NaN x or y: no bar.  Ranges take 0, x and y +- half_height. */
+rnd_series *rnd_panel_barh(rnd_panel *p, const double *y, const double *x, size_t n,
+                           size_t stride, double half_height, const char *label);
+
+/* A text label beside the data point (x, y), in the tick font: to its
+ * right and vertically centred, unless that overlaps a label placed
+ * before it on the panel or leaves the plot area; then above, below, to
+ * the left, and further up or down, the first free place (a label that
+ * found none is drawn at the first).  So labels drawn in order never
+ * overlap one another.  Not in the legend nor in the ranges.  The text is
+ * copied; colour: rnd_series_set_color (default dark grey). */
+rnd_series *rnd_panel_text(rnd_panel *p, double x, double y, const char *text);
+
+/* 0: no y tick labels nor ticks (for a categorical axis labelled with
+ * rnd_panel_text); default 1. */
+void rnd_panel_set_yticks(rnd_panel *p, int on);
 rnd_series *rnd_panel_vline(rnd_panel *p, double x, const char *label);
 
 /* Style; all accept NULL.  Width in pixels at scale 1 (lines: 0.5..50). */

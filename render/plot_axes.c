@@ -237,6 +237,16 @@ void pl_panel_ranges(const rnd_panel *p, double *xlo, double *xhi, double *ylo, 
         const rnd_series *s = p->ser[k];
         if (s->kind == PL_VLINE)
             range_add(&xr, s->at);
+        if (s->kind == PL_BARH) {
+            for (size_t i = 0; i < s->n; i++)
+                if (isfinite(s->x[i * s->stride]) && isfinite(s->y[i * s->stride])) {
+                    range_add(&xr, 0.0);
+                    range_add(&xr, s->x[i * s->stride]);
+                    range_add(&yr, s->y[i * s->stride] - s->at);
+                    range_add(&yr, s->y[i * s->stride] + s->at);
+                }
+            continue;
+        }
         if (s->kind != PL_LINE && s->kind != PL_BAND)
             continue;
         for (size_t i = 0; i < s->n; i++) {
@@ -329,7 +339,7 @@ void pl_axes_draw(rnd_ctx *c, const pl_style *st, pl_panel *pp)
         pl_draw_text(c, RND_FACE_REGULAR, st->fs_tick, pp->xa.lab[i], Xi + 0.5 - pp->xa.labw[i] * 0.5, xbase, 0,
                      PL_COL_TICKTEXT, NULL);
     }
-    for (int i = 0; i < pp->ya.n; i++) {
+    for (int i = 0; i < (pp->p->no_yticks ? 0 : pp->ya.n); i++) {
         double Y = map_y(&m, pp->ya.v[i]);
         int Yi = (int)floor(Y);
         if (Yi >= pp->y1)

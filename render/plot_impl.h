@@ -46,13 +46,15 @@
 
 /* ---- the description (built by plot.c, only read while rendering) ------------- */
 
-typedef enum { PL_LINE, PL_BAND, PL_HLINE, PL_VLINE } pl_kind;
+typedef enum { PL_LINE, PL_BAND, PL_HLINE, PL_VLINE, PL_BARH, PL_TEXT } pl_kind;
 
 struct rnd_series {
     pl_kind kind;
     const double *x, *y, *y2; /* y2: the band's other edge */
     size_t n, stride;
-    double at; /* hline y, vline x */
+    double at; /* hline y, vline x; barh: the bars' half height (data units) */
+    double tx, ty; /* text: the point labelled (data units) */
+    char *text;    /* text: the label drawn there (label, the legend's, stays NULL) */
     char *label;
     rnd_color color;
     int color_set;
@@ -69,6 +71,7 @@ struct rnd_panel {
     double xlo, xhi, ylo, yhi;
     rnd_legend_pos legend;
     int grid;
+    int no_yticks; /* rnd_panel_set_yticks(p, 0) */
     rnd_series **ser;
     size_t nser, cap;
 };

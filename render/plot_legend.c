@@ -51,7 +51,7 @@ void pl_legend_measure(rnd_ctx *c, const pl_style *st, pl_panel *pp)
 static void legend_sample(rnd_ctx *c, const pl_style *st, const rnd_series *s, rnd_color col, double x,
                           double y, double w, double h)
 {
-    if (s->kind == PL_BAND) {
+    if (s->kind == PL_BAND || s->kind == PL_BARH) {
         pl_geo_rect(c, floor(x), floor(y - h * 0.35), floor(x + w), floor(y + h * 0.35), pl_col(col, s->alpha));
         return;
     }

@@ -274,9 +274,101 @@ static void draw_refline(rnd_ctx *c, const pl_style *st, const pl_panel *pp, con
     }
 }
 
+static void draw_series_barh(rnd_ctx *c, const pl_panel *pp, const rnd_series *s, rnd_color col)
+{
+    pl_map m = panel_map(pp);
+    pl_rgba bc = pl_col(col, s->alpha);
+    pl_geo_clip(c, (const int[4]){pp->x0, pp->y0, pp->x1, pp->y1});
+    for (size_t i = 0; i < s->n; i++) {
+        double x = s->x[i * s->stride], y = s->y[i * s->stride];
+        if (!isfinite(x) || !isfinite(y))
+            continue;
+        double X0 = map_x(&m, fmin(0.0, x)), X1 = map_x(&m, fmax(0.0, x));
+        double Y0 = map_y(&m, y + s->at), Y1 = map_y(&m, y - s->at);
+        if (X1 - X0 < 1.0) /* a zero still shows as a hairline at 0 */
+            X1 = X0 + 1.0;
+        pl_geo_rect(c, X0, Y0, X1, Y1, bc);
+        pl_ink_push(c, 1, X0, Y0, X1, Y1);
+    }
+    pl_geo_clip(c, NULL);
+}
+
+static int boxes_meet(const double *a, const double *b)
+{
+    return a[0] < b[2] && b[0] < a[2] && a[1] < b[3] && b[1] < a[3];
+}
+
+/* The text labels in order, each at the first candidate place that meets
+ * no label placed before it and stays inside the plot (plot.h). */
+static void draw_texts(rnd_ctx *c, const pl_style *st, const pl_panel *pp)
+{
+    const rnd_panel *p = pp->p;
+    pl_map m = panel_map(pp);
+    size_t nt = 0;
+    for (size_t i = 0; i < p->nser; i++)
+        nt += p->ser[i]->kind == PL_TEXT;
+    if (!nt)
+        return;
+    double *placed = malloc(nt * 4 * sizeof *placed);
+    if (!placed) {
+        c->rc = RND_ENOMEM;
+        return;
+    }
+    size_t np = 0;
+    rnd_text_metrics dm = {0};
+    rnd_text_measure(c->font, RND_FACE_REGULAR, st->fs_tick, "Ag", &dm);
+    double th = dm.ascent + dm.descent, gap = 6.0 * st->s;
+    for (size_t i = 0; i < p->nser; i++) {
+        const rnd_series *s = p->ser[i];
+        if (s->kind != PL_TEXT || !isfinite(s->tx) || !isfinite(s->ty))
+            continue;
+        double X = map_x(&m, s->tx), Y = map_y(&m, s->ty);
+        double w = pl_text_w(c, RND_FACE_REGULAR, st->fs_tick, s->text);
+        /* candidates: the box's left and top edges */
+        double cand[40][2];
+        int nc = 0;
+        cand[nc][0] = X + gap, cand[nc++][1] = Y - 0.5 * th;
+        cand[nc][0] = X - 0.5 * w, cand[nc++][1] = Y - gap - th;
+        cand[nc][0] = X - 0.5 * w, cand[nc++][1] = Y + gap;
+        cand[nc][0] = X - gap - w, cand[nc++][1] = Y - 0.5 * th;
+        for (int k = 1; nc + 4 <= 40; k++) {
+            double d = k * 0.8 * th;
+            cand[nc][0] = X + gap, cand[nc++][1] = Y - 0.5 * th - d;
+            cand[nc][0] = X + gap, cand[nc++][1] = Y - 0.5 * th + d;
+            cand[nc][0] = X - gap - w, cand[nc++][1] = Y - 0.5 * th - d;
+            cand[nc][0] = X - gap - w, cand[nc++][1] = Y - 0.5 * th + d;
+        }
+        int pick = -1;
+        for (int k = 0; k < nc && pick < 0; k++) {
+            double b[4] = {cand[k][0], cand[k][1], cand[k][0] + w, cand[k][1] + th};
+            int free_ = b[0] >= pp->x0 && b[2] <= pp->x1 && b[1] >= pp->y0 && b[3] <= pp->y1;
+            for (size_t q = 0; q < np && free_; q++)
+                free_ = !boxes_meet(b, &placed[4 * q]);
+            if (free_)
+                pick = k;
+        }
+        if (pick < 0)
+            pick = 0;
+        double *b = &placed[4 * np++];
+        b[0] = cand[pick][0], b[1] = cand[pick][1], b[2] = b[0] + w, b[3] = b[1] + th;
+        if (pick >= 4) { /* moved off its point: a thin leader to it */
+            pl_lstyle ls = {pl_col(0x999999u, 1.0), 0.5 * st->s, 0, 0, 0};
+            double lx = b[0] > X ? b[0] - 1 : b[2] + 1, ly = 0.5 * (b[1] + b[3]);
+            pl_geo_segment(c, X, Y, lx, ly, &ls);
+        }
+        pl_draw_text(c, RND_FACE_REGULAR, st->fs_tick, s->text, b[0], b[1] + dm.ascent, 0,
+                     s->color, NULL);
+        pl_ink_push(c, 1, b[0], b[1], b[2], b[3]);
+    }
+    free(placed);
+}
+
 void pl_series_draw(rnd_ctx *c, const pl_style *st, const pl_panel *pp, const rnd_color *cols)
 {
     const rnd_panel *p = pp->p;
+    for (size_t i = 0; i < p->nser; i++)
+        if (p->ser[i]->kind == PL_BARH)
+            draw_series_barh(c, pp, p->ser[i], cols[i]);
     /* bands beneath reference lines beneath series */
     for (size_t i = 0; i < p->nser; i++)
         if (p->ser[i]->kind == PL_BAND)
@@ -287,4 +379,5 @@ void pl_series_draw(rnd_ctx *c, const pl_style *st, const pl_panel *pp, const rn
     for (size_t i = 0; i < p->nser; i++)
         if (p->ser[i]->kind == PL_LINE)
             draw_series_line(c, st, pp, p->ser[i], cols[i]);
+    draw_texts(c, st, pp);
 }

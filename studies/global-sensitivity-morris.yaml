@@ -1,5 +1,5 @@
 name: global-sensitivity-morris
-title: "Morris screening: 19 plant parameters +-25 % and the pulse width error, 10 deg"
+title: "Morris screening: 14 plant parameters +-25 % and the pulse width error, 10 deg"
 description: >
   The Morris elementary-effects screening of the same 20 parameters and
   ranges as studies/global-sensitivity.yaml (the Sobol study): 50
@@ -38,3 +38,6 @@ analysis:
   metrics: [peak_velocity, duration, overshoot, glissade]
   bootstrap: 1000
   confidence: 0.95
+outputs:
+  figures:
+    - {kind: morris, name: morris-screening, title: "Morris screening of a 10 deg saccade: mu* against sigma, 15 parameters +-25 %"}

@@ -1,5 +1,5 @@
 name: global-sensitivity
-title: "Global sensitivity (Sobol): 19 plant parameters +-25 % and the pulse width error, 10 deg"
+title: "Global sensitivity (Sobol): 14 plant parameters +-25 % and the pulse width error, 10 deg"
 description: >
   Sobol' indices (Saltelli's design, N = 512 base rows, D = 20: 11,264 jobs)
   of peak velocity, duration, overshoot and glissade of a 10 deg saccade with
@@ -49,3 +49,7 @@ analysis:
   metrics: [peak_velocity, duration, overshoot, glissade]
   bootstrap: 1000
   confidence: 0.95
+outputs:
+  figures:
+    - {kind: sobol, name: sobol-indices, title: "Sobol indices (S1, ST, 95 % intervals) of a 10 deg saccade, 15 parameters +-25 %"}
+    - {kind: sobol-convergence, name: sobol-convergence, title: "Total-order indices against the base rows N (prefixes of one sample)"}

@@ -48,6 +48,20 @@ static const struct { const char *name; int w, h; } expect[] = {
     {"sens", 1800, 650}, {"c1", 1200, 900}, {"c2", 1200, 900}, {"c4", 1200, 900},
     {"c5", 1200, 900}, {"gl", 1800, 800}};
 
+/* The global sensitivity kinds (issue 13) need their designs. */
+static const char good_sobol[] =
+    "name: figs\ntitle: sobol figures\ninput: {amplitude: 10}\nsolver: {rtol: 1e-6}\n"
+    "sweep:\n  sobol:\n    N: 128\n    params:\n"
+    "      params.M: {from: 0.6, to: 0.9}\n      params.Fmax: {from: 75, to: 125, scale: log}\n"
+    "analysis: {metrics: [peak_velocity, duration], bootstrap: 50}\n"
+    "outputs:\n  figures:\n    - {kind: sobol, name: sobol}\n"
+    "    - {kind: sobol-convergence, name: conv, y: duration, model: complete}\n";
+static const char good_morris[] =
+    "name: figs\ntitle: morris figures\ninput: {amplitude: 10}\nsolver: {rtol: 1e-6}\n"
+    "sweep:\n  morris:\n    trajectories: 4\n    params:\n"
+    "      params.M: {from: 0.6, to: 0.9}\n      params.Fmax: {from: 75, to: 125, scale: log}\n"
+    "outputs:\n  figures:\n    - {kind: morris, name: morris, y: [peak_velocity]}\n";
+
 static int text_study;
 static void on_text(void *user, const char *key, const char *value)
 {
@@ -115,6 +129,64 @@ static void test_render(void)
     free(res);
     free(runs);
     study_free(s);
+}
+
+/* sobol, sobol-convergence and morris from real runs: the PNGs with their
+ * sizes (rows of metrics, columns of models), and a failed run that makes
+ * the analysis refuse leaves the figure out without an error. */
+static void render_gsa(const char *text, size_t len, const char *const *names, const int *wh,
+                       size_t nnames, int fail_job)
+{
+    char err[1024], dir[] = "/tmp/unit_figures_gsa.XXXXXX";
+    study *s = NULL;
+    int rc = study_load_string("gsa.yaml", text, len, 0, &s, err, sizeof err);
+    CHECK(rc == 0, "load: %s", err);
+    if (rc)
+        return;
+    CHECK(fig_validate(s, err, sizeof err) == 0, "validate: %s", err);
+    CHECK(fig_needs_trajectories(s) == 0, "no trajectories needed");
+    size_t n = 0;
+    fig_run *runs = calloc(s->njobs * 2, sizeof *runs);
+    sim_result *res = calloc(s->njobs * 2, sizeof *res);
+    for (size_t j = 0; j < s->njobs; j++)
+        for (int m = 0; m < SIM_NMODELS; m++) {
+            sim_run(&s->jobs[j].cfg, m, &res[n], NULL);
+            if ((int)j == fail_job)
+                res[n].status = SIM_FAILSOLVER;
+            runs[n] = (fig_run){&s->jobs[j], m, &res[n], NULL};
+            n++;
+        }
+    CHECK(mkdtemp(dir) != NULL, "mkdtemp");
+    rc = fig_render_study(s, runs, n, dir, err, sizeof err);
+    CHECK(rc == 0, "render: %d %s", rc, err);
+    for (size_t i = 0; i < nnames; i++) {
+        char path[256];
+        rnd_canvas c = {0};
+        snprintf(path, sizeof path, "%s/%s.png", dir, names[i]);
+        rc = rnd_png_read_file(path, &c, NULL, NULL);
+        if (fail_job >= 0) {
+            CHECK(rc != 0, "%s: not drawn when the analysis refuses", path);
+            continue;
+        }
+        CHECK(rc == 0 && c.w == wh[2 * i] && c.h == wh[2 * i + 1], "%s: %dx%d, expected %dx%d",
+              path, c.w, c.h, wh[2 * i], wh[2 * i + 1]);
+        rnd_canvas_release(&c);
+        unlink(path);
+    }
+    rmdir(dir);
+    free(res);
+    free(runs);
+    study_free(s);
+}
+
+static void test_render_gsa(void)
+{
+    static const char *const sn[] = {"sobol", "conv"}, *const mn[] = {"morris"};
+    /* sobol: 2 models x 2 metrics, 760 a column, 120 + 40 D a row; conv: 1 x 1 */
+    static const int swh[] = {1520, 120 + 40 * 2 * 2, 760, 140 + 460}, mwh[] = {1520, 120 + 520};
+    render_gsa(good_sobol, sizeof good_sobol - 1, sn, swh, 2, -1);
+    render_gsa(good_morris, sizeof good_morris - 1, mn, mwh, 1, -1);
+    render_gsa(good_sobol, sizeof good_sobol - 1, sn, swh, 2, 3);
 }
 
 /* A bad figure: the message names the file, line and column. */
@@ -228,10 +300,13 @@ static void test_kind_table(void)
         err[0] = 0;
         fig_validate(s, err, sizeof err);
         CHECK(!strstr(err, "unknown figure kind"), "%s is a kind: %s", row->name, err);
+        /* the sensitivity kinds refuse a study without their design, by name */
+        if (strstr(row->name, "sobol") || !strcmp(row->name, "morris"))
+            CHECK(strstr(err, "needs a study with 'sweep: ") != NULL, "%s on a grid: %s", row->name, err);
         CHECK(fig_needs_trajectories(s) == row->needs_trajectories, "%s: needs trajectories %d",
               row->name, row->needs_trajectories);
         study_free(s);
-        int drawn = 0;
+        int drawn = strstr(good_sobol, row->name) || strstr(good_morris, row->name);
         for (size_t i = 0; all && i < all->nfigures; i++)
             drawn |= !strcmp(all->figures[i].kind, row->name);
         CHECK(drawn, "test_render draws a '%s' figure", row->name);
@@ -243,6 +318,7 @@ static void test_kind_table(void)
 int main(void)
 {
     test_kind_table();
+    test_render_gsa();
     test_metric_names();
     test_validate();
     test_render();

@@ -80,7 +80,10 @@ struct fig_kind {
     X("metric", fig_opts_metric, 0, fig_check_metric, fig_draw_metric)                  \
     X("sensitivity", fig_opts_sens, 0, fig_check_sens, fig_draw_sens)                   \
     X("curves", fig_opts_curves, 0, fig_check_curves, fig_draw_curves)                  \
-    X("glissade", fig_opts_runs, 1, fig_check_glissade, fig_draw_glissade)
+    X("glissade", fig_opts_runs, 1, fig_check_glissade, fig_draw_glissade)             \
+    X("sobol", fig_opts_gsa, 0, fig_check_sobol, fig_draw_sobol)                        \
+    X("sobol-convergence", fig_opts_gsa, 0, fig_check_sobol, fig_draw_sobol_convergence) \
+    X("morris", fig_opts_gsa, 0, fig_check_morris, fig_draw_morris)
 
 #define FIG_KIND_PROTO(name, options, traj, check, draw)                               \
     extern const char *const options[];                                                 \

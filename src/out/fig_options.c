@@ -17,6 +17,8 @@ const char *const fig_opts_metric[] = {"select", "model", "width", "height", "sc
                                        "x", "y", "reference", NULL};
 const char *const fig_opts_sens[] = {"select", "model", "width", "height", "scale", "x", "y", NULL};
 const char *const fig_opts_curves[] = {"which", "width", "height", "scale", NULL};
+/* sobol, sobol-convergence, morris (issue 13) */
+const char *const fig_opts_gsa[] = {"model", "width", "height", "scale", "y", NULL};
 
 /* The figure metrics: the columns of sim.h's SIM_METRICS with an axis
  * label, those read off the solution first, then the settings echoed
@@ -411,6 +413,46 @@ int fig_check_sens(const vctx *v, fig_spec *sp)
                             s->swept_paths[sp->xaxis], s->jobs[a].id,
                             s->jobs[a].swept_text[sp->xaxis]);
     return 0;
+}
+
+/* ---- the global sensitivity figures (issue 13): sobol, sobol-convergence,
+ * morris.  The study's design must be the figure's; y: metrics of its
+ * analysis (default all of them, in its order); model: as elsewhere. */
+static int check_gsa(const vctx *v, fig_spec *sp, study_axis_kind method)
+{
+    const study_sens *se = v->s->sens;
+    int rc;
+    if (!se || se->method != method)
+        return opt_fail(v, NULL, "kind '%s' needs a study with 'sweep: %s:'", v->f->kind,
+                        method == STUDY_AXIS_SOBOL ? "sobol" : "morris");
+    if ((rc = opt_models(v, &sp->models)) < 0 || (rc = parse_y_metrics(v, sp, 0)) < 0)
+        return rc;
+    for (size_t i = 0; i < sp->ny; i++) {
+        size_t k = 0;
+        while (k < se->nmetrics && &sim_metric_table[se->metric[k]] != sp->y[i])
+            k++;
+        if (k == se->nmetrics)
+            return opt_fail(v, study_figure_opt(v->f, "y"),
+                            "'%s' is not one of the analysis's metrics (analysis.metrics)",
+                            sp->y[i]->name);
+    }
+    if (sp->ny == 0)
+        for (size_t k = 0; k < se->nmetrics && sp->ny < 6; k++)
+            if (sim_metric_table[se->metric[k]].label)
+                sp->y[sp->ny++] = &sim_metric_table[se->metric[k]];
+    if (sp->ny == 0)
+        return opt_fail(v, NULL, "the analysis has no metric a figure can show: give y");
+    return 0;
+}
+
+int fig_check_sobol(const vctx *v, fig_spec *sp)
+{
+    return check_gsa(v, sp, STUDY_AXIS_SOBOL);
+}
+
+int fig_check_morris(const vctx *v, fig_spec *sp)
+{
+    return check_gsa(v, sp, STUDY_AXIS_MORRIS);
 }
 
 int fig_check_curves(const vctx *v, fig_spec *sp)

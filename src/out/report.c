@@ -8,6 +8,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 #include <sys/stat.h>
 
 #include <libfyaml.h>
@@ -1206,20 +1207,10 @@ static void page_figures(FILE *f, const char *dir)
     free_list(csvs, ncsv);
 }
 
-/* summary.csv as a table, numbers rounded for reading, 400 rows at most. */
-static void page_summary(FILE *f, const csv *t)
+/* Rows 0..shown-1 of t as table rows, row 0 the header (escaped), numbers
+ * rounded for reading (cell_out). */
+static void table_rows(FILE *f, const csv *t, size_t shown)
 {
-    fputs("<h2>Summary</h2>\n", f);
-    if (!t->nrows) {
-        fputs("<p class=\"note fail\">summary.csv is missing or unreadable.</p>\n", f);
-        return;
-    }
-    size_t shown = t->nrows > 401 ? 401 : t->nrows;
-    fprintf(f, "<p class=\"muted\">%zu rows, numbers to 4 significant digits "
-               "(full precision in <a href=\"summary.csv\">summary.csv</a>); times in s, "
-               "angles in deg, velocities in deg/s, forces in gt.</p>\n",
-            t->nrows - 1);
-    fputs("<div class=\"scroll\"><table>\n", f);
     for (size_t r = 0; r < shown; r++) {
         fputs("<tr>", f);
         for (size_t k = 0; t->cell[r][k]; k++) {
@@ -1237,9 +1228,57 @@ static void page_summary(FILE *f, const csv *t)
         }
         fputs("</tr>\n", f);
     }
+}
+
+/* summary.csv as a table, numbers rounded for reading, 400 rows at most. */
+static void page_summary(FILE *f, const csv *t)
+{
+    fputs("<h2>Summary</h2>\n", f);
+    if (!t->nrows) {
+        fputs("<p class=\"note fail\">summary.csv is missing or unreadable.</p>\n", f);
+        return;
+    }
+    size_t shown = t->nrows > 401 ? 401 : t->nrows;
+    fprintf(f, "<p class=\"muted\">%zu rows, numbers to 4 significant digits "
+               "(full precision in <a href=\"summary.csv\">summary.csv</a>); times in s, "
+               "angles in deg, velocities in deg/s, forces in gt.</p>\n",
+            t->nrows - 1);
+    fputs("<div class=\"scroll\"><table>\n", f);
+    table_rows(f, t, shown);
     fputs("</table></div>\n", f);
     if (shown < t->nrows)
         fprintf(f, "<p class=\"muted\">First 400 rows shown.</p>\n");
+}
+
+/* sensitivity.csv (issue 13), when the study has one: the whole table
+ * (one row per model x metric x parameter), numbers to 4 digits. */
+static void page_sensitivity(FILE *f, const char *dir)
+{
+    char path[4200];
+    csv t;
+    snprintf(path, sizeof path, "%s/sensitivity.csv", dir);
+    if (access(path, F_OK) != 0)
+        return;
+    fputs("<h2>Global sensitivity</h2>\n", f);
+    if (csv_read(path, &t) != 0 || !t.nrows) {
+        fputs("<p class=\"note fail\">sensitivity.csv is unreadable.</p>\n", f);
+        return;
+    }
+    int sobol = t.cell[0][0] && t.cell[0][1] && t.cell[0][2] && t.cell[0][3] &&
+                !strcmp(t.cell[0][3], "param2");
+    fprintf(f, "<p class=\"muted\">%zu rows, numbers to 4 significant digits (full precision in "
+               "<a href=\"sensitivity.csv\">sensitivity.csv</a>). %s A parameter that a model's "
+               "equations do not contain (M in the reduced model) has indices of exactly 0.</p>\n",
+            t.nrows - 1,
+            sobol ? "S1: first-order Sobol index, ST: total-order index, S2: second-order; "
+                    "_lo and _hi: the bootstrap interval."
+                  : "Morris elementary effects, in output units per unit of the parameter's "
+                    "(log) range: mu their mean, mu_star the mean of their absolute values "
+                    "(with its bootstrap interval), sigma their standard deviation.");
+    fputs("<div class=\"scroll\"><table>\n", f);
+    table_rows(f, &t, t.nrows);
+    fputs("</table></div>\n", f);
+    csv_free(&t);
 }
 
 /* The first job's parameters against Table 4.1, and the derived relations. */
@@ -1352,6 +1391,7 @@ static int page(const char *outdir, const char *sname, info *in, char *err, size
         rc = REP_ENOMEM;
         goto done;
     }
+    page_sensitivity(o.f, dir);
     page_summary(o.f, &t);
     page_params(o.f, in);
     page_provenance(o.f, in);

@@ -160,7 +160,7 @@ int sen_analyze(const study *s, const fig_run *runs, size_t nruns, size_t n_base
     *out = t;
     if (t->refused) {
         snprintf(err, errlen,
-                 "sensitivity: refused: %s (and so on: a dropped row would bias the indices); "
+                 "sensitivity: refused: %s; leaving rows out would bias the indices: "
                  "sensitivity.csv not written; set analysis.drop_failed: true to leave such rows out",
                  why);
         return SEN_EREFUSED;
