@@ -184,6 +184,7 @@ test: $(SACCADE) $(TEST_BIN)
 bench: $(SACCADE) $(BENCH_BIN)
 	@for b in $(BENCH_BIN); do $$b || exit 1; done
 	@BUILD=$(BUILD) SACCADE=$(SACCADE) sh tests/bench_runner.sh
+	@SACCADE=$(SACCADE) sh tests/bench_sens_study.sh
 	@sh tests/bench_mpi.sh
 
 # valgrind memcheck of a small study and of simulate (about 30 s)
@@ -209,13 +210,14 @@ report: studies
 # seeds in tests/fuzz/corpus stay untouched, new inputs go to build/fuzz/corpus,
 # crashes to build/fuzz/crash-*.
 FUZZ_CC ?= clang
-FUZZ_SRC := tests/fuzz/fuzz_study.c $(wildcard src/study/*.c) src/job/sim_config.c src/plant/params.c src/plant/curves.c src/plant/input.c
+FUZZ_SRC := tests/fuzz/fuzz_study.c $(wildcard src/study/*.c) src/job/sim_config.c src/plant/params.c src/plant/curves.c src/plant/input.c \
+            $(wildcard src/sens/*.c)
 build/fuzz/fuzz_study: $(FUZZ_SRC) $(shell find src -name '*.h')
 	@mkdir -p $(dir $@)
 	$(FUZZ_CC) -std=c11 -g -O1 -D_GNU_SOURCE -DSTUDY_JOBS_HARD_LIMIT=20000L -Isrc -I. \
 	  -fsanitize=fuzzer,address,undefined \
-	  -fno-sanitize-recover=undefined $$(pkg-config --cflags libfyaml) $(FUZZ_SRC) -o $@ \
-	  $$(pkg-config --libs libfyaml) -lm
+	  -fno-sanitize-recover=undefined $$(pkg-config --cflags libfyaml gsl) $(FUZZ_SRC) -o $@ \
+	  $$(pkg-config --libs libfyaml gsl) -lm
 
 fuzz: build/fuzz/fuzz_study
 	@mkdir -p build/fuzz/corpus
