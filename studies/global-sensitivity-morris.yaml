@@ -1,10 +1,10 @@
 name: global-sensitivity-morris
 title: "Morris screening: 14 plant parameters +-25 % and the pulse width error, 10 deg"
 description: >
-  The Morris elementary-effects screening of the same 20 parameters and
+  The Morris elementary-effects screening of the same 15 parameters and
   ranges as studies/global-sensitivity.yaml (the Sobol study): 50
   trajectories on a 4-level grid, chosen from a pool of 200 for spread
-  (Campolongo 2007), 1,050 jobs.  mu* (mean absolute elementary effect, with
+  (Campolongo 2007), 800 jobs.  mu* (mean absolute elementary effect, with
   a 95 % bootstrap interval) ranks the parameters; sigma large against mu*
   flags nonlinearity or interactions.  Elementary effects are in output units
   per unit of a parameter's (log) range.

@@ -1,18 +1,20 @@
 name: global-sensitivity
 title: "Global sensitivity (Sobol): 14 plant parameters +-25 % and the pulse width error, 10 deg"
 description: >
-  Sobol' indices (Saltelli's design, N = 512 base rows, D = 20: 11,264 jobs)
+  Sobol' indices (Saltelli's design, N = 512 base rows, D = 15: 8,704 jobs)
   of peak velocity, duration, overshoot and glissade of a 10 deg saccade with
-  the 22 ms pulse, for both models.  Every plant parameter of Table 4.1 that
-  can vary without changing the geometry varies log-uniformly over +-25 % of
-  its table value at once: masses (Jg, M), viscosities (Bg, Bpm),
-  elasticities (Kg, kpm, kml, kme), Fmax, Vmax, the force-length width w, the
-  tendon constants (ks, ktl, kte, lts, ltc, Ftc) and the activation time
-  constants; plus a pulse width error of +-2 ms.  Held at their table values:
-  the globe radius r, the muscle lengths (lmp, lopt, lms, lmc), Fmc (the
-  design takes at most 20 parameters), a0, Ft0 and c.  The reduced model has
-  no muscle mass (M leaves it unchanged: its indices are exactly 0) and sees
-  Bpm through its globe viscosity Bg_reduced = Bg + 2 Bpm (convention 4).
+  the 22 ms pulse, for both models.  Fourteen plant parameters of Table 4.1
+  vary log-uniformly over +-25 % of their table values at once: the masses
+  (Jg, M), viscosities (Bg, Bpm), elasticities (Kg, kpm, kml, kme), Fmax,
+  Vmax, the force-length width w, the linear tendon elasticity ks and the
+  activation time constants; plus a pulse width error of +-2 ms.  Held at
+  their table values: the tendon's exponential constants (ktl, kte, lts, ltc,
+  Ftc: tied by the derived relations of spec section 2, varied one by one
+  they make lt(Ft) jump at Ftc and the reduced model stalls there), the
+  geometry (r, lmp, lopt, lms, lmc), Fmc, a0, Ft0 and c.  solver.rtol 1e-6:
+  at 1e-5 the reduced model fails to start in some runs.  The reduced model
+  has no muscle mass (M leaves it unchanged: its indices are exactly 0) and
+  sees Bpm through its globe viscosity Bg_reduced = Bg + 2 Bpm (convention 4).
 notes: |
   S1 is the share of the output's variance that a parameter explains alone,
   ST the share it takes part in (alone and through interactions); the

@@ -29,6 +29,14 @@ $SACCADE run $S/sens-small.yaml -j 2 --out "$tmp/j2" --quiet; rc=$?
 check "-j 2: exit 0" [ "$rc" = 0 ]
 check "-j 2: summary.csv and sensitivity.csv identical to -j 1" same "$R" "$tmp/j2/sens-small"
 
+# ---- the report shows the table -------------------------------------------------
+$SACCADE report --out "$tmp/j1" >/dev/null 2>&1; rc=$?
+check "report: exit 0 (got $rc)" [ "$rc" = 0 ]
+check "report: a Global sensitivity section with the table" \
+    grep -q '<h2>Global sensitivity</h2>' "$R/report.html"
+check "report: the table's rows (13 with the header)" \
+    [ "$(sed -n '/<h2>Global sensitivity<\/h2>/,/<\/table>/p' "$R/report.html" | grep -c '<tr>')" = 13 ]
+
 # ---- shards and merge --------------------------------------------------------
 for i in 1 2 3; do $SACCADE run $S/sens-small.yaml -j 1 --shard $i/3 --out "$tmp/sh" --quiet || no "shard $i/3"; done
 check "a shard writes no sensitivity.csv (merge does)" [ ! -e "$tmp/sh/sens-small/shards/1-of-3/sensitivity.csv" ]
