@@ -5,6 +5,7 @@
 #include "run/merge.h"
 #include "out/report.h"
 #include "render/gl.h"
+#include "out/sensitivity.h"
 #include "run/runner.h"
 #include "study/study.h"
 #ifdef SAC_MPI
@@ -55,12 +56,22 @@ static int parse_int(const char *v, long lo, long hi, long *out)
     return 0;
 }
 
+/* What runs after the jobs besides the figures: the sensitivity analysis
+ * (out/sensitivity.h), whose refusal makes the exit status 1. */
+typedef struct cli_post {
+    int quiet;
+    sen_outcome sens;
+    rnd_ctx *figctx; /* the figures' context, made before the jobs (or NULL) */
+} cli_post;
+
 /* run_figure_fn for the figure module: every finished job x model as a
- * fig_run (failed runs included: the figures leave them out or gap them). */
+ * fig_run (failed runs included: the figures leave them out or gap them);
+ * the sensitivity analysis first (data: a cli_post). */
 static int draw_figures(const study *s, const run_results *r, const char *figdir, void *data,
                         char *err, size_t errlen)
 {
-    if (s->nfigures == 0)
+    cli_post *post = data;
+    if (s->nfigures == 0 && !s->sens)
         return 0;
     fig_run *runs = calloc(r->njobs * SIM_NMODELS, sizeof *runs);
     if (!runs) {
@@ -72,9 +83,13 @@ static int draw_figures(const study *s, const run_results *r, const char *figdir
         for (int m = 0; m < SIM_NMODELS; m++)
             if ((s->models & SIM_MASK(m)) && r->jobs[i].done)
                 runs[n++] = (fig_run){&s->jobs[i], m, &r->jobs[i].res[m], r->jobs[i].traj[m]};
-    /* data: the context figures_context made before the jobs, else none */
-    int rc = data ? fig_render_study_ctx(data, s, runs, n, figdir, err, errlen)
-                  : fig_render_study(s, runs, n, figdir, err, errlen);
+    int rc = sen_study_outputs(s, runs, n, r->outdir, post->quiet, &post->sens, err, errlen);
+    if (rc == SEN_EREFUSED)
+        rc = 0; /* said; the other outputs and figures still come */
+    /* post->figctx: the context figures_context made before the jobs, else none */
+    if (rc == 0 && s->nfigures)
+        rc = post->figctx ? fig_render_study_ctx(post->figctx, s, runs, n, figdir, err, errlen)
+                          : fig_render_study(s, runs, n, figdir, err, errlen);
     free(runs);
     return rc < 0 ? -1 : 0;
 }
@@ -93,7 +108,6 @@ static int figures_context(const study *s, run_options *o, rnd_ctx **ctx)
         cli_error("%s: figures: %s", s->name, why);
         return -1;
     }
-    o->figures_data = *ctx;
     o->gl_backend = rnd_gl_backend();
     return 0;
 }
@@ -266,6 +280,8 @@ int cli_run(int argc, char **argv)
         fprintf(stderr, "%s\n", err);
         return 2;
     }
+    if (s->warning)
+        fprintf(stderr, "%s\n", s->warning);
     if (hashed && (shard_file_hash(path, &h_after) != 0 || h_after != h_before)) {
         cli_error("run: the study file '%s' changed while it was read: run again", path);
         goto out;
@@ -289,9 +305,12 @@ int cli_run(int argc, char **argv)
     }
     o.keep_trajectories = fig_needs_trajectories(s);
     o.figures = draw_figures;
+    cli_post post = {o.quiet, {0}, NULL};
+    o.figures_data = &post;
     /* not under --mpi: every rank would make one */
     if (!use_mpi && figures_context(s, &o, &figctx) != 0)
         goto out;
+    post.figctx = figctx;
 
 #ifdef SAC_MPI
     int rc = use_mpi ? mpi_run_study(s, &o, &res, err, sizeof err)
@@ -335,7 +354,7 @@ int cli_run(int argc, char **argv)
         fprintf(stderr, "saccade: %s: %zu job%s, %zu ok, %zu failed, %.2f s wall (-j %d); %s/\n",
                 s->name, res->njobs, res->njobs == 1 ? "" : "s", res->nok, res->nfailed, res->wall_seconds, res->workers,
                 res->outdir);
-    status = rc == RUN_OK ? 0 : 1;
+    status = rc == RUN_OK && !post.sens.refused ? 0 : 1;
 out:
     run_results_free(res);
     rnd_ctx_free(figctx);
@@ -432,8 +451,11 @@ int cli_merge(int argc, char **argv)
     }
     o.keep_trajectories = 0; /* the figures simulate again what they draw */
     o.figures = draw_figures;
+    cli_post post = {o.quiet, {0}, NULL};
+    o.figures_data = &post;
     if (figures_context(s, &o, &figctx) != 0)
         goto out;
+    post.figctx = figctx;
     o.seed_dirs = set->dirs;
     o.nseed = (int)set->n;
     int rc = run_study(s, &o, &res, err, sizeof err);
@@ -449,7 +471,7 @@ int cli_merge(int argc, char **argv)
     if (!o.quiet)
         fprintf(stderr, "saccade: %s: merged %zu shards: %zu jobs, %zu ok, %zu failed; %s/\n",
                 s->name, set->n, res->njobs, res->nok, res->nfailed, res->outdir);
-    status = rc == RUN_OK ? 0 : 1;
+    status = rc == RUN_OK && !post.sens.refused ? 0 : 1;
 out:
     run_results_free(res);
     rnd_ctx_free(figctx);
@@ -506,6 +528,8 @@ int cli_validate(int argc, char **argv)
         study_free(s);
         return 2;
     }
+    if (s->warning)
+        fprintf(stderr, "%s\n", s->warning);
     int k = 0;
     for (int m = 0; m < SIM_NMODELS; m++)
         k += (s->models & SIM_MASK(m)) != 0;

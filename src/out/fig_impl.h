@@ -106,7 +106,10 @@ struct fig_kind {
     /* figures 2.1, 2.2 and the saccade in 3-D (fig_eye.c) */                           \
     X("eye3d", fig_opts_eye3d, 1, fig_check_eye3d, fig_draw_eye3d)                      \
     X("plant-schematic", fig_opts_schematic, 0, fig_check_schematic, fig_draw_schematic) \
-    X("eye3d-animation", fig_opts_eye3d_anim, 1, fig_check_eye3d_anim, fig_draw_eye3d_anim)
+    X("eye3d-animation", fig_opts_eye3d_anim, 1, fig_check_eye3d_anim, fig_draw_eye3d_anim) \
+    X("sobol", fig_opts_gsa, 0, fig_check_sobol, fig_draw_sobol)                        \
+    X("sobol-convergence", fig_opts_gsa, 0, fig_check_sobol, fig_draw_sobol_convergence) \
+    X("morris", fig_opts_gsa, 0, fig_check_morris, fig_draw_morris)
 
 #define FIG_KIND_PROTO(name, options, traj, check, draw)                               \
     extern const char *const options[];                                                 \

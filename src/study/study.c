@@ -188,6 +188,8 @@ void study_free(study *s)
         }
     free(s->figures);
     sp_fit_free(s->fit);
+    sp_sens_free(s->sens);
+    free(s->warning);
     free(s);
 }
 
