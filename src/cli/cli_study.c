@@ -236,20 +236,19 @@ int cli_run(int argc, char **argv)
         return 2;
     }
     /* Load and check everything before anything is created under --out.
-     * The file is hashed before and after: the shard manifest names the
-     * bytes that were parsed, not what the file holds when the run ends. */
-    uint64_t h_before = 0, h_after = 0;
-    int hashed = shard_file_hash(path, &h_before) == 0;
-    if (study_load(path, force, &s, err, sizeof err) != STUDY_OK) {
+     * The file is read once and those bytes are both hashed and parsed: the
+     * shard manifest names the bytes that were parsed, and a file that can
+     * be read only once (a FIFO, <(...)) works. */
+    char *text = NULL;
+    size_t len = 0;
+    if (shard_read_study(path, &text, &len, &o.study_hash, err, sizeof err) != 0 ||
+        study_load_string(path, text, len, force, &s, err, sizeof err) != STUDY_OK) {
         fprintf(stderr, "%s\n", err);
+        free(text);
         return 2;
     }
-    if (hashed && (shard_file_hash(path, &h_after) != 0 || h_after != h_before)) {
-        cli_error("run: the study file '%s' changed while it was read: run again", path);
-        goto out;
-    }
-    o.study_hash = h_before;
-    o.study_hash_set = hashed;
+    free(text);
+    o.study_hash_set = 1;
     /* Figure options are checked before anything is created, like the
      * rest of the study.  The figures read the trajectories from memory
      * when kept (else they simulate again). */
@@ -386,11 +385,18 @@ int cli_merge(int argc, char **argv)
     }
     if (!study_path)
         study_path = set->m[0]->study_file;
-    if (study_load(study_path, 1, &s, err, sizeof err) != STUDY_OK) {
+    /* read once: hashed and parsed from the same bytes (a FIFO works) */
+    char *text = NULL;
+    size_t len = 0;
+    uint64_t h;
+    if (shard_read_study(study_path, &text, &len, &h, err, sizeof err) != 0 ||
+        study_load_string(study_path, text, len, 1, &s, err, sizeof err) != STUDY_OK) {
         fprintf(stderr, "%s\n", err);
+        free(text);
         goto out;
     }
-    if (mrg_check_study(set, s, study_path, err, sizeof err) != MRG_OK ||
+    free(text);
+    if (mrg_check_study(set, s, study_path, h, err, sizeof err) != MRG_OK ||
         fig_validate(s, err, sizeof err) != 0) {
         cli_error("merge: %s", err);
         goto out;

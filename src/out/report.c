@@ -17,6 +17,10 @@
 
 static char *slurp(const char *path, size_t *len)
 {
+    /* a FIFO or device would block or never end: regular files only */
+    struct stat st;
+    if (stat(path, &st) != 0 || !S_ISREG(st.st_mode))
+        return NULL;
     FILE *f = fopen(path, "rb");
     char *buf = NULL;
     size_t n = 0, cap = 0;
@@ -713,8 +717,8 @@ int rep_write(const char *outdir, char *err, size_t errlen)
         if (e->d_name[0] == '.')
             continue;
         snprintf(path, sizeof path, "%s/%s/summary.csv", outdir, e->d_name);
-        if (stat(path, &st) != 0)
-            continue;
+        if (stat(path, &st) != 0 || !S_ISREG(st.st_mode))
+            continue; /* a FIFO there would block the report */
         if (n + 1 > cap) {
             cap = cap ? cap * 2 : 16;
             char **q = realloc(names, cap * sizeof *q);

@@ -219,15 +219,11 @@ fail:
     return rc;
 }
 
-int mrg_check_study(const mrg_set *set, const study *s, const char *study_path, char *err,
-                    size_t errlen)
+int mrg_check_study(const mrg_set *set, const study *s, const char *study_path,
+                    uint64_t study_hash, char *err, size_t errlen)
 {
     const shard_manifest *a = set->m[0];
-    uint64_t h;
-    if (shard_file_hash(study_path, &h) != 0) {
-        snprintf(err, errlen, "cannot read the study file '%s': %s", study_path, strerror(errno));
-        return MRG_EIO;
-    }
+    uint64_t h = study_hash;
     if (strcmp(s->name, a->study) != 0) {
         snprintf(err, errlen, "%s is study %s, the shards are of study %s", study_path, s->name,
                  a->study);

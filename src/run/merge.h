@@ -21,6 +21,7 @@
 #define MRG_MERGE_H
 
 #include <stddef.h>
+#include <stdint.h>
 
 #include "run/shard.h"
 #include "study/study.h"
@@ -45,10 +46,12 @@ typedef struct mrg_set {
  * caller's, mrg_set_free()) is set only on success. */
 int mrg_collect(const char *const *args, int nargs, mrg_set **out, char *err, size_t errlen);
 
-/* Check the study (loaded from the manifests' study_file, or another path
- * given by the user, whose bytes must hash the same: study_path). */
-int mrg_check_study(const mrg_set *set, const study *s, const char *study_path, char *err,
-                    size_t errlen);
+/* Check the study s against the set: s was parsed from the bytes whose
+ * key_hash() is study_hash (shard_read_study()), read from study_path (the
+ * manifests' study_file, or another path given by the user), which names
+ * the file in the messages.  The file is not read again, so a FIFO works. */
+int mrg_check_study(const mrg_set *set, const study *s, const char *study_path,
+                    uint64_t study_hash, char *err, size_t errlen);
 
 /* Accepts NULL. */
 void mrg_set_free(mrg_set *set);

@@ -82,4 +82,17 @@ void shard_manifest_free(shard_manifest *m);
 /* key_hash() of a file's bytes.  Returns 0, or -1 (errno set). */
 int shard_file_hash(const char *path, uint64_t *h);
 
+/* Read a study file into memory in one pass (so that a FIFO or a process
+ * substitution, which can be read once, works), at most
+ * STUDY_MAX_FILE_BYTES, and hash those bytes (key_hash(), as
+ * shard_file_hash() does): the caller parses the same buffer with
+ * study_load_string(path, *text, *len, ...), so that the hash in a
+ * manifest names exactly the bytes that were parsed.  On success *text is
+ * malloc'ed and NUL-terminated (the caller frees it) and 0 is returned; on
+ * failure *text is NULL, err gets study_load()'s message for it ("FILE:
+ * cannot read: REASON", "FILE: larger than N bytes", "FILE: out of memory")
+ * and -1 is returned. */
+int shard_read_study(const char *path, char **text, size_t *len, uint64_t *hash, char *err,
+                     size_t errlen);
+
 #endif

@@ -21,6 +21,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #define MAX_DEPTH 32       /* of the YAML tree; libfyaml's own limit is 64 */
 #define MAX_PATH_TEXT 200  /* key paths are for messages: longer ones are cut */
@@ -1912,6 +1913,10 @@ int study_list(const char *dir, FILE *out)
     while ((e = readdir(d))) {
         size_t l = strlen(e->d_name);
         if (l < 6 || e->d_name[0] == '.' || strcmp(e->d_name + l - 5, ".yaml"))
+            continue;
+        /* a FIFO or device would block or never end: regular files only */
+        struct stat st;
+        if (fstatat(dirfd(d), e->d_name, &st, 0) != 0 || !S_ISREG(st.st_mode))
             continue;
         if (n == cap) {
             size_t ncap = cap ? 2 * cap : 16;
