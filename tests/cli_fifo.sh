@@ -24,7 +24,7 @@ feed() { timeout $T sh -c 'cat "$2" > "$1"' sh "$1" "$2" & }
 # ---- run from a FIFO ------------------------------------------------------------
 mkfifo "$tmp/s.fifo"
 feed "$tmp/s.fifo" $S/run-one.yaml
-timeout $T $SACCADE run "$tmp/s.fifo" --out "$tmp/o" --quiet 2>"$tmp/run.err"; rc=$?
+timeout -s KILL $T $SACCADE run "$tmp/s.fifo" --out "$tmp/o" --quiet 2>"$tmp/run.err"; rc=$?
 wait
 check "run FIFO: exit 0, not a hang or 'empty study file' (got $rc: $(cat "$tmp/run.err"))" [ "$rc" = 0 ]
 check "run FIFO: summary.csv written" [ -s "$tmp/o/run-one/summary.csv" ]
@@ -35,7 +35,7 @@ check "run FIFO: the same summary.csv as from the file" cmp -s "$tmp/o/run-one/s
 cp $S/run-basic.yaml "$tmp/basic.yaml"
 for i in 1 2; do
     feed "$tmp/s.fifo" "$tmp/basic.yaml"
-    timeout $T $SACCADE run "$tmp/s.fifo" --shard $i/2 -j 2 --out "$tmp/sh" --quiet 2>"$tmp/sh.err"; rc=$?
+    timeout -s KILL $T $SACCADE run "$tmp/s.fifo" --shard $i/2 -j 2 --out "$tmp/sh" --quiet 2>"$tmp/sh.err"; rc=$?
     wait
     check "run --shard $i/2 of a FIFO: exit 0 (got $rc: $(cat "$tmp/sh.err"))" [ "$rc" = 0 ]
 done
@@ -47,12 +47,12 @@ SHF=$tmp/shf/run-basic/shards
 check "the manifest hashes the FIFO's bytes as the file's" [ "$(grep '^study_hash' "$SH/1-of-2/manifest.txt")" = "$(grep '^study_hash' "$SHF/1-of-2/manifest.txt")" ]
 # merge, the manifest naming the FIFO: it is read once
 feed "$tmp/s.fifo" "$tmp/basic.yaml"
-timeout $T $SACCADE merge --out "$tmp/m1" "$SH" 2>"$tmp/m1.err"; rc=$?
+timeout -s KILL $T $SACCADE merge --out "$tmp/m1" "$SH" 2>"$tmp/m1.err"; rc=$?
 wait
 check "merge, the manifest's study a FIFO: exit 0 (got $rc: $(cat "$tmp/m1.err"))" [ "$rc" = 0 ]
 # merge --study FIFO
 feed "$tmp/s.fifo" "$tmp/basic.yaml"
-timeout $T $SACCADE merge --out "$tmp/m2" --study "$tmp/s.fifo" "$SHF" 2>"$tmp/m2.err"; rc=$?
+timeout -s KILL $T $SACCADE merge --out "$tmp/m2" --study "$tmp/s.fifo" "$SHF" 2>"$tmp/m2.err"; rc=$?
 wait
 check "merge --study FIFO: exit 0 (got $rc: $(cat "$tmp/m2.err"))" [ "$rc" = 0 ]
 $SACCADE run "$tmp/basic.yaml" -j 2 --out "$tmp/local" --quiet
@@ -60,13 +60,13 @@ check "merge --study FIFO: summary.csv of the local run" cmp -s "$tmp/m2/run-bas
 # a FIFO fed something else: refused as another version of the study file
 sed 's/amplitude: \[/amplitude: [2, /' "$tmp/basic.yaml" > "$tmp/other.yaml"
 feed "$tmp/s.fifo" "$tmp/other.yaml"
-timeout $T $SACCADE merge --out "$tmp/m3" --study "$tmp/s.fifo" "$SHF" 2>"$tmp/m3.err"; rc=$?
+timeout -s KILL $T $SACCADE merge --out "$tmp/m3" --study "$tmp/s.fifo" "$SHF" 2>"$tmp/m3.err"; rc=$?
 wait
 check "merge --study FIFO of other bytes: refused, exit 2 (got $rc: $(cat "$tmp/m3.err"))" [ "$rc" = 2 ]
 
 # ---- list: a FIFO among the studies is skipped -----------------------------------
 mkdir "$tmp/list" && cp $S/run-one.yaml "$tmp/list/" && mkfifo "$tmp/list/blocked.yaml"
-out=$(timeout $T $SACCADE list "$tmp/list" 2>&1); rc=$?
+out=$(timeout -s KILL $T $SACCADE list "$tmp/list" 2>&1); rc=$?
 check "list with a FIFO: exit 0, no hang (got $rc: $out)" [ "$rc" = 0 ]
 check "list with a FIFO: the regular study listed, the FIFO not" sh -c "printf '%s\n' '$out' | grep -q '^run-one ' && ! printf '%s\n' '$out' | grep -q blocked"
 
@@ -76,11 +76,11 @@ mkdir "$tmp/rep/fifo-study" && mkfifo "$tmp/rep/fifo-study/summary.csv"
 mkdir -p "$tmp/rep2/run-one"
 cp "$tmp/r/run-one/summary.csv" "$tmp/rep2/run-one/summary.csv"
 mkfifo "$tmp/rep2/run-one/study.json"
-timeout $T $SACCADE report --out "$tmp/rep" >/dev/null 2>"$tmp/rep.err"; rc=$?
+timeout -s KILL $T $SACCADE report --out "$tmp/rep" >/dev/null 2>"$tmp/rep.err"; rc=$?
 check "report with a FIFO summary.csv: exit 0, no hang (got $rc: $(cat "$tmp/rep.err"))" [ "$rc" = 0 ]
 check "report: the FIFO's directory is not a study page" [ ! -e "$tmp/rep/fifo-study/report.html" ]
 check "report: the real study has its page" [ -s "$tmp/rep/run-one/report.html" ]
-timeout $T $SACCADE report --out "$tmp/rep2" >/dev/null 2>"$tmp/rep2.err"; rc=$?
+timeout -s KILL $T $SACCADE report --out "$tmp/rep2" >/dev/null 2>"$tmp/rep2.err"; rc=$?
 check "report with a FIFO study.json: no hang (got $rc: $(cat "$tmp/rep2.err"))" [ "$rc" != 124 ]
 
 echo "cli_fifo: $pass passed, $fail failed"

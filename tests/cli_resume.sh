@@ -63,16 +63,27 @@ sleep 0.2
 # the workers die with the runner (PR_SET_PDEATHSIG): none may be left
 check "kill -9: no worker left behind" [ -z "$(ps -eo args | grep -F "$tmp/k9" | grep -v grep)" ]
 check "kill -9: no summary.csv" [ ! -e "$tmp/k9/run-many/summary.csv" ]
-# leftovers of a killed runner, as its temporary names look
+# leftovers of a killed runner, as its temporary names look (and an
+# earlier build's): a generation its commit never switched to, and a
+# bystander file that is none of the engine's and must stay
 : > "$tmp/k9/run-many/summary.csv.tmp.99999"
-: > "$tmp/k9/run-many/trajectories/001-complete.csv.tmp.99999"
+: > "$tmp/k9/run-many/.results.tmp.99999.3"
+mkdir -p "$tmp/k9/run-many/.gen-1-99999-0/trajectories" "$tmp/k9/run-many/.gen-1-99999-0/figures"
+: > "$tmp/k9/run-many/.gen-1-99999-0/summary.csv"
+: > "$tmp/k9/run-many/.gen-1-99999-0/trajectories/001-complete.csv"
+: > "$tmp/k9/run-many/.gen-1-99999-0/trajectories/001-complete.csv.tmp.99999.0"
+: > "$tmp/k9/run-many/.gen-1-99999-0/figures/fig.png.tmp99999.0"
 : > "$tmp/k9/run-many/.cache/0123456789abcdef-complete.csv.tmp.99998"
+: > "$tmp/k9/run-many/.cache/0123456789abcdef-complete.csv.tmp.99998.1"
+: > "$tmp/k9/run-many/.cache/notes.tmp.txt"
 $SACCADE run $S/run-many.yaml -j 2 --out "$tmp/k9" --resume 2>"$tmp/k9.err"; rc=$?
 set -- $(reused "$tmp/k9.err")
 check "kill -9 + --resume: exit 0 (got $rc)" [ "$rc" = 0 ]
 check "kill -9 + --resume: some jobs reused ($*)" [ "${1:-0}" -gt 0 ] && [ "$(( $1 + $2 ))" = 400 ]
 check "kill -9 + --resume: outputs identical to the uninterrupted run" same_outputs "$R" "$tmp/k9/run-many"
-check "kill -9 + --resume: the stale *.tmp.* files are gone" no_tmp "$tmp/k9"
+check "kill -9 + --resume: the stale *.tmp.* files are gone" sh -c "[ -z \"\$(find '$tmp/k9' -name '*.tmp*' ! -name notes.tmp.txt)\" ]"
+check "kill -9 + --resume: the generation never switched to is gone" [ ! -e "$tmp/k9/run-many/.gen-1-99999-0" ]
+check "kill -9 + --resume: a file none of the engine's stays" [ -e "$tmp/k9/run-many/.cache/notes.tmp.txt" ]
 
 # ---- a damaged record and a truncated trajectory: rejected, recomputed -----
 cp -a "$R" "$tmp/dmg" 2>/dev/null || cp -R "$R" "$tmp/dmg"
@@ -143,23 +154,7 @@ $SACCADE run $S/run-basic.yaml -j 2 --out "$tmp/full" --resume 2>/dev/null; rc=$
 check "after the failure, --resume completes (exit $rc)" [ "$rc" = 0 ]
 check "after the failure, --resume: outputs as a clean run" same_outputs "$tmp/chg/run-basic" "$F"
 
-# ---- a commit that fails half way leaves the old outputs whole --------------
-# (the trajectories are prepared under temporary names first, renamed only
-# when every one is ready, summary.csv last)
-$SACCADE run $S/run-basic.yaml -j 2 --out "$tmp/half" --quiet
-H=$tmp/half/run-basic
-cp -R "$H" "$tmp/half-before"
-sed 's/end: 0.05/end: 0.06/' $S/run-basic.yaml > "$tmp/longer.yaml"
-last=$(ls "$H/trajectories" | tail -n 1)
-rm "$H/trajectories/$last" && mkdir "$H/trajectories/$last" && : > "$H/trajectories/$last/x"
-$SACCADE run "$tmp/longer.yaml" -j 2 --out "$tmp/half" --quiet 2>"$tmp/half.err"; rc=$?
-check "a directory where a trajectory goes: non-zero exit (got $rc)" [ "$rc" != 0 ]
-check "a directory where a trajectory goes: the path named" grep -q "$last" "$tmp/half.err"
-check "failed commit: summary.csv intact" cmp -s "$H/summary.csv" "$tmp/half-before/summary.csv"
-check "failed commit: study.json intact" cmp -s "$H/study.json" "$tmp/half-before/study.json"
-n=0; for f in "$tmp"/half-before/trajectories/*; do cmp -s "$f" "$H/trajectories/${f##*/}" 2>/dev/null && n=$((n + 1)); done
-check "failed commit: the 11 other trajectories intact ($n)" [ "$n" = 11 ]
-check "failed commit: no temporary files" no_tmp "$H"
+# (a commit interrupted at each of its steps: tests/cli_commit.sh)
 
 # ---- a sweep that shrinks: the trajectories of the jobs gone are removed ----
 sed 's/input.amplitude: \[5, 10, 15\]/input.amplitude: [5, 10]/' $S/run-basic.yaml > "$tmp/shrunk.yaml"

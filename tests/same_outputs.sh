@@ -45,12 +45,12 @@ mask() { sed -E '/>(git commit|started|host|wall time|CPU time of the runs)<\/th
 
 for d in "$work"/a/*/; do
     name=$(basename "$d")
-    for f in $(cd "$d" && find summary.csv trajectories figures -type f 2>/dev/null | LC_ALL=C sort); do
+    for f in $(cd "$d" && find -H summary.csv trajectories figures -type f 2>/dev/null | LC_ALL=C sort); do
         if cmp -s "$d/$f" "$work/b/$name/$f"; then pass=$((pass + 1))
         else fail=$((fail + 1)); echo "differs: $name/$f"; fi
     done
     # a file only the new build wrote is a change too
-    for f in $(cd "$work/b/$name" && find summary.csv trajectories figures -type f 2>/dev/null); do
+    for f in $(cd "$work/b/$name" && find -H summary.csv trajectories figures -type f 2>/dev/null); do
         [ -e "$d/$f" ] || { fail=$((fail + 1)); echo "new: $name/$f"; }
     done
 done

@@ -6,6 +6,7 @@
 
 #include <errno.h>
 #include <math.h>
+#include <signal.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -239,6 +240,9 @@ int cli_simulate(int argc, char **argv)
     FILE *tf = NULL;
     trj_traj *traj = NULL;
     int status = 0;
+    /* past a file size limit (ulimit -f) a write fails with EFBIG instead
+     * of the signal killing us with the temporary left behind, as in run */
+    signal(SIGXFSZ, SIG_IGN);
     if (traj_path) {
         /* complete or not there: ut_out renames it into place at the end */
         if (ut_out_open(&to, traj_path) != 0) {

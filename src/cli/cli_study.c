@@ -77,6 +77,15 @@ static int draw_figures(const study *s, const run_results *r, const char *figdir
     return rc < 0 ? -1 : 0;
 }
 
+/* A SIGINT or SIGTERM that came while the outputs were being switched into
+ * place was held until they were: the run is complete, and its exit status
+ * says so (0 or 1), not 130/143 as for a run that stopped short. */
+static void signal_note(const char *name, const run_results *res)
+{
+    cli_error("%s: signal %d (%s) came as the outputs were being switched into place; they are "
+              "complete, in %s/", name, res->signal, strsignal(res->signal), res->outdir);
+}
+
 static const char run_help[] =
     "usage: saccade run STUDY.yaml [-j N] [--out DIR] [--quiet] [--force]\n"
     "         [--job-timeout S] [--resume] [--shard I/N | --no-shard] [--mpi]\n"
@@ -95,8 +104,11 @@ static const char run_help[] =
     "                    worker count and wall time\n"
     "  figures/          the study's figures (outputs.figures), <name>.png,\n"
     "                    drawn after the jobs\n"
-    "Each file is written under a temporary name and renamed into place when\n"
-    "every job is done; until then the previous outputs stay as they were.\n"
+    "When every job is done the new outputs are written, figures included,\n"
+    "into a fresh directory DIR/<name>/.gen-ID/, and one rename of the link\n"
+    "DIR/<name>/.current switches every name above to them at once (each name\n"
+    "is a link through .current); until then the previous outputs stay as\n"
+    "they were, and a kill at any moment leaves the old set or the new one.\n"
     "\n"
     "  -j N, --jobs N     worker processes (default: the online cores; never\n"
     "                     more than the jobs)\n"
@@ -140,12 +152,14 @@ static const char run_help[] =
     "\n"
     "SIGINT (Ctrl-C) or SIGTERM stops the workers and removes the temporary\n"
     "files: the outputs of the interrupted run are not written (the previous\n"
-    "ones stay), but its finished jobs are kept for --resume.\n"
+    "ones stay), but its finished jobs are kept for --resume.  A signal that\n"
+    "comes during the final switch of the outputs (one rename) waits for it:\n"
+    "the outputs are complete, a note says so, and the exit status is 0 or 1.\n"
     "\n"
     "Exit status: 0 every run ok, 1 some run failed, 2 bad arguments, a study\n"
     "that does not load (its FILE:LINE:COL message is printed; nothing is\n"
     "created) or outputs that cannot be written, 130 after SIGINT, 143 after\n"
-    "SIGTERM.\n";
+    "SIGTERM (the outputs not written).\n";
 
 int cli_run(int argc, char **argv)
 {
@@ -280,6 +294,8 @@ int cli_run(int argc, char **argv)
         status = 128 + (res->signal ? res->signal : SIGINT);
         goto out;
     }
+    if (res->signal)
+        signal_note(s->name, res);
     /* the failed jobs are errors: listed even with --quiet */
     size_t shown = 0;
     for (size_t i = 0; i < res->njobs; i++)
@@ -415,6 +431,8 @@ int cli_merge(int argc, char **argv)
         cli_error("merge: %s", err);
         goto out;
     }
+    if (res->signal)
+        signal_note(s->name, res);
     if (!o.quiet)
         fprintf(stderr, "saccade: %s: merged %zu shards: %zu jobs, %zu ok, %zu failed; %s/\n",
                 s->name, set->n, res->njobs, res->nok, res->nfailed, res->outdir);

@@ -93,11 +93,27 @@ int cache_path(char *buf, size_t len, const char *outdir, uint64_t key, int m)
     return k < 0 || (size_t)k >= len ? -1 : 0;
 }
 
-int cache_tmp_path(char *buf, size_t len, const char *final, int rank)
+int cache_tmp_path(char *buf, size_t len, const char *final)
 {
-    int k = rank >= 0 ? snprintf(buf, len, "%s.tmp.r%d-%ld", final, rank, (long)getpid())
-                      : snprintf(buf, len, "%s.tmp.%ld", final, (long)getpid());
+    static unsigned counter;
+    int k = snprintf(buf, len, "%s.tmp.%ld.%u", final, (long)getpid(), counter++);
     return k < 0 || (size_t)k >= len ? -1 : 0;
+}
+
+/* Create a new temporary for final (O_EXCL: ranks on two nodes may share a
+ * pid, and then the counter moves on).  The descriptor, or -1 (errno). */
+static int open_tmp(char *tmp, size_t len, const char *final)
+{
+    for (int attempt = 0; attempt < 100; attempt++) {
+        if (cache_tmp_path(tmp, len, final) != 0) {
+            errno = ENAMETOOLONG;
+            return -1;
+        }
+        int fd = open(tmp, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+        if (fd >= 0 || errno != EEXIST)
+            return fd;
+    }
+    return -1;
 }
 
 typedef struct hash_sink {
@@ -116,16 +132,15 @@ static ssize_t sink_write(void *cookie, const char *p, size_t n)
     return (ssize_t)n;
 }
 
-int cache_write_trajectory(const char *outdir, uint64_t key, int m, int rank, const trj_traj *t,
+int cache_write_trajectory(const char *outdir, uint64_t key, int m, const trj_traj *t,
                            uint64_t *size, uint64_t *sum)
 {
     char fin[4300], tmp[4400];
-    if (cache_path(fin, sizeof fin, outdir, key, m) != 0 ||
-        cache_tmp_path(tmp, sizeof tmp, fin, rank) != 0)
+    if (cache_path(fin, sizeof fin, outdir, key, m) != 0)
         return ENAMETOOLONG;
     hash_sink k = {-1, {0, 0, {0}, 0}, 0};
     key_init(&k.st, KEY_SEED);
-    if ((k.fd = open(tmp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666)) < 0)
+    if ((k.fd = open_tmp(tmp, sizeof tmp, fin)) < 0)
         return errno;
     cookie_io_functions_t io = {NULL, sink_write, NULL, NULL};
     FILE *f = fopencookie(&k, "w", io);
@@ -261,7 +276,7 @@ static int record_trajs_ok(run_ctx *c, const cache_record *rec, const char *dir,
         if (!found)
             return 0;
         char tmp[4300];
-        int e = cache_tmp_path(tmp, sizeof tmp, own, -1) != 0 ? ENAMETOOLONG
+        int e = cache_tmp_path(tmp, sizeof tmp, own) != 0 ? ENAMETOOLONG
                                                               : cache_link_or_copy(src, tmp);
         if (e || rename(tmp, own) != 0) {
             run_set_err(c, RUN_EIO, "cannot write '%s': %s", own, strerror(e ? e : errno));
@@ -446,7 +461,7 @@ int cache_prepare(run_ctx *c)
     }
     qsort(c->kix, s->njobs, sizeof *c->kix, key_ix_cmp);
     /* a killed runner's leftovers go first, before anything is trusted */
-    outputs_sweep_tmps(c);
+    outputs_sweep_stale(c);
     if (c->o->nseed > 0) {
         for (int k = 0; k < c->o->nseed; k++)
             if (load_records(c, c->o->seed_dirs[k], 1) != 0)

@@ -73,19 +73,18 @@ int cache_append(int fd, const cache_record *rec, size_t n, double *last_sync);
 int cache_path(char *buf, size_t len, const char *outdir, uint64_t key, int m);
 
 /* The temporary name the run layer writes final under before it renames
- * it, when not through ut_out: "FINAL.tmp.PID" for a local process,
- * "FINAL.tmp.rRANK-PID" for MPI rank RANK >= 0 (nodes of one file system
- * may share a pid).  The one place these names are made; the sweeps of
- * leftovers know them by ut_is_temp_name().  0, or -1 when it does not fit. */
-int cache_tmp_path(char *buf, size_t len, const char *final, int rank);
+ * it, when not through ut_out: ut_out's own scheme, "FINAL.tmp.PID.N" (N
+ * counts this process's temporaries), so that every sweep of leftovers
+ * knows it (gen_tmp_base()).  0, or -1 when it does not fit. */
+int cache_tmp_path(char *buf, size_t len, const char *final);
 
 /* Write trajectory t of model m of the job of key to its cache file (a
- * temporary name of rank, as above, then renamed, so that a file under its
- * final name is always complete), hashing it as it goes: *size and *sum get
- * its length and key_hash().  Not fsynced: a record names its size and sum,
- * and a file that does not match is recomputed.  Returns 0 or an errno (the
- * temporary removed). */
-int cache_write_trajectory(const char *outdir, uint64_t key, int m, int rank, const trj_traj *t,
+ * new temporary name, created O_EXCL, then renamed, so that a file under
+ * its final name is always complete), hashing it as it goes: *size and
+ * *sum get its length and key_hash().  Not fsynced: a record names its
+ * size and sum, and a file that does not match is recomputed.  Returns 0
+ * or an errno (the temporary removed). */
+int cache_write_trajectory(const char *outdir, uint64_t key, int m, const trj_traj *t,
                            uint64_t *size, uint64_t *sum);
 
 /* ---- for the runner (run_impl.h) ------------------------------------------ */

@@ -3,11 +3,13 @@
 #include "run/outputs.h"
 
 #include "job/jobkey.h"
+#include "run/gen.h"
 #include "run/run_impl.h"
 
-#include <dirent.h>
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -18,17 +20,12 @@
 #define SAC_VERSION "unknown"
 #endif
 
-/* OUTDIR/trajectories/<id>-<model>.csv, or its temporary name. */
-static int traj_path(char *buf, size_t len, const run_ctx *c, size_t job, int m, int tmp)
+/* OUTDIR/<generation>/trajectories/<id>-<model>.csv. */
+static int traj_path(char *buf, size_t len, const run_ctx *c, const char *g, size_t job, int m)
 {
-    char fin[4200];
-    int k = snprintf(fin, sizeof fin, "%s/trajectories/%s-%s.csv", c->r->outdir, c->s->jobs[job].id,
-                     sim_model_names[m]);
-    if (k < 0 || (size_t)k >= sizeof fin)
-        return -1;
-    if (tmp)
-        return cache_tmp_path(buf, len, fin, -1);
-    return snprintf(buf, len, "%s", fin) >= (int)len ? -1 : 0;
+    int k = snprintf(buf, len, "%s/%s/trajectories/%s-%s.csv", c->r->outdir, g,
+                     c->s->jobs[job].id, sim_model_names[m]);
+    return k < 0 || (size_t)k >= len ? -1 : 0;
 }
 
 /* ---- summary.csv and study.json ------------------------------------------------ */
@@ -286,44 +283,6 @@ static int write_json(FILE *f, const study *s, const run_results *r, const run_o
     return ferror(f) ? -1 : 0;
 }
 
-int outputs_make_dirs(run_ctx *c)
-{
-    char d[4200];
-    const char *sub[] = {"", "/figures", "/.cache", "/trajectories"};
-    for (int i = 0; i < 4; i++) {
-        if (i == 3 && !c->s->trajectories)
-            break;
-        snprintf(d, sizeof d, "%s%s", c->r->outdir, sub[i]);
-        if (ut_mkdir_p(d) != 0) {
-            run_set_err(c, RUN_EIO, "cannot create directory '%s': %s", d, strerror(errno));
-            return -1;
-        }
-    }
-    return 0;
-}
-
-/* Phase 1 of one output: written under ut_out's temporary name and synced
- * now, so that a failing disk shows before anything moved; phase 2 is
- * ut_out_commit(), the rename. */
-static int stage(run_ctx *c, ut_out *o, const char *fin, int (*fill)(FILE *, void *), void *ctx)
-{
-    int rc = -1;
-    if (ut_out_open(o, fin) == 0) {
-        errno = 0;
-        rc = fill(o->f, ctx);
-        if (rc == 0 && (fflush(o->f) != 0 || (!o->direct && fsync(fileno(o->f)) != 0)))
-            rc = -1;
-        if (rc) {
-            int e = errno ? errno : EIO;
-            ut_out_abort(o);
-            errno = e;
-        }
-    }
-    if (rc)
-        run_set_err(c, RUN_EIO, "cannot write '%s': %s", fin, strerror(errno));
-    return rc;
-}
-
 static int fill_summary(FILE *f, void *ctx)
 {
     const run_ctx *c = ctx;
@@ -336,47 +295,62 @@ static int fill_json(FILE *f, void *ctx)
     return write_json(f, c->s, c->r, c->o);
 }
 
-/* Remove the files of OUTDIR/sub whose name holds ".tmp." (a killed
- * runner's or worker's leftovers; this run's own at its end), and with
- * cache != 0 also the cache files whose key no accepted record has (all of
- * them on a fresh run). */
-static void sweep_dir(run_ctx *c, const char *sub, int cache)
+int outputs_make_dirs(run_ctx *c)
 {
-    char dir[4200], path[4600];
-    snprintf(dir, sizeof dir, "%s%s", c->r->outdir, sub);
-    DIR *d = opendir(dir);
-    if (!d)
-        return; /* not there: nothing to sweep */
-    struct dirent *e;
-    while ((e = readdir(d))) {
-        const char *n = e->d_name;
-        int drop = ut_is_temp_name(n);
-        if (!drop && cache && n[0] != '.') {
-            /* <16 hex>-<model>.csv: kept while a reused record names it */
-            char hex[17] = "";
-            uint64_t k;
-            if (strlen(n) >= 17)
-                memcpy(hex, n, 16);
-            drop = strlen(n) < 17 || n[16] != '-' || key_parse(hex, &k) != 0 ||
-                   !c->reused_key || !bsearch(&k, c->reused_key, c->nreused_key,
-                                               sizeof *c->reused_key, ut_cmp_u64);
-        }
-        if (drop && snprintf(path, sizeof path, "%s/%s", dir, n) < (int)sizeof path)
-            unlink(path);
+    char gerr[4600];
+    const char *dir = c->r->outdir;
+    if (ut_mkdir_p(dir) != 0) {
+        run_set_err(c, RUN_EIO, "cannot create directory '%s': %s", dir, strerror(errno));
+        return -1;
     }
-    closedir(d);
+    if ((c->out_fd = gen_open_out(dir, gerr, sizeof gerr)) < 0 ||
+        gen_check(c->out_fd, dir, gerr, sizeof gerr) != 0) {
+        run_set_err(c, RUN_EIO, "%s", gerr);
+        return -1;
+    }
+    if (mkdirat(c->out_fd, ".cache", 0777) != 0 && errno != EEXIST) {
+        run_set_err(c, RUN_EIO, "cannot create directory '%s/.cache': %s", dir, strerror(errno));
+        return -1;
+    }
+    return 0;
 }
 
 void outputs_sweep_tmps(run_ctx *c)
 {
-    sweep_dir(c, "", 0);
-    sweep_dir(c, "/trajectories", 0);
-    sweep_dir(c, "/.cache", 0);
+    if (c->out_fd >= 0)
+        gen_sweep(c->out_fd, 0, NULL);
+}
+
+void outputs_sweep_stale(run_ctx *c)
+{
+    char cur[GEN_NAMELEN];
+    if (c->out_fd >= 0)
+        gen_sweep(c->out_fd, 1, gen_current(c->out_fd, cur) ? cur : NULL);
+}
+
+/* A cache file whose key no accepted record has (all of them on a fresh
+ * run), or a temporary of one. */
+static int drop_cache(const char *name, void *ctx)
+{
+    const run_ctx *c = ctx;
+    int kind = gen_cache_name(name);
+    if (kind != 1)
+        return kind == 2;
+    char hex[17];
+    uint64_t k;
+    memcpy(hex, name, 16);
+    hex[16] = '\0';
+    return key_parse(hex, &k) != 0 || !c->reused_key ||
+           !bsearch(&k, c->reused_key, c->nreused_key, sizeof *c->reused_key, ut_cmp_u64);
 }
 
 void outputs_sweep_cache(run_ctx *c)
 {
-    sweep_dir(c, "/.cache", 1);
+    int cfd = c->out_fd >= 0 ? gen_open_sub(c->out_fd, ".cache") : -1;
+    if (cfd < 0)
+        return;
+    gen_sweep_dir(cfd, drop_cache, c);
+    close(cfd);
 }
 
 typedef struct manifest_fill {
@@ -390,8 +364,48 @@ static int fill_manifest(FILE *f, void *ctx)
     return shard_manifest_write(f, &mf->m, mf->ids);
 }
 
-/* OUTDIR/manifest.txt of a shard, staged into o: commit() renames it. */
-static int stage_manifest(run_ctx *c, ut_out *o, const char *fin)
+/* The test-only hook SACCADE_TEST_COMMIT=K[:TERM]: after the K-th rename
+ * of a commit (1-based), the committer is killed with SIGKILL (or sends
+ * itself SIGTERM), so that a test can interrupt every step. */
+static void commit_step(run_ctx *c)
+{
+    c->commit_steps++;
+    const char *env = getenv("SACCADE_TEST_COMMIT");
+    char *end;
+    long k = env ? strtol(env, &end, 10) : 0;
+    if (k <= 0 || k != c->commit_steps)
+        return;
+    raise(!strcmp(end, ":TERM") ? SIGTERM : SIGKILL);
+}
+
+/* OUTDIR/g/name written whole through ut_out (synced, renamed: one step). */
+static int write_one(run_ctx *c, const char *g, const char *name, int (*fill)(FILE *, void *),
+                     void *ctx)
+{
+    char fin[4300];
+    ut_out o;
+    snprintf(fin, sizeof fin, "%s/%s/%s", c->r->outdir, g, name);
+    int rc = -1;
+    if (ut_out_open(&o, fin) == 0) {
+        errno = 0;
+        if ((rc = fill(o.f, ctx)) != 0) {
+            int e = errno ? errno : EIO;
+            ut_out_abort(&o);
+            errno = e;
+        } else {
+            rc = ut_out_commit(&o);
+        }
+    }
+    if (rc) {
+        run_set_err(c, RUN_EIO, "cannot write '%s': %s", fin, strerror(errno ? errno : EIO));
+        return -1;
+    }
+    commit_step(c);
+    return 0;
+}
+
+/* A shard's manifest.txt, into generation g. */
+static int write_manifest(run_ctx *c, const char *g)
 {
     manifest_fill mf;
     shard_manifest *m = &mf.m;
@@ -422,7 +436,7 @@ static int stage_manifest(run_ctx *c, ut_out *o, const char *fin)
             m->key[m->n] = c->keys[i];
             mf.ids[m->n++] = c->s->jobs[i].id;
         }
-    rc = stage(c, o, fin, fill_manifest, &mf);
+    rc = write_one(c, g, "manifest.txt", fill_manifest, &mf);
 out:
     free(m->job);
     free(m->key);
@@ -437,130 +451,140 @@ static int traj_wanted(const run_ctx *c, size_t i, int m)
            c->r->jobs[i].res[m].status == SIM_OK;
 }
 
-/* After summary.csv is in place: remove the files of trajectories/ this run
- * did not produce (a failed run's, a job no longer in the study), so that
- * the directory holds what a fresh run would write. */
-static void remove_stale_trajs(run_ctx *c)
+/* Does this run's set have output name k (gen_names[k])? */
+static int name_wanted(const run_ctx *c, int k)
 {
-    char dir[4200], path[4600];
-    snprintf(dir, sizeof dir, "%s/trajectories", c->r->outdir);
-    size_t n = 0, cap = 0, bytes = 0, used = 0;
-    /* the names this run wrote, sorted: one bsearch per file found */
-    for (size_t i = 0; i < c->s->njobs; i++)
-        for (int m = 0; m < SIM_NMODELS; m++)
-            if (traj_wanted(c, i, m)) {
-                cap++;
-                bytes += strlen(c->s->jobs[i].id) + strlen(sim_model_names[m]) + 6;
-            }
-    char **keep = calloc(cap + 1, sizeof *keep);
-    char *names = malloc(bytes + 1);
-    if (!keep || !names)
-        goto out; /* out of memory: the stale files stay, nothing is wrong */
-    for (size_t i = 0; i < c->s->njobs; i++)
-        for (int m = 0; m < SIM_NMODELS; m++)
-            if (traj_wanted(c, i, m)) {
-                keep[n] = names + used;
-                used += (size_t)snprintf(keep[n], bytes + 1 - used, "%s-%s.csv",
-                                         c->s->jobs[i].id, sim_model_names[m]) + 1;
-                n++;
-            }
-    if (n)
-        qsort(keep, n, sizeof *keep, ut_cmp_str);
-    DIR *d = opendir(dir);
-    if (!d)
-        goto out;
-    struct dirent *e;
-    while ((e = readdir(d))) {
-        const char *nm = e->d_name;
-        size_t len = strlen(nm);
-        if (nm[0] == '.' || len < 4 || strcmp(nm + len - 4, ".csv") != 0)
-            continue;
-        if (n && bsearch(&nm, keep, n, sizeof *keep, ut_cmp_str))
-            continue;
-        if (snprintf(path, sizeof path, "%s/%s", dir, nm) < (int)sizeof path)
-            unlink(path);
-    }
-    closedir(d);
-    if (!c->s->trajectories)
-        rmdir(dir); /* as a fresh run without trajectories has none (fails if not empty) */
-out:
-    free(keep);
-    free(names);
+    const char *n = gen_names[k].name;
+    if (!strcmp(n, "trajectories"))
+        return c->s->trajectories;
+    if (!strcmp(n, "manifest.txt"))
+        return c->o->shard.count != 0;
+    return 1;
 }
 
-/* The two-phase commit (outputs.h). */
-int outputs_commit(run_ctx *c)
+/* Phase 1: the whole new set in generation g, synced; the figures drawn
+ * into it.  Nothing a reader sees has changed. */
+static int write_set(run_ctx *c, const char *g)
 {
-    char sum[4200], js[4200], mf[4200], tdir[4200];
-    ut_out o_sum = {0}, o_js = {0}, o_mf = {0};
-    snprintf(sum, sizeof sum, "%s/summary.csv", c->r->outdir);
-    snprintf(js, sizeof js, "%s/study.json", c->r->outdir);
-    snprintf(mf, sizeof mf, "%s/manifest.txt", c->r->outdir);
-    snprintf(tdir, sizeof tdir, "%s/trajectories", c->r->outdir);
-    int shard = c->o->shard.count != 0;
-
-    /* phase 1: everything under its temporary name */
-    if (stage(c, &o_sum, sum, fill_summary, c) != 0 || stage(c, &o_js, js, fill_json, c) != 0 ||
-        (shard && stage_manifest(c, &o_mf, mf) != 0))
-        goto fail;
-    for (size_t i = 0; i < c->s->njobs && !c->fatal; i++)
-        for (int m = 0; m < SIM_NMODELS && !c->fatal; m++) {
+    char path[4300];
+    const char *dir = c->r->outdir;
+    if (write_one(c, g, "summary.csv", fill_summary, c) != 0 ||
+        write_one(c, g, "study.json", fill_json, c) != 0 ||
+        (c->o->shard.count && write_manifest(c, g) != 0))
+        return -1;
+    for (size_t i = 0; i < c->s->njobs; i++)
+        for (int m = 0; m < SIM_NMODELS; m++) {
             if (!traj_wanted(c, i, m))
                 continue;
-            char tmp[4200], fin[4200], src[4300];
-            struct stat st;
-            traj_path(tmp, sizeof tmp, c, i, m, 1);
-            traj_path(fin, sizeof fin, c, i, m, 0);
-            /* what would make the rename fail, found before anything moved */
-            if (lstat(fin, &st) == 0 && S_ISDIR(st.st_mode)) {
-                run_set_err(c, RUN_EIO, "cannot write '%s': %s", fin, strerror(EISDIR));
-                break;
+            char src[4300];
+            traj_path(path, sizeof path, c, g, i, m);
+            cache_path(src, sizeof src, dir, c->keys[i], m);
+            int e = cache_link_or_copy(src, path);
+            if (e) {
+                run_set_err(c, RUN_EIO, "cannot write '%s': %s", path, strerror(e));
+                return -1;
             }
-            cache_path(src, sizeof src, c->r->outdir, c->keys[i], m);
-            int e = cache_link_or_copy(src, tmp);
-            if (e)
-                run_set_err(c, RUN_EIO, "cannot write '%s': %s", fin, strerror(e));
         }
-    if (c->fatal)
-        goto fail;
-
-    /* phase 2: the renames, summary.csv last */
-    for (size_t i = 0; i < c->s->njobs && !c->fatal; i++)
-        for (int m = 0; m < SIM_NMODELS && !c->fatal; m++) {
-            if (!traj_wanted(c, i, m))
-                continue;
-            char tmp[4200], fin[4200];
-            traj_path(tmp, sizeof tmp, c, i, m, 1);
-            traj_path(fin, sizeof fin, c, i, m, 0);
-            if (rename(tmp, fin) != 0)
-                run_set_err(c, RUN_EIO, "cannot rename '%s' to '%s': %s", tmp, fin, strerror(errno));
-            /* rename() of two links to one file does nothing and leaves tmp */
-            unlink(tmp);
-        }
-    if (c->fatal)
-        goto fail;
-    if (c->s->trajectories && ut_fsync_path(tdir) != 0) {
-        run_set_err(c, RUN_EIO, "cannot sync '%s': %s", tdir, strerror(errno));
-        goto fail;
-    }
-    ut_out *staged[3] = {&o_mf, &o_js, &o_sum};
-    const char *fins[3] = {mf, js, sum};
-    for (int k = shard ? 0 : 1; k < 3; k++)
-        if (ut_out_commit(staged[k]) != 0) {
-            run_set_err(c, RUN_EIO, "cannot write '%s': %s", fins[k], strerror(errno));
-            goto fail;
-        }
-    if (ut_fsync_path(c->r->outdir) != 0) {
-        run_set_err(c, RUN_EIO, "cannot sync '%s': %s", c->r->outdir, strerror(errno));
+    snprintf(path, sizeof path, "%s/%s/trajectories", dir, g);
+    if (c->s->trajectories && ut_fsync_path(path) != 0) {
+        run_set_err(c, RUN_EIO, "cannot sync '%s': %s", path, strerror(errno));
         return -1;
     }
-    remove_stale_trajs(c);
+    /* the figures are part of the set: drawn before the switch, with
+     * SIGINT and SIGTERM still live (drawing may take a while) */
+    snprintf(path, sizeof path, "%s/%s/figures", dir, g);
+    if (c->o->figures) {
+        char ferr[512] = "";
+        if (c->o->figures(c->s, c->r, path, c->o->figures_data, ferr, sizeof ferr) < 0) {
+            run_set_err(c, RUN_EIO, "figures: %s", ferr[0] ? ferr : "failed");
+            return -1;
+        }
+    }
+    if (ut_fsync_path(path) != 0) {
+        run_set_err(c, RUN_EIO, "cannot sync '%s': %s", path, strerror(errno));
+        return -1;
+    }
+    snprintf(path, sizeof path, "%s/%s", dir, g);
+    if (ut_fsync_path(path) != 0) {
+        run_set_err(c, RUN_EIO, "cannot sync '%s': %s", path, strerror(errno));
+        return -1;
+    }
+    return 0;
+}
+
+/* Phase 2, signals held: the names' links (an earlier layout adopted
+ * first), the foreign files carried over, the one switch of .current,
+ * then the old generation removed. */
+static int switch_set(run_ctx *c, const char *g)
+{
+    char cur[GEN_NAMELEN] = "", gerr[4600];
+    const char *dir = c->r->outdir;
+    int fd = c->out_fd, have_cur = gen_current(fd, cur), flat = 0;
+    struct stat st;
+    for (int k = 0; k < GEN_NNAMES; k++)
+        flat |= fstatat(fd, gen_names[k].name, &st, AT_SYMLINK_NOFOLLOW) == 0 && !S_ISLNK(st.st_mode);
+    if (!have_cur && flat) {
+        /* an earlier version's flat layout: its files become a generation */
+        if (gen_create(fd, dir, 0, cur, gerr, sizeof gerr) != 0 ||
+            gen_switch(fd, dir, cur, gerr, sizeof gerr) != 0)
+            goto fail;
+        have_cur = 1;
+        commit_step(c);
+    }
+    for (int k = 0; k < GEN_NNAMES; k++) {
+        /* a name this set does not have is adopted (a real file of an
+         * earlier layout, to go with its generation), never made */
+        if (!name_wanted(c, k) && (fstatat(fd, gen_names[k].name, &st, AT_SYMLINK_NOFOLLOW) != 0 ||
+                                   S_ISLNK(st.st_mode)))
+            continue;
+        int rc = gen_link(fd, dir, k, have_cur ? cur : NULL, gerr, sizeof gerr);
+        if (rc < 0)
+            goto fail;
+        if (rc > 0)
+            commit_step(c);
+    }
+    if (have_cur)
+        gen_carry(fd, cur, g);
+    if (gen_switch(fd, dir, g, gerr, sizeof gerr) != 0)
+        goto fail;
+    commit_step(c); /* the commit point */
+    for (int k = 0; k < GEN_NNAMES; k++)
+        if (!name_wanted(c, k))
+            gen_unlink(fd, k);
+    commit_step(c);
+    if (have_cur)
+        gen_retire(fd, cur, g);
+    commit_step(c);
     return 0;
 fail:
-    ut_out_abort(&o_sum);
-    ut_out_abort(&o_js);
-    ut_out_abort(&o_mf);
-    outputs_sweep_tmps(c);
+    run_set_err(c, RUN_EIO, "%s", gerr);
     return -1;
 }
 
+/* The commit (outputs.h). */
+int outputs_commit(run_ctx *c)
+{
+    char g[GEN_NAMELEN] = "", gerr[4600];
+    int sub = GEN_FIGURES | (c->s->trajectories ? GEN_TRAJECTORIES : 0);
+    if (gen_create(c->out_fd, c->r->outdir, sub, g, gerr, sizeof gerr) != 0) {
+        run_set_err(c, RUN_EIO, "%s", gerr);
+        return -1;
+    }
+    if (write_set(c, g) != 0 || pool_signal())
+        goto fail;
+    /* SIGINT/SIGTERM held over the switch, so that a run is either all
+     * there or not at all; a signal meanwhile is reported after it */
+    sigset_t block, old_mask;
+    sigemptyset(&block);
+    sigaddset(&block, SIGINT);
+    sigaddset(&block, SIGTERM);
+    sigprocmask(SIG_BLOCK, &block, &old_mask);
+    int rc = switch_set(c, g);
+    sigprocmask(SIG_SETMASK, &old_mask, NULL);
+    if (rc == 0)
+        return 0;
+fail:
+    gen_remove(c->out_fd, g);
+    outputs_sweep_tmps(c);
+    return -1;
+}

@@ -223,7 +223,7 @@ static int worker_job(const run_ctx *c, size_t job, sim_result *res, trj_traj **
             continue;
         sim_run(&cfg, m, &res[m], c->want_traj ? traj[m] : NULL);
         if (s->trajectories && res[m].status == SIM_OK && !io)
-            io = cache_write_trajectory(c->r->outdir, c->keys[job], m, -1, traj[m], &h->tsize[m],
+            io = cache_write_trajectory(c->r->outdir, c->keys[job], m, traj[m], &h->tsize[m],
                                         &h->tsum[m]);
     }
     return io;

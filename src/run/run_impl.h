@@ -37,6 +37,8 @@ struct run_ctx {
     size_t ntodo;
     int rec_fd;            /* OUT/<name>/.results, appended; -1 when not open */
     int lock_fd;           /* OUT/<name>/.lock, held for the run; -1 when not ours */
+    int out_fd;            /* OUT/<name>/ (outputs_make_dirs); -1 when not open */
+    long commit_steps;     /* renames of the commit so far (SACCADE_TEST_COMMIT) */
     double last_sync;      /* of rec_fd */
     cache_record *acc;     /* the records accepted from the caches */
     size_t nacc, capacc;

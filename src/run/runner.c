@@ -145,7 +145,8 @@ int run_lock(const char *dir, int *code, char *err, size_t errlen)
         snprintf(err, errlen, "output directory name too long");
         return -1;
     }
-    int fd = open(path, O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+    /* O_NOFOLLOW: a symlink there is not the lock, and never opened */
+    int fd = open(path, O_RDWR | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0666);
     if (fd < 0) {
         snprintf(err, errlen, "cannot open the lock '%s': %s", path, strerror(errno));
         return -1;
@@ -301,28 +302,20 @@ static void finish(run_ctx *c)
         r->nreused -= r->nfarmed;
         r->wall_seconds = ut_now_mono() - o->mpi_t0;
     }
-    /* SIGINT/SIGTERM held over the renames, so that a run is either all
-     * there or not at all; a signal meanwhile counts after them */
-    sigset_t block, old_mask;
-    sigemptyset(&block);
-    sigaddset(&block, SIGINT);
-    sigaddset(&block, SIGTERM);
-    sigprocmask(SIG_BLOCK, &block, &old_mask);
-    int crc = outputs_commit(c);
-    sigprocmask(SIG_SETMASK, &old_mask, NULL);
-    if (crc != 0)
+    if (outputs_commit(c) != 0) {
+        if (!c->fatal && pool_signal()) {
+            r->signal = pool_signal();
+            run_set_err(c, RUN_EINTERRUPTED,
+                        "interrupted (signal %d, %s) while the outputs were prepared: they are "
+                        "not written, the previous ones stay (the finished jobs are kept for "
+                        "--resume)",
+                        r->signal, strsignal(r->signal));
+        }
         return;
-    if (o->figures) {
-        char figdir[4200], ferr[512] = "";
-        snprintf(figdir, sizeof figdir, "%s/figures", r->outdir);
-        if (o->figures(c->s, r, figdir, o->figures_data, ferr, sizeof ferr) < 0)
-            run_set_err(c, RUN_EIO, "figures: %s", ferr[0] ? ferr : "failed");
     }
-    if (pool_signal() && !c->fatal) {
-        r->signal = pool_signal();
-        run_set_err(c, RUN_EINTERRUPTED, "interrupted (signal %d, %s) after the outputs were written",
-                    r->signal, strsignal(r->signal));
-    }
+    /* a signal held over the switch: the outputs are complete, and the
+     * run's status is theirs (the caller notes the signal) */
+    r->signal = pool_signal();
 }
 
 int run_study(const study *s, const run_options *o, run_results **out, char *err, size_t errlen)
@@ -340,6 +333,7 @@ int run_study(const study *s, const run_options *o, run_results **out, char *err
     c->t0 = ut_now_mono();
     c->rec_fd = -1;
     c->lock_fd = -1;
+    c->out_fd = -1;
     run_results *r = calloc(1, sizeof *r);
     if (!r || !(r->jobs = calloc(s->njobs, sizeof *r->jobs))) {
         free(r);
@@ -360,6 +354,8 @@ int run_study(const study *s, const run_options *o, run_results **out, char *err
     }
     if (c->lock_fd >= 0)
         close(c->lock_fd);
+    if (c->out_fd >= 0)
+        close(c->out_fd);
     pool_signals_restore(&sig);
     pool_free(c->pool);
     free(c->faults);

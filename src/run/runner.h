@@ -1,13 +1,15 @@
 /* runner.h - run every job of a study in a pool of forked workers.
  *
  * run_study() is a setup, a dispatch loop and a finish (runner.c), over
- * three modules of this folder, each with its header:
+ * four modules of this folder, each with its header:
  *   pool.h     the workers: a fixed pool forked once per slot, jobs handed
  *              out dynamically over pipes, poll(), fault isolation, signals
  *   cache.h    the results cache (.results, .cache/): every finished job
  *              recorded as it completes; resume, seeding, verification
  *   outputs.h  summary.csv, trajectories/, study.json, manifest.txt, the
  *              two-phase commit, the sweeps of leftovers
+ *   gen.h      the generations of the output set, the one switch, and the
+ *              only ways the run layer deletes a file
  * No threads, no shell.
  *
  * Fault isolation.  A job whose worker dies (a signal, an early exit) or
@@ -20,11 +22,15 @@
  * Outputs, all under OUT/<name>/ (created by run_study; nothing is created
  * before it is called, so a study that fails to load touches nothing):
  * summary.csv, trajectories/ (when study->trajectories), study.json, and
- * figures/, created, o->figures drawing into it.  Every file is prepared
- * under a temporary name and renamed into place only when all are ready,
- * summary.csv last (outputs.h): an interrupted or failed run leaves the
- * previous outputs (if any) intact and no partial file, and the directory
- * is what a fresh run writes.  summary.csv and the trajectories depend only
+ * figures/, o->figures drawing into it.  Each name is the engine's link
+ * into the current generation of the outputs (gen.h): the new set is
+ * written whole into a fresh generation directory, figures included, and
+ * one rename of OUT/<name>/.current switches every name at once
+ * (outputs.h): an interrupted, killed or failed run leaves the previous
+ * outputs (if any) intact and no partial file, and the directory is what
+ * a fresh run writes.  A symlink the engine did not make at an output name,
+ * a symlinked .cache/, a device or a FIFO there is refused before anything
+ * runs (RUN_EIO naming it).  summary.csv and the trajectories depend only
  * on the study, never on -j or the order of completion; timings live in
  * study.json.
  *
@@ -37,7 +43,10 @@
  * error return, not a death) and restores the previous dispositions before
  * it returns: on either it stops handing out jobs, kills the workers, removes
  * its temporary files and returns RUN_EINTERRUPTED with the signal in
- * results->signal.  The results cache is kept for --resume.  Workers
+ * results->signal.  Both are held over the commit's switch (outputs.h): one
+ * that comes then waits for the switch, and run_study() returns the run's
+ * own code (0 or 1) with the signal in results->signal, the outputs
+ * complete.  The results cache is kept for --resume.  Workers
  * reset the handlers to the defaults and die with the parent
  * (PR_SET_PDEATHSIG), so a runner killed with SIGKILL leaves no orphans.
  *
@@ -59,8 +68,9 @@
  * The outputs are then written exactly as an uninterrupted run writes them.
  * .results is rewritten with the accepted records first (compaction), and
  * cache files no record refers to are removed.  Without o->resume a run
- * starts a new cache.  Either way stale "*.tmp.*" files of a killed runner
- * (in OUT/<name>/, trajectories/ and .cache/) are removed first.
+ * starts a new cache.  Either way what a killed runner left (temporary
+ * names in OUT/<name>/ and .cache/, generations it never switched to) is
+ * removed first, by exact name (gen.h).
  *
  * Shards (o->shard, see shard.h).  Only the jobs of the slice are run, into
  * OUT/<name>/shards/I-of-N/, which then holds the slice's summary.csv rows,
@@ -121,10 +131,11 @@ enum {
  * ("unknown" otherwise).  Static string. */
 const char *run_status_name(int status);
 
-/* Called after the jobs, once the outputs are in place, when the run was not
- * interrupted: draw the figures into figdir (OUT/<name>/figures, existing
- * and empty or holding the previous run's figures).  Returns 0, or < 0 with a
- * one-line message in err; run_study() then returns RUN_EIO. */
+/* Called after the jobs, during the commit, when the run was not
+ * interrupted: draw the figures into figdir (the new generation's figures/,
+ * existing and empty), before the new outputs are switched into place.
+ * Returns 0, or < 0 with a one-line message in err; run_study() then
+ * returns RUN_EIO and the previous outputs stay. */
 struct run_results;
 typedef int (*run_figure_fn)(const study *s, const struct run_results *r, const char *figdir,
                              void *data, char *err, size_t errlen);
@@ -196,7 +207,9 @@ typedef struct run_results {
     double wall_seconds;
     char started[32];   /* UTC, ISO 8601: 2024-05-01T12:00:00Z */
     char outdir[4096];  /* out_dir/<name> */
-    int signal;         /* SIGINT or SIGTERM when interrupted, else 0 */
+    int signal;         /* SIGINT or SIGTERM when interrupted (RUN_EINTERRUPTED),
+                           or held over the final switch (a code >= 0: the
+                           outputs complete); else 0 */
     size_t nwant;       /* jobs this run is responsible for (the slice, or all) */
     size_t nreused;     /* resume/seeding: jobs taken from verified records */
     size_t nrejected;   /* records (or their trajectory files) found damaged */

@@ -12,6 +12,7 @@
 #include "job/jobkey.h"
 #include "job/sim.h"
 #include "run/cache.h"
+#include "run/gen.h"
 #include "run/pool.h"
 #include "util/util.h"
 
@@ -75,8 +76,8 @@ static void rank_job(const rank_ctx *rc, size_t job, trj_traj **traj, farm_wire 
             continue;
         sim_run(&cfg, m, &w->res[m], s->trajectories ? traj[m] : NULL);
         if (s->trajectories && w->res[m].status == SIM_OK && !w->io_errno)
-            /* under a temporary name of this rank (nodes may share a pid) */
-            w->io_errno = cache_write_trajectory(rc->outdir, key, m, rc->rank, traj[m],
+            /* a temporary name made O_EXCL: nodes may share a pid */
+            w->io_errno = cache_write_trajectory(rc->outdir, key, m, traj[m],
                                                  &w->tsize[m], &w->tsum[m]);
     }
 }
@@ -384,6 +385,18 @@ static void farm_start(farm *f)
     if (f->rank == 0 && ut_mkdir_p(path) != 0) {
         fprintf(stderr, "saccade: run: cannot create directory '%s': %s\n", path, strerror(errno));
         MPI_Abort(MPI_COMM_WORLD, 2);
+    }
+    /* a symlinked .cache or a foreign link at an output name is refused
+     * before any rank writes (gen.h), as the runner would */
+    if (f->rank == 0) {
+        char gerr[4600];
+        int fd = gen_open_out(f->outdir, gerr, sizeof gerr);
+        if (fd < 0 || gen_check(fd, f->outdir, gerr, sizeof gerr) != 0) {
+            fprintf(stderr, "saccade: run: %s\n", gerr);
+            fflush(stderr);
+            MPI_Abort(MPI_COMM_WORLD, 2);
+        }
+        close(fd);
     }
     /* rank 0 holds the lock for the farm and the runner after it
      * (ro.locked): another runner there would sweep and truncate ours */
