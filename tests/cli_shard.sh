@@ -4,7 +4,9 @@
 # byte for byte); Slurm's array variables pick the shard (ids from 1 and
 # from 0); merge refuses, naming them, shards of another study, of another
 # version of the study file, of another engine version, of another split,
-# a duplicate, a missing shard and a damaged result, each with exit 2.
+# a duplicate, a missing shard and a damaged result, each with exit 2; a
+# study path with a newline (escaped in the manifest) and a merge from
+# another working directory (the manifest's absolute path) merge.
 # Prints "cli_shard: N passed, N failed".
 SACCADE=${SACCADE:-build/saccade}
 S=tests/studies
@@ -138,6 +140,47 @@ cp -R "$SH" "$tmp/cut" && : > "$tmp/cut/3-of-3/trajectories/006-reduced.csv"
 refused "a truncated trajectory in a shard names the job" "(006)" --out "$tmp/r" "$tmp/cut"
 refused "not a shard directory" "not a shard directory" --out "$tmp/r" "$tmp/local"
 check "no refused merge wrote summary.csv" [ ! -e "$tmp/r/run-basic/summary.csv" ]
+# ---- a study path with a newline: escaped in the manifest, merged --------------
+nl="$tmp/new
+line"
+mkdir "$nl" && cp "$tmp/basic.yaml" "$nl/s.yaml"
+for i in 1 2; do $SACCADE run "$nl/s.yaml" -j 2 --shard $i/2 --out "$tmp/nl" --quiet; done
+check "a path with a newline: the manifest keeps it on one escaped line" \
+    sh -c "grep -qx 'study_file $tmp/new\\\\nline/s.yaml' '$tmp/nl/run-basic/shards/1-of-2/manifest.txt'"
+$SACCADE merge --out "$tmp/nlm" "$tmp/nl/run-basic/shards" 2>"$tmp/nlm.err"; rc=$?
+check "a path with a newline: merged (exit $rc: $(cat "$tmp/nlm.err"))" [ "$rc" = 0 ]
+check "a path with a newline: outputs of the local run" same_outputs "$L" "$tmp/nlm/run-basic"
+$SACCADE merge --out "$tmp/nlm2" --study "$nl/s.yaml" "$tmp/nl/run-basic/shards" --quiet; rc=$?
+check "a path with a newline and --study: merged (exit $rc)" [ "$rc" = 0 ]
+
+# ---- merge from another working directory: the absolute path is kept -----------
+mkdir "$tmp/w" && cp "$tmp/basic.yaml" "$tmp/w/s.yaml"
+top=$(pwd)
+SAC=$(cd "$(dirname "$SACCADE")" && pwd)/$(basename "$SACCADE")
+(cd "$tmp/w" && for i in 1 2; do "$SAC" run s.yaml -j 2 --shard $i/2 --out o --quiet; done)
+check "the manifest keeps the path as given and its absolute form" \
+    sh -c "grep -qx 'study_file s.yaml' '$tmp/w/o/run-basic/shards/1-of-2/manifest.txt' && grep -qx 'study_abs $tmp/w/s.yaml' '$tmp/w/o/run-basic/shards/1-of-2/manifest.txt'"
+(cd / && "$SAC" merge --out "$tmp/wm" "$tmp/w/o/run-basic/shards" 2>"$tmp/wm.err"); rc=$?
+check "merge from another directory: exit 0 (got $rc: $(cat "$tmp/wm.err"))" [ "$rc" = 0 ]
+check "merge from another directory: outputs of the local run" same_outputs "$L" "$tmp/wm/run-basic"
+# the study gone: the message names the manifest, both paths and --study
+mv "$tmp/w/s.yaml" "$tmp/w/gone.yaml"
+(cd / && "$SAC" merge --out "$tmp/wm2" "$tmp/w/o/run-basic/shards" 2>"$tmp/wm2.err"); rc=$?
+check "the study file gone: exit 2, naming the manifest, the paths and --study ($(cat "$tmp/wm2.err"))" \
+    sh -c "[ $rc = 2 ] && grep -q \"s.yaml: cannot read: No such file or directory (the study file named by '$tmp/w/o/run-basic/shards/1-of-2/manifest.txt', also as '$tmp/w/s.yaml'): give it with --study FILE\" '$tmp/wm2.err'"
+"$SAC" merge --out "$tmp/wm3" --study "$tmp/w/nope.yaml" "$tmp/w/o/run-basic/shards" 2>"$tmp/wm3.err"; rc=$?
+check "--study that cannot be read: exit 2, named as --study" \
+    sh -c "[ $rc = 2 ] && grep -q \"^saccade: merge: --study: $tmp/w/nope.yaml: cannot read\" '$tmp/wm3.err'"
+# a manifest of an earlier build (version 1: no study_abs, paths as given)
+mv "$tmp/w/gone.yaml" "$tmp/w/s.yaml"
+cp -RL "$tmp/w/o/run-basic/shards" "$tmp/w/v1"
+for d in "$tmp"/w/v1/*; do
+    sed -i -e 's/^saccade-shard 2$/saccade-shard 1/' -e '/^study_abs /d' "$d/manifest.txt"
+done
+(cd "$tmp/w" && "$SAC" merge --out "$tmp/wm4" v1 2>"$tmp/wm4.err"); rc=$?
+check "a version 1 manifest is read as before: merged from the run's directory (exit $rc: $(cat "$tmp/wm4.err"))" [ "$rc" = 0 ]
+cd "$top"
+
 $SACCADE merge --help > "$tmp/help"; rc=$?
 check "merge --help: exit 0 and usage" sh -c "[ $rc = 0 ] && grep -q '^usage: saccade merge' '$tmp/help'"
 

@@ -16,6 +16,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 /* Is argv[*i] the option name?  0 no; 1 yes, *v its value ("--opt VALUE",
  * "--opt=VALUE", or for a short option "-jVALUE"); -1 yes but the value is
@@ -399,14 +400,27 @@ int cli_merge(int argc, char **argv)
         cli_error("merge: %s", err);
         goto out;
     }
-    if (!study_path)
-        study_path = set->m[0]->study_file;
+    /* the manifest's absolute path first (merge may run elsewhere than the
+     * shards did), then the path as given to run */
+    const shard_manifest *m0 = set->m[0];
+    int given = study_path != NULL;
+    if (!given)
+        study_path = m0->study_abs[0] && access(m0->study_abs, F_OK) == 0 ? m0->study_abs
+                                                                          : m0->study_file;
     /* read once: hashed and parsed from the same bytes (a FIFO works) */
     char *text = NULL;
     size_t len = 0;
     uint64_t h;
-    if (shard_read_study(study_path, &text, &len, &h, err, sizeof err) != 0 ||
-        study_load_string(study_path, text, len, 1, &s, err, sizeof err) != STUDY_OK) {
+    if (shard_read_study(study_path, &text, &len, &h, err, sizeof err) != 0) {
+        if (given)
+            cli_error("merge: --study: %s", err);
+        else
+            cli_error("merge: %s (the study file named by '%s/manifest.txt'%s%s%s): give it "
+                      "with --study FILE", err, m0->dir, m0->study_abs[0] ? ", also as '" : "",
+                      m0->study_abs[0] ? m0->study_abs : "", m0->study_abs[0] ? "'" : "");
+        goto out;
+    }
+    if (study_load_string(study_path, text, len, 1, &s, err, sizeof err) != STUDY_OK) {
         fprintf(stderr, "%s\n", err);
         free(text);
         goto out;

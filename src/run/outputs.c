@@ -412,6 +412,16 @@ static int write_manifest(run_ctx *c, const char *g)
     memset(&mf, 0, sizeof mf);
     snprintf(m->study, sizeof m->study, "%s", c->s->name);
     snprintf(m->study_file, sizeof m->study_file, "%s", c->s->path);
+    /* absolute as well: merge may run from another directory */
+    char *abs = realpath(c->s->path, NULL), cwd[4096];
+    int k = abs                   ? snprintf(m->study_abs, sizeof m->study_abs, "%s", abs)
+            : c->s->path[0] == '/' ? snprintf(m->study_abs, sizeof m->study_abs, "%s", c->s->path)
+            : getcwd(cwd, sizeof cwd)
+                ? snprintf(m->study_abs, sizeof m->study_abs, "%s/%s", cwd, c->s->path)
+                : -1;
+    if (k < 0 || (size_t)k >= sizeof m->study_abs)
+        m->study_abs[0] = '\0'; /* none rather than a cut one */
+    free(abs);
     snprintf(m->engine, sizeof m->engine, "%s", key_engine_id());
     m->spec = c->o->shard;
     m->njobs_total = c->s->njobs;

@@ -4,6 +4,7 @@
 #include "job/jobkey.h"
 #include "study/study.h"
 
+#include <ctype.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <stdlib.h>
@@ -85,13 +86,66 @@ int shard_from_env(shard_spec *sp, char *err, size_t errlen)
     return 1;
 }
 
+/* A path on one line: backslash, and every byte below 0x20 or 0x7f, as a
+ * C-like escape (\\, \n, \r, \t, \xHH). */
+static void put_escaped(FILE *f, const char *s)
+{
+    for (const unsigned char *p = (const unsigned char *)s; *p; p++) {
+        switch (*p) {
+        case '\\': fputs("\\\\", f); break;
+        case '\n': fputs("\\n", f); break;
+        case '\r': fputs("\\r", f); break;
+        case '\t': fputs("\\t", f); break;
+        default:
+            if (*p < 0x20 || *p == 0x7f)
+                fprintf(f, "\\x%02x", *p);
+            else
+                fputc(*p, f);
+        }
+    }
+}
+
+/* The inverse, in place; -1 for a malformed escape or a NUL byte. */
+static int unescape(char *s)
+{
+    char *w = s;
+    for (const char *r = s; *r; r++) {
+        if (*r != '\\') {
+            *w++ = *r;
+            continue;
+        }
+        switch (*++r) {
+        case '\\': *w++ = '\\'; break;
+        case 'n': *w++ = '\n'; break;
+        case 'r': *w++ = '\r'; break;
+        case 't': *w++ = '\t'; break;
+        case 'x': {
+            char hex[3] = {r[1], r[1] ? r[2] : 0, 0}, *end;
+            long v = strtol(hex, &end, 16);
+            if (!isxdigit((unsigned char)hex[0]) || !isxdigit((unsigned char)hex[1]) || *end || !v)
+                return -1;
+            *w++ = (char)v;
+            r += 2;
+            break;
+        }
+        default: return -1;
+        }
+    }
+    *w = '\0';
+    return 0;
+}
+
 int shard_manifest_write(FILE *f, const shard_manifest *m, const char *const *ids)
 {
     char hex[17];
-    fprintf(f, "saccade-shard 1\nstudy %s\nstudy_file %s\nstudy_hash %s\nengine %s\n"
-               "shard %d %d\nnjobs %zu\n",
-            m->study, m->study_file, key_hex(m->study_hash, hex), m->engine, m->spec.index,
-            m->spec.count, m->njobs_total);
+    fprintf(f, "saccade-shard 2\nstudy %s\nstudy_file ", m->study);
+    put_escaped(f, m->study_file);
+    if (m->study_abs[0]) {
+        fputs("\nstudy_abs ", f);
+        put_escaped(f, m->study_abs);
+    }
+    fprintf(f, "\nstudy_hash %s\nengine %s\nshard %d %d\nnjobs %zu\n", key_hex(m->study_hash, hex),
+            m->engine, m->spec.index, m->spec.count, m->njobs_total);
     for (size_t i = 0; i < m->n; i++)
         fprintf(f, "job %zu %s %s\n", m->job[i], ids[i], key_hex(m->key[i], hex));
     fputs("end\n", f);
@@ -123,8 +177,10 @@ static int take_rest(const char *line, const char *word, char *dst, size_t len)
 
 int shard_manifest_read(const char *dir, shard_manifest **out, char *err, size_t errlen)
 {
-    char path[4200], line[8400], hex[32];
-    int rc = SHARD_EFORMAT, lineno = 0;
+    /* an escaped path may be 4 times its length (\xHH) */
+    static char line[4 * 4096 + 64], esc[4 * 4096 + 64];
+    char path[4200], hex[32];
+    int rc = SHARD_EFORMAT, lineno = 0, version = 0;
     size_t cap = 0;
     FILE *f = NULL;
     shard_manifest *m = NULL;
@@ -151,7 +207,13 @@ int shard_manifest_read(const char *dir, shard_manifest **out, char *err, size_t
         if (ended)
             goto bad;
         if (lineno == 1) {
-            if (strcmp(line, "saccade-shard 1") != 0)
+            /* 1: paths as they were (a newline in one broke the file); 2:
+             * escaped, and the absolute path beside the given one */
+            if (!strcmp(line, "saccade-shard 1"))
+                version = 1;
+            else if (!strcmp(line, "saccade-shard 2"))
+                version = 2;
+            else
                 goto bad;
         } else if (!strncmp(line, "job ", 4)) {
             if (m->n == cap) {
@@ -176,9 +238,16 @@ int shard_manifest_read(const char *dir, shard_manifest **out, char *err, size_t
         } else if (!strcmp(line, "end")) {
             ended = 1;
         } else if (!take_rest(line, "study", m->study, sizeof m->study) ||
-                   !take_rest(line, "study_file", m->study_file, sizeof m->study_file) ||
                    !take_rest(line, "engine", m->engine, sizeof m->engine)) {
             continue;
+        } else if (!take_rest(line, "study_file", esc, sizeof esc)) {
+            if ((version > 1 && unescape(esc) != 0) || strlen(esc) >= sizeof m->study_file)
+                goto bad;
+            memcpy(m->study_file, esc, strlen(esc) + 1);
+        } else if (version > 1 && !take_rest(line, "study_abs", esc, sizeof esc)) {
+            if (unescape(esc) != 0 || strlen(esc) >= sizeof m->study_abs)
+                goto bad;
+            memcpy(m->study_abs, esc, strlen(esc) + 1);
         } else if (!take_rest(line, "study_hash", hex, sizeof hex)) {
             if (key_parse(hex, &m->study_hash) != 0)
                 goto bad;

@@ -8,15 +8,20 @@
  * A shard's directory (OUT/<name>/shards/I-of-N/) holds what a run writes
  * (summary.csv with the slice's rows, trajectories/, study.json, .results)
  * and manifest.txt, a line-oriented text file:
- *     saccade-shard 1
+ *     saccade-shard 2
  *     study NAME
  *     study_file PATH                  as given to run (relative to its cwd)
+ *     study_abs PATH                   the same made absolute (realpath)
  *     study_hash HEX16                 key_hash() of the study file's bytes
  *     engine VERSION                   key_engine_id(): version+commit.srchash
  *     shard I N
  *     njobs TOTAL                      jobs in the whole study
  *     job INDEX ID KEYHEX              one per job of the slice, in job order
  *     end
+ * The paths are escaped so that each stays on its line: a backslash as
+ * \\, newline, carriage return and tab as \n \r \t, any other byte below
+ * 0x20 and 0x7f as \xHH.  A version 1 manifest (an earlier build's: no
+ * study_abs, paths unescaped) is read as it was written.
  * The job results themselves are the .results records next to it (see
  * runner.h); merge checks both.
  *
@@ -59,7 +64,8 @@ int shard_from_env(shard_spec *sp, char *err, size_t errlen);
 typedef struct shard_manifest {
     char dir[4096];        /* the directory it was read from */
     char study[80];
-    char study_file[4096];
+    char study_file[4096]; /* as given to run */
+    char study_abs[4096];  /* absolute; "" in a version 1 manifest */
     uint64_t study_hash;
     char engine[64];
     shard_spec spec;
