@@ -172,5 +172,16 @@ $SACCADE run "$tmp/new.yaml" -j 2 --out "$tmp/a" --quiet; rc=$?
 check "flat layout, killed, run again: exit 0, one generation" sh -c "[ $rc = 0 ] && [ \$(ls -a '$tmp/a/commit' | grep -c '^\.gen-') = 1 ]"
 is_set "$tmp/a/commit" "$N" || no "flat layout, killed, run again: not the new set"
 
+# ---- a link replaced by a file (sed -i, an editor) or a directory (cp -L) -------------
+rm -rf "$tmp/e" && mkdir "$tmp/e" && cp -R "$O" "$tmp/e/commit"
+sed -i 's/^001,/001,/' "$tmp/e/commit/summary.csv"
+rm "$tmp/e/commit/trajectories" && cp -RL "$O/trajectories" "$tmp/e/commit/trajectories"
+check "summary.csv edited in place is a file now, trajectories a directory" \
+    sh -c "[ -f '$tmp/e/commit/summary.csv' ] && [ ! -L '$tmp/e/commit/summary.csv' ] && [ ! -L '$tmp/e/commit/trajectories' ]"
+$SACCADE run "$tmp/new.yaml" -j 2 --out "$tmp/e" --quiet 2>"$tmp/e.err"; rc=$?
+check "then run: exit 0 (got $rc: $(cat "$tmp/e.err")), the links back, one generation" \
+    sh -c "[ $rc = 0 ] && [ -L '$tmp/e/commit/summary.csv' ] && [ -L '$tmp/e/commit/trajectories' ] && [ \$(ls -a '$tmp/e/commit' | grep -c '^\.gen-') = 1 ]"
+is_set "$tmp/e/commit" "$N" || no "a link replaced by a file, then run: not the new set"
+
 echo "cli_commit: $pass passed, $fail failed"
 [ "$fail" = 0 ]

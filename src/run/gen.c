@@ -439,11 +439,24 @@ int gen_link(int outfd, const char *outdir, int k, const char *cur, char *err, s
      * place, in one exchange (a reader sees the old file throughout) */
     snprintf(slot, sizeof slot, "%s/%s", cur, name);
     if (fstatat(outfd, slot, &st, AT_SYMLINK_NOFOLLOW) == 0) {
-        if (!S_ISLNK(st.st_mode)) {
-            snprintf(err, errlen, "cannot adopt '%s/%s': '%s/%s' exists", outdir, name, outdir, slot);
+        /* a link prepared by an adoption that was killed; or the
+         * generation's own copy, where the name's link was replaced by a
+         * file (sed -i, an editor): the file at the name is the one readers
+         * see, so it is the one kept until the switch */
+        if (S_ISLNK(st.st_mode) || S_ISREG(st.st_mode)) {
+            unlinkat(outfd, slot, 0);
+        } else if (S_ISDIR(st.st_mode)) {
+            int gfd = gen_open_sub(outfd, cur);
+            if (gfd >= 0) {
+                remove_sub(gfd, name, strcmp(name, "figures") ? OWN_TRAJ : OWN_FIG);
+                close(gfd);
+            }
+        }
+        if (fstatat(outfd, slot, &st, AT_SYMLINK_NOFOLLOW) == 0) {
+            snprintf(err, errlen, "cannot adopt '%s/%s': '%s/%s' exists and holds files the "
+                     "engine did not write", outdir, name, outdir, slot);
             return -1;
         }
-        unlinkat(outfd, slot, 0); /* prepared by an adoption that was killed */
     }
     if (symlinkat(want, outfd, slot) != 0)
         goto fail;
