@@ -887,18 +887,33 @@ static void test_read_once(void)
     CHECK(rc == 0 && s && s->njobs == 3, "study_load of a FIFO: %d %s", rc, err);
     study_free(s);
     reap(w);
-    /* list parses an over-max_jobs study twice (the forced count): from one read */
-    w = fifo_writer(path, big);
+    /* list skips what is not a regular file: a FIFO without a writer would
+     * block it (the alarm above ends a hang) */
     char *buf = NULL;
     size_t len = 0;
     FILE *out = open_memstream(&buf, &len);
     rc = out ? study_list(dir, out) : -99;
     if (out)
         fclose(out);
-    CHECK(rc == 0 && buf && !strcmp(buf, "dee               big  (3 jobs: more than max_jobs 2, needs force)\n"),
-          "list of a FIFO: %d '%s'", rc, buf ? buf : "");
+    CHECK(rc == 0 && buf && !strstr(buf, "dee"), "list skips a FIFO: %d '%s'", rc, buf ? buf : "");
     free(buf);
-    reap(w);
+    unlink(path);
+    /* an over-max_jobs study is parsed twice by list (the forced count):
+     * from one read of a regular file */
+    snprintf(path, sizeof path, "%s/d-big.yaml", dir);
+    FILE *bf = fopen(path, "w");
+    if (bf) {
+        fputs(big, bf);
+        fclose(bf);
+    }
+    buf = NULL;
+    out = open_memstream(&buf, &len);
+    rc = out ? study_list(dir, out) : -99;
+    if (out)
+        fclose(out);
+    CHECK(rc == 0 && buf && strstr(buf, "dee               big  (3 jobs: more than max_jobs 2, needs force)\n"),
+          "list of an over-max_jobs study: %d '%s'", rc, buf ? buf : "");
+    free(buf);
     unlink(path);
 
     /* study_read_file + study_load_string is study_load */

@@ -18,6 +18,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 /* Is argv[*i] the option name?  0 no; 1 yes, *v its value ("--opt VALUE",
  * "--opt=VALUE", or for a short option "-jVALUE"); -1 yes but the value is
@@ -112,6 +113,15 @@ static int figures_context(const study *s, run_options *o, rnd_ctx **ctx)
     return 0;
 }
 
+/* A SIGINT or SIGTERM that came while the outputs were being switched into
+ * place was held until they were: the run is complete, and its exit status
+ * says so (0 or 1), not 130/143 as for a run that stopped short. */
+static void signal_note(const char *name, const run_results *res)
+{
+    cli_error("%s: signal %d (%s) came as the outputs were being switched into place; they are "
+              "complete, in %s/", name, res->signal, strsignal(res->signal), res->outdir);
+}
+
 static const char run_help[] =
     "usage: saccade run STUDY.yaml [-j N] [--out DIR] [--quiet] [--force]\n"
     "         [--job-timeout S] [--resume] [--shard I/N | --no-shard] [--mpi]\n"
@@ -130,8 +140,11 @@ static const char run_help[] =
     "                    worker count and wall time\n"
     "  figures/          the study's figures (outputs.figures), <name>.png,\n"
     "                    drawn after the jobs\n"
-    "Each file is written under a temporary name and renamed into place when\n"
-    "every job is done; until then the previous outputs stay as they were.\n"
+    "When every job is done the new outputs are written, figures included,\n"
+    "into a fresh directory DIR/<name>/.gen-ID/, and one rename of the link\n"
+    "DIR/<name>/.current switches every name above to them at once (each name\n"
+    "is a link through .current); until then the previous outputs stay as\n"
+    "they were, and a kill at any moment leaves the old set or the new one.\n"
     "\n"
     "  -j N, --jobs N     worker processes (default: the online cores; never\n"
     "                     more than the jobs)\n"
@@ -175,12 +188,14 @@ static const char run_help[] =
     "\n"
     "SIGINT (Ctrl-C) or SIGTERM stops the workers and removes the temporary\n"
     "files: the outputs of the interrupted run are not written (the previous\n"
-    "ones stay), but its finished jobs are kept for --resume.\n"
+    "ones stay), but its finished jobs are kept for --resume.  A signal that\n"
+    "comes during the final switch of the outputs (one rename) waits for it:\n"
+    "the outputs are complete, a note says so, and the exit status is 0 or 1.\n"
     "\n"
     "Exit status: 0 every run ok, 1 some run failed, 2 bad arguments, a study\n"
     "that does not load (its FILE:LINE:COL message is printed; nothing is\n"
     "created) or outputs that cannot be written, 130 after SIGINT, 143 after\n"
-    "SIGTERM.\n";
+    "SIGTERM (the outputs not written).\n";
 
 int cli_run(int argc, char **argv)
 {
@@ -272,22 +287,21 @@ int cli_run(int argc, char **argv)
         return 2;
     }
     /* Load and check everything before anything is created under --out.
-     * The file is hashed before and after: the shard manifest names the
-     * bytes that were parsed, not what the file holds when the run ends. */
-    uint64_t h_before = 0, h_after = 0;
-    int hashed = shard_file_hash(path, &h_before) == 0;
-    if (study_load(path, force, &s, err, sizeof err) != STUDY_OK) {
+     * The file is read once and those bytes are both hashed and parsed: the
+     * shard manifest names the bytes that were parsed, and a file that can
+     * be read only once (a FIFO, <(...)) works. */
+    char *text = NULL;
+    size_t len = 0;
+    if (shard_read_study(path, &text, &len, &o.study_hash, err, sizeof err) != 0 ||
+        study_load_string(path, text, len, force, &s, err, sizeof err) != STUDY_OK) {
         fprintf(stderr, "%s\n", err);
+        free(text);
         return 2;
     }
+    free(text);
+    o.study_hash_set = 1;
     if (s->warning)
         fprintf(stderr, "%s\n", s->warning);
-    if (hashed && (shard_file_hash(path, &h_after) != 0 || h_after != h_before)) {
-        cli_error("run: the study file '%s' changed while it was read: run again", path);
-        goto out;
-    }
-    o.study_hash = h_before;
-    o.study_hash_set = hashed;
     /* Figure options are checked before anything is created, like the
      * rest of the study.  The figures read the trajectories from memory
      * when kept (else they simulate again). */
@@ -333,6 +347,8 @@ int cli_run(int argc, char **argv)
         status = 128 + (res->signal ? res->signal : SIGINT);
         goto out;
     }
+    if (res->signal)
+        signal_note(s->name, res);
     /* the failed jobs are errors: listed even with --quiet */
     size_t shown = 0;
     for (size_t i = 0; i < res->njobs; i++)
@@ -438,13 +454,33 @@ int cli_merge(int argc, char **argv)
         cli_error("merge: %s", err);
         goto out;
     }
-    if (!study_path)
-        study_path = set->m[0]->study_file;
-    if (study_load(study_path, 1, &s, err, sizeof err) != STUDY_OK) {
-        fprintf(stderr, "%s\n", err);
+    /* the manifest's absolute path first (merge may run elsewhere than the
+     * shards did), then the path as given to run */
+    const shard_manifest *m0 = set->m[0];
+    int given = study_path != NULL;
+    if (!given)
+        study_path = m0->study_abs[0] && access(m0->study_abs, F_OK) == 0 ? m0->study_abs
+                                                                          : m0->study_file;
+    /* read once: hashed and parsed from the same bytes (a FIFO works) */
+    char *text = NULL;
+    size_t len = 0;
+    uint64_t h;
+    if (shard_read_study(study_path, &text, &len, &h, err, sizeof err) != 0) {
+        if (given)
+            cli_error("merge: --study: %s", err);
+        else
+            cli_error("merge: %s (the study file named by '%s/manifest.txt'%s%s%s): give it "
+                      "with --study FILE", err, m0->dir, m0->study_abs[0] ? ", also as '" : "",
+                      m0->study_abs[0] ? m0->study_abs : "", m0->study_abs[0] ? "'" : "");
         goto out;
     }
-    if (mrg_check_study(set, s, study_path, err, sizeof err) != MRG_OK ||
+    if (study_load_string(study_path, text, len, 1, &s, err, sizeof err) != STUDY_OK) {
+        fprintf(stderr, "%s\n", err);
+        free(text);
+        goto out;
+    }
+    free(text);
+    if (mrg_check_study(set, s, study_path, h, err, sizeof err) != MRG_OK ||
         fig_validate(s, err, sizeof err) != 0) {
         cli_error("merge: %s", err);
         goto out;
@@ -468,6 +504,8 @@ int cli_merge(int argc, char **argv)
         cli_error("merge: %s", err);
         goto out;
     }
+    if (res->signal)
+        signal_note(s->name, res);
     if (!o.quiet)
         fprintf(stderr, "saccade: %s: merged %zu shards: %zu jobs, %zu ok, %zu failed; %s/\n",
                 s->name, set->n, res->njobs, res->nok, res->nfailed, res->outdir);

@@ -19,6 +19,10 @@
 
 static char *slurp(const char *path, size_t *len)
 {
+    /* a FIFO or device would block or never end: regular files only */
+    struct stat st;
+    if (stat(path, &st) != 0 || !S_ISREG(st.st_mode))
+        return NULL;
     FILE *f = fopen(path, "rb");
     char *buf = NULL;
     size_t n = 0, cap = 0;
@@ -781,10 +785,11 @@ static int study_dirs(const char *outdir, char ***names, size_t *n, char *err, s
         if (e->d_name[0] == '.')
             continue;
         snprintf(path, sizeof path, "%s/%s/summary.csv", outdir, e->d_name);
-        if (stat(path, &st) != 0) {
-            /* a fit study's directory has fits.csv instead */
+        if (stat(path, &st) != 0 || !S_ISREG(st.st_mode)) {
+            /* a fit study's directory has fits.csv instead (a FIFO at
+             * either would block the report) */
             snprintf(path, sizeof path, "%s/%s/fits.csv", outdir, e->d_name);
-            if (stat(path, &st) != 0)
+            if (stat(path, &st) != 0 || !S_ISREG(st.st_mode))
                 continue;
         }
         if (*n + 1 > cap) {
