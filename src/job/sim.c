@@ -302,28 +302,11 @@ nomem:
 
 /* ---- CSV ---------------------------------------------------------------- */
 
-#define INFO(name, type, src, unit, label, scale)                                      \
-    {#name, unit, label, scale, SIM_SRC_##src, offsetof(sim_metrics, name), IS_LONG_##type},
-#define IS_LONG_long 1
-#define IS_LONG_double 0
-const sim_metric_info sim_metric_table[SIM_NMETRICS] = {SIM_METRICS(INFO)};
-#undef INFO
-#undef IS_LONG_long
-#undef IS_LONG_double
-
 double sim_metric_get(const sim_metrics *m, size_t i)
 {
     const sim_metric_info *c = &sim_metric_table[i];
     const char *p = (const char *)m + c->offset;
     return c->is_long ? (double)*(const long *)p : *(const double *)p;
-}
-
-int sim_metric_find(const char *name)
-{
-    for (int i = 0; i < SIM_NMETRICS; i++)
-        if (!strcmp(sim_metric_table[i].name, name))
-            return i;
-    return -1;
 }
 
 /* The headers, each column with a leading comma (skipped when returned);

@@ -6,11 +6,32 @@
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <stddef.h>
 #include <string.h>
 
 #define MODEL_NAME(id, name) #name,
 const char *const sim_model_names[SIM_NMODELS] = {SIM_MODELS(MODEL_NAME)};
 #undef MODEL_NAME
+
+/* The metric table (SIM_METRICS) and its lookup live here, with the other
+ * tables of names, so that the study parser (and its fuzzer) can check
+ * metric names without linking the solvers. */
+#define INFO(name, type, src, unit, label, scale)                                      \
+    {#name, unit, label, scale, SIM_SRC_##src, offsetof(sim_metrics, name), IS_LONG_##type},
+#define IS_LONG_long 1
+#define IS_LONG_double 0
+const sim_metric_info sim_metric_table[SIM_NMETRICS] = {SIM_METRICS(INFO)};
+#undef INFO
+#undef IS_LONG_long
+#undef IS_LONG_double
+
+int sim_metric_find(const char *name)
+{
+    for (int i = 0; i < SIM_NMETRICS; i++)
+        if (!strcmp(sim_metric_table[i].name, name))
+            return i;
+    return -1;
+}
 
 int sim_model_find(const char *name)
 {
