@@ -20,6 +20,13 @@ struct study;
 struct run_options;
 int cli_fit_study(const struct study *s, const struct run_options *o);
 
+struct sim_config;
+
+/* --set KEY=VALUE onto c: a dotted path (input.step_ag, params.reduced.Bpm)
+ * by sim_set(), a bare parameter key on every model.  0, or 2 with the
+ * message said, prefixed with who ("" or "fit: "). */
+int cli_apply_set(struct sim_config *c, const char *assign, const char *who);
+
 /* Print "saccade: MESSAGE" to stderr (one line). */
 void cli_error(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
 

@@ -99,37 +99,6 @@ static int number_arg(const char *opt, const char *text, double *v)
     return 0;
 }
 
-/* --set KEY=VALUE: a dotted path by sim_set(), a bare key on both models. */
-static int apply_setting(sim_config *c, const char *assign)
-{
-    char err[256], path[128];
-    const char *eq = strchr(assign, '=');
-    if (!eq) {
-        cli_error("fit: --set needs KEY=VALUE, got '%s'", assign);
-        return 2;
-    }
-    size_t n = (size_t)(eq - assign);
-    if (n >= sizeof path) {
-        cli_error("fit: --set: key too long in '%s'", assign);
-        return 2;
-    }
-    memcpy(path, assign, n);
-    path[n] = '\0';
-    if (memchr(path, '.', n)) {
-        if (sim_set(c, path, eq + 1, err, sizeof err) != SIM_OK) {
-            cli_error("fit: --set: %s", err);
-            return 2;
-        }
-        return 0;
-    }
-    for (int m = 0; m < SIM_NMODELS; m++)
-        if (prm_set_assignment(&c->prm[m], assign, err, sizeof err) != PRM_OK) {
-            cli_error("fit: --set: %s", err);
-            return 2;
-        }
-    return 0;
-}
-
 /* One fit of the quick form: row i of the table. */
 typedef struct quick {
     const fit_opts *o;
@@ -218,7 +187,7 @@ int cli_fit(int argc, char **argv)
         } else if (OPT("--free")) {
             if (v) free_list = v;
         } else if (OPT("--set")) {
-            if (v && apply_setting(&fo.base, v))
+            if (v && cli_apply_set(&fo.base, v, "fit: "))
                 return 2;
         } else if (OPT("-j")) {
             double j;

@@ -50,29 +50,33 @@ static int set_or_fail(sim_config *c, const char *path, const char *text, const 
     return 0;
 }
 
-static int apply_set(sim_config *c, const char *assign)
+int cli_apply_set(sim_config *c, const char *assign, const char *who)
 {
     char err[256];
     const char *eq = strchr(assign, '=');
+    if (!eq) {
+        cli_error("%s--set needs KEY=VALUE, got '%s'", who, assign);
+        return 2;
+    }
     /* a dotted path (input.step_ag, params.reduced.Bpm, ...) as in study files */
-    if (eq && memchr(assign, '.', (size_t)(eq - assign))) {
+    if (memchr(assign, '.', (size_t)(eq - assign))) {
         char path[128];
         size_t n = (size_t)(eq - assign);
         if (n >= sizeof path) {
-            cli_error("--set: key too long in '%s'", assign);
+            cli_error("%s--set: key too long in '%s'", who, assign);
             return 2;
         }
         memcpy(path, assign, n);
         path[n] = '\0';
         if (sim_set(c, path, eq + 1, err, sizeof err) != SIM_OK) {
-            cli_error("--set: %s", err);
+            cli_error("%s--set: %s", who, err);
             return 2;
         }
         return 0;
     }
     for (int m = 0; m < SIM_NMODELS; m++)
         if (prm_set_assignment(&c->prm[m], assign, err, sizeof err) != PRM_OK) {
-            cli_error("--set: %s", err);
+            cli_error("%s--set: %s", who, err);
             return 2;
         }
     return 0;
@@ -99,7 +103,7 @@ int cli_params(int argc, char **argv)
             fputs(params_help, stdout);
             return 0;
         } else if ((v = opt_value(argc, argv, &i, "--set"))) {
-            if (apply_set(&c, v))
+            if (cli_apply_set(&c, v, ""))
                 return 2;
         } else {
             cli_error("params: unknown argument '%s' (see saccade params --help)", argv[i]);
@@ -213,7 +217,7 @@ int cli_simulate(int argc, char **argv)
         } else if ((v = opt_value(argc, argv, &i, "--atol"))) {
             rc = set_or_fail(&c, "solver.atol", v, "--atol");
         } else if ((v = opt_value(argc, argv, &i, "--set"))) {
-            rc = apply_set(&c, v);
+            rc = cli_apply_set(&c, v, "");
         } else if ((v = opt_value(argc, argv, &i, "--trajectory"))) {
             traj_path = v;
         } else if ((v = opt_value(argc, argv, &i, "--fault"))) {
