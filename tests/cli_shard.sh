@@ -181,6 +181,21 @@ done
 check "a version 1 manifest is read as before: merged from the run's directory (exit $rc: $(cat "$tmp/wm4.err"))" [ "$rc" = 0 ]
 cd "$top"
 
+# a study with figures: a shard draws none (its part of the runs would give
+# partial or failing figures: "no run selected"), merge draws them from all
+# the runs, the same bytes as a local run
+$SACCADE run studies/saccades.yaml --out "$tmp/fl" --quiet
+for i in 1 2; do
+    $SACCADE run studies/saccades.yaml --shard $i/2 --out "$tmp/fs" --quiet 2>"$tmp/fs.err"; rc=$?
+    check "a shard of a study with figures runs (exit $rc: $(cat "$tmp/fs.err"))" [ "$rc" = 0 ]
+    check "shard $i drew no figures" sh -c "! ls '$tmp/fs/saccades/shards/$i-of-2/figures/'*.png 2>/dev/null | grep -q ."
+done
+$SACCADE merge --out "$tmp/fs" "$tmp"/fs/saccades/shards/* --quiet 2>"$tmp/fs.err"; rc=$?
+check "merge of the shards draws the figures (exit $rc)" [ "$rc" = 0 ]
+same=0; for f in "$tmp"/fl/saccades/figures/*.png; do
+    cmp -s "$f" "$tmp/fs/saccades/figures/$(basename "$f")" || same=1; done
+check "merged figures identical to a local run's" [ "$same" = 0 ]
+
 $SACCADE merge --help > "$tmp/help"; rc=$?
 check "merge --help: exit 0 and usage" sh -c "[ $rc = 0 ] && grep -q '^usage: saccade merge' '$tmp/help'"
 

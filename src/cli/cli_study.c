@@ -282,9 +282,13 @@ int cli_run(int argc, char **argv)
     }
     /* a Slurm array task runs its shard without being told (not under
      * --mpi: the ranks of one mpirun are one run) */
-    if (!no_shard && !use_mpi && !o.shard.count && shard_from_env(&o.shard, err, sizeof err) < 0) {
-        cli_error("run: %s", err);
-        return 2;
+    int env_shard = 0;
+    if (!no_shard && !use_mpi && !o.shard.count) {
+        if (shard_from_env(&o.shard, err, sizeof err) < 0) {
+            cli_error("run: %s", err);
+            return 2;
+        }
+        env_shard = o.shard.count != 0;
     }
     /* Load and check everything before anything is created under --out.
      * The file is read once and those bytes are both hashed and parsed: the
@@ -314,17 +318,23 @@ int cli_run(int argc, char **argv)
             cli_error("run: %s: a fit study does not run under --mpi", s->name);
             goto out;
         }
+        if (env_shard) /* a Slurm array's fit study: every task fits it all */
+            o.shard = (shard_spec){0};
         status = cli_fit_study(s, &o);
         goto out;
     }
-    o.keep_trajectories = fig_needs_trajectories(s);
-    o.figures = draw_figures;
+    /* a shard holds part of the jobs: its figures and the sensitivity
+     * analysis would be of a part, so merge makes them from the whole */
     cli_post post = {o.quiet, {0}, NULL};
-    o.figures_data = &post;
-    /* not under --mpi: every rank would make one */
-    if (!use_mpi && figures_context(s, &o, &figctx) != 0)
-        goto out;
-    post.figctx = figctx;
+    if (!o.shard.count) {
+        o.keep_trajectories = fig_needs_trajectories(s);
+        o.figures = draw_figures;
+        o.figures_data = &post;
+        /* not under --mpi: every rank would make one */
+        if (!use_mpi && figures_context(s, &o, &figctx) != 0)
+            goto out;
+        post.figctx = figctx;
+    }
 
 #ifdef SAC_MPI
     int rc = use_mpi ? mpi_run_study(s, &o, &res, err, sizeof err)
