@@ -183,5 +183,21 @@ check "then run: exit 0 (got $rc: $(cat "$tmp/e.err")), the links back, one gene
     sh -c "[ $rc = 0 ] && [ -L '$tmp/e/commit/summary.csv' ] && [ -L '$tmp/e/commit/trajectories' ] && [ \$(ls -a '$tmp/e/commit' | grep -c '^\.gen-') = 1 ]"
 is_set "$tmp/e/commit" "$N" || no "a link replaced by a file, then run: not the new set"
 
+# an animation's NAME.webp and NAME-frames/NNN.png are the engine's: the
+# previous output set is removed whole after the switch (it stayed, 5.5 MB a
+# run for the eye3d study, when they were taken for a user's files)
+cat > "$tmp/anim.yaml" <<'EOF2'
+name: anim
+title: an animation
+outputs:
+  figures:
+    - {kind: eye3d-animation, name: anim3d, frames: 2, width: 160, height: 120, t_max: 0.05, strip: true}
+EOF2
+for i in 1 2 3; do $SACCADE run "$tmp/anim.yaml" --out "$tmp/an" --quiet 2>"$tmp/an.err" || no "animation run $i: $(cat "$tmp/an.err")"; done
+check "three runs of an animation study leave one output set" \
+    sh -c "[ \$(ls -a '$tmp/an/anim' | grep -c '^\.gen-') = 1 ]"
+check "the animation and its strip are in it" \
+    sh -c "[ -s '$tmp/an/anim/figures/anim3d.webp' ] && [ -s '$tmp/an/anim/figures/anim3d-frames/001.png' ]"
+
 echo "cli_commit: $pass passed, $fail failed"
 [ "$fail" = 0 ]

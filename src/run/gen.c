@@ -82,16 +82,44 @@ static int model_csv(const char *name, size_t n, int hex16)
     return 0;
 }
 
-/* A figure's file: [A-Za-z0-9_.-]+ then .png or .csv (the figure names of
- * study.h with the figure module's two extensions). */
-static int fig_file(const char *name, size_t n)
+/* [A-Za-z0-9_.-]+: a figure name of study.h. */
+static int fig_name(const char *name, size_t n)
 {
-    if (n < 5 || (strncmp(name + n - 4, ".png", 4) && strncmp(name + n - 4, ".csv", 4)))
+    if (!n)
         return 0;
-    for (size_t i = 0; i < n - 4; i++)
+    for (size_t i = 0; i < n; i++)
         if (!isalnum((unsigned char)name[i]) && !strchr("_.-", name[i]))
             return 0;
     return 1;
+}
+
+/* A figure's file: a figure name then .png, .csv or .webp (the figure
+ * module's extensions: the animation writes NAME.webp). */
+static int fig_file(const char *name, size_t n)
+{
+    if (n >= 5 && (!strncmp(name + n - 4, ".png", 4) || !strncmp(name + n - 4, ".csv", 4)))
+        return fig_name(name, n - 4);
+    if (n >= 6 && !strncmp(name + n - 5, ".webp", 5))
+        return fig_name(name, n - 5);
+    return 0;
+}
+
+/* A frame of an animation's strip (figures/NAME-frames/NNN.png). */
+static int frame_file(const char *name, size_t n)
+{
+    if (n < 5 || strncmp(name + n - 4, ".png", 4))
+        return 0;
+    for (size_t i = 0; i < n - 4; i++)
+        if (!isdigit((unsigned char)name[i]))
+            return 0;
+    return 1;
+}
+
+/* A strip's folder: a figure name then "-frames". */
+static int frames_dir(const char *name)
+{
+    size_t n = strlen(name), k = strlen("-frames");
+    return n > k && !strcmp(name + n - k, "-frames") && fig_name(name, n - k);
 }
 
 static int top_file(const char *name, size_t n)
@@ -103,7 +131,7 @@ static int top_file(const char *name, size_t n)
     return 0;
 }
 
-enum { OWN_TOP, OWN_TRAJ, OWN_FIG, OWN_CACHE_TMP, OWN_OUT_TMP };
+enum { OWN_TOP, OWN_TRAJ, OWN_FIG, OWN_FRAME, OWN_CACHE_TMP, OWN_OUT_TMP };
 
 /* Does the engine own name in a directory of this kind (itself or as a
  * temporary)? */
@@ -114,6 +142,7 @@ static int owned(const char *name, int kind)
     case OWN_TOP: return top_file(name, n) || (b && top_file(name, b));
     case OWN_TRAJ: return model_csv(name, n, 0) || (b && model_csv(name, b, 0));
     case OWN_FIG: return fig_file(name, n) || (b && fig_file(name, b));
+    case OWN_FRAME: return frame_file(name, n) || (b && frame_file(name, b));
     case OWN_CACHE_TMP: return b && model_csv(name, b, 1);
     case OWN_OUT_TMP:
         if (!b)
@@ -281,6 +310,15 @@ static void remove_sub(int gfd, const char *sub, int kind)
     if (sfd < 0)
         return;
     gen_sweep_dir(sfd, drop_kind, &kind);
+    if (kind == OWN_FIG) { /* the animations' strips: their frames, then the folder */
+        DIR *d = dir_of(sfd);
+        struct dirent *e;
+        while (d && (e = readdir(d)))
+            if (frames_dir(e->d_name) && e->d_name[0] != '.')
+                remove_sub(sfd, e->d_name, OWN_FRAME);
+        if (d)
+            closedir(d);
+    }
     close(sfd);
     unlinkat(gfd, sub, AT_REMOVEDIR); /* fails, and stays, when something else is left */
 }
