@@ -28,6 +28,15 @@ check "the complete model has M: not 0" [ "$(grep -c '^complete,[a-z_]*,params.M
 $SACCADE run $S/sens-small.yaml -j 2 --out "$tmp/j2" --quiet; rc=$?
 check "-j 2: exit 0" [ "$rc" = 0 ]
 check "-j 2: summary.csv and sensitivity.csv identical to -j 1" same "$R" "$tmp/j2/sens-small"
+# sensitivity.csv is part of the output set, switched with summary.csv in
+# one rename (it was written beside the set, outside the all-or-nothing)
+check "sensitivity.csv is the set's (a link into .current)" \
+    sh -c "[ -L '$R/sensitivity.csv' ] && [ \"\$(readlink '$R/sensitivity.csv')\" = .current/sensitivity.csv ]"
+cp -r "$tmp/j2" "$tmp/j2f"
+SACCADE_TEST_FAULT=3:1 $SACCADE run $S/sens-small.yaml -j 2 --out "$tmp/j2f" --quiet 2>/dev/null
+check "a refused analysis: the new set has no sensitivity.csv, not the old one" \
+    sh -c "[ ! -e '$tmp/j2f/sens-small/sensitivity.csv' ] && [ ! -L '$tmp/j2f/sens-small/sensitivity.csv' ]"
+check "and one output set is left" sh -c "[ \$(ls -a '$tmp/j2f/sens-small' | grep -c '^\.gen-') = 1 ]"
 
 # ---- the report shows the table -------------------------------------------------
 $SACCADE report --out "$tmp/j1" >/dev/null 2>&1; rc=$?

@@ -84,7 +84,13 @@ static int draw_figures(const study *s, const run_results *r, const char *figdir
         for (int m = 0; m < SIM_NMODELS; m++)
             if ((s->models & SIM_MASK(m)) && r->jobs[i].done)
                 runs[n++] = (fig_run){&s->jobs[i], m, &r->jobs[i].res[m], r->jobs[i].traj[m]};
-    int rc = sen_study_outputs(s, runs, n, r->outdir, post->quiet, &post->sens, err, errlen);
+    /* sensitivity.csv is part of the output set: beside figdir, in the new
+     * generation (outputs.c), switched into place with the rest */
+    char setdir[4300];
+    size_t fl = strlen(figdir), k = strlen("/figures");
+    snprintf(setdir, sizeof setdir, "%.*s", (int)(fl > k && !strcmp(figdir + fl - k, "/figures") ? fl - k : fl),
+             figdir);
+    int rc = sen_study_outputs(s, runs, n, setdir, post->quiet, &post->sens, err, errlen);
     if (rc == SEN_EREFUSED)
         rc = 0; /* said; the other outputs and figures still come */
     /* post->figctx: the context figures_context made before the jobs, else none */

@@ -15,7 +15,8 @@
 #include <unistd.h>
 
 const gen_name gen_names[GEN_NNAMES] = {
-    {"trajectories", 1}, {"figures", 1}, {"manifest.txt", 0}, {"study.json", 0}, {"summary.csv", 0},
+    {"trajectories", 1}, {"figures", 1},    {"manifest.txt", 0},
+    {"sensitivity.csv", 0}, {"study.json", 0}, {"summary.csv", 0},
 };
 
 /* ---- names ------------------------------------------------------------------ */
@@ -124,8 +125,8 @@ static int frames_dir(const char *name)
 
 static int top_file(const char *name, size_t n)
 {
-    static const char *const f[] = {"summary.csv", "study.json", "manifest.txt"};
-    for (int i = 0; i < 3; i++)
+    static const char *const f[] = {"summary.csv", "study.json", "manifest.txt", "sensitivity.csv"};
+    for (int i = 0; i < 4; i++)
         if (strlen(f[i]) == n && !strncmp(name, f[i], n))
             return 1;
     return 0;

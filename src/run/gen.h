@@ -50,7 +50,7 @@ typedef struct gen_name {
     const char *name;
     int dir;
 } gen_name;
-#define GEN_NNAMES 5
+#define GEN_NNAMES 6
 extern const gen_name gen_names[GEN_NNAMES];
 
 /* Does name end in a temporary suffix the engine makes (".tmp.PID.N" of

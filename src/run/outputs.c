@@ -469,14 +469,19 @@ static int traj_wanted(const run_ctx *c, size_t i, int m)
            c->r->jobs[i].res[m].status == SIM_OK;
 }
 
-/* Does this run's set have output name k (gen_names[k])? */
-static int name_wanted(const run_ctx *c, int k)
+/* Does this run's set (generation g) have output name k (gen_names[k])? */
+static int name_wanted(const run_ctx *c, const char *g, int k)
 {
     const char *n = gen_names[k].name;
     if (!strcmp(n, "trajectories"))
         return c->s->trajectories;
     if (!strcmp(n, "manifest.txt"))
         return c->o->shard.count != 0;
+    if (!strcmp(n, "sensitivity.csv")) { /* written by the analysis, unless it refused */
+        char p[GEN_NAMELEN + 32];
+        snprintf(p, sizeof p, "%s/%s", g, n);
+        return faccessat(c->out_fd, p, F_OK, AT_SYMLINK_NOFOLLOW) == 0;
+    }
     return 1;
 }
 
@@ -552,7 +557,7 @@ static int switch_set(run_ctx *c, const char *g)
     for (int k = 0; k < GEN_NNAMES; k++) {
         /* a name this set does not have is adopted (a real file of an
          * earlier layout, to go with its generation), never made */
-        if (!name_wanted(c, k) && (fstatat(fd, gen_names[k].name, &st, AT_SYMLINK_NOFOLLOW) != 0 ||
+        if (!name_wanted(c, g, k) && (fstatat(fd, gen_names[k].name, &st, AT_SYMLINK_NOFOLLOW) != 0 ||
                                    S_ISLNK(st.st_mode)))
             continue;
         int rc = gen_link(fd, dir, k, have_cur ? cur : NULL, gerr, sizeof gerr);
@@ -567,7 +572,7 @@ static int switch_set(run_ctx *c, const char *g)
         goto fail;
     commit_step(c); /* the commit point */
     for (int k = 0; k < GEN_NNAMES; k++)
-        if (!name_wanted(c, k))
+        if (!name_wanted(c, g, k))
             gen_unlink(fd, k);
     commit_step(c);
     if (have_cur)
