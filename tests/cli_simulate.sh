@@ -93,5 +93,22 @@ pv() { "$S" simulate --model reduced --set Jg="$1" | awk -F, 'NR == 2 {print $4}
 v10=$(pv 1e-10); v8=$(pv 1e-8)
 check "reduced model, Jg = 1e-10: peak velocity $v10 within 1 % of Jg = 1e-8's $v8" \
     'awk -v a="$v10" -v b="$v8" "BEGIN {exit !(a > 0 && b > 0 && (a - b) / b < 0.01 && (b - a) / b < 0.01)}"'
+# A formerly failing run of the Morris study (studies/global-sensitivity-
+# morris.yaml, job 009, at the default rtol 1e-5): IDA_CONV_FAIL at 0.77 ms
+# from a state whose u2 had drifted from its constraint (integrate.c
+# drifted()).  It must run and agree with rtol 1e-8 (measured: 2.6e-6 of the
+# peak velocity, 1e-5 deg of the final position; asserted 2e-5 and 1e-4 deg).
+m009="--set Jg=4.5e-05 --set M=0.6651390479 --set Bg=0.01185 --set Bpm=0.05335339957
+ --set Kg=0.9875 --set kpm=0.9488617485 --set kml=0.1328406448 --set kme=0.048375
+ --set Fmax=75 --set Vmax=7111.25 --set w=0.4446116631 --set ks=1.875
+ --set tau_act=0.009488617485 --set tau_deact=0.00405 --set input.width_error=-0.0006666666667"
+# shellcheck disable=SC2086
+"$S" simulate --model reduced $m009 >"$tmp/m5.csv" 2>"$tmp/e"; rc=$?
+check "Morris job 009, reduced, rtol 1e-5: exits 0 (got $rc: $(cat "$tmp/e"))" '[ $rc = 0 ]'
+# shellcheck disable=SC2086
+"$S" simulate --model reduced $m009 --rtol 1e-8 --atol 1e-10 >"$tmp/m8.csv"
+check "Morris job 009: peak velocity and final position agree with rtol 1e-8" \
+    'paste -d, "$tmp/m5.csv" "$tmp/m8.csv" | awk -F, "NR == 2 { d = \$4 - \$22; e = \$8 - \$26;
+        exit !(\$4 > 0 && d < 2e-5 * \$22 && -d < 2e-5 * \$22 && e < 1e-4 && -e < 1e-4) }"'
 echo "cli_simulate: $pass passed, $fail failed"
 [ $fail = 0 ]

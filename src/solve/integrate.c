@@ -429,6 +429,35 @@ fail:
     return rc;
 }
 
+/* Whether the algebraic unknowns of y (IDA's last accepted state) are
+ * further than their Newton tolerance, rtol |y| + atol, from the values
+ * that solve the constraints at y's differential states.
+ *
+ * They can be far: the reduced model's constraint has the slope
+ * 3 a Fmax Fl u^2 in u, IDA keeps its Newton matrix over many steps, and a
+ * matrix formed while |u| was larger has that slope too steep, so each
+ * correction falls short by the ratio; IDA accepts a step after a single
+ * such iteration when an earlier step converged fast (its convergence test
+ * carries the rate over), and u is out of the error test.  Measured
+ * (Fmax 75, Vmax 7111, ks 1.875, 10 deg, rtol 1e-5): five steps of
+ * 37.5 us on one matrix formed at u2 = 0.31, one iteration each, left u2 at
+ * 0.058 where the constraint gives 0.097.  Every retry then starts Newton
+ * at u2 = 0.058 with the slope 3x too small there: the first correction
+ * overshoots past the root, the second is larger still (rate 1.8 > 0.9),
+ * and the step shrinks to 1.4e-10 s without converging: IDA_CONV_FAIL. */
+static int drifted(const mdl_model *m, const mdl_ctx *ctx, double t, const double *y,
+                   double rtol, const double *atol)
+{
+    double yc[MDL_MAXN], ypc[MDL_MAXN];
+    memcpy(yc, y, (size_t)m->n * sizeof(double));
+    if (m->consistent(ctx, t, yc, ypc) != 0)
+        return 0;
+    for (int i = m->ndiff; i < m->n; i++)
+        if (fabs(y[i] - yc[i]) > rtol * fabs(yc[i]) + atol[i])
+            return 1;
+    return 0;
+}
+
 static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *y0,
                    const itg_opts *o, grid *g, budget_t *budget, itg_stats *st, char *err,
                      size_t errlen)
@@ -580,9 +609,15 @@ static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *
              * returns the last good state; when some active |u| is below the
              * model's bridge_u there, explicit substeps carry the states on
              * until it is above (at most 2 us, doubled while IDA keeps failing
-             * within 2 us) and IDA restarts behind them. */
-            if ((flag == IDA_CONV_FAIL || flag == IDA_ERR_FAIL) && m->slowest &&
-                m->slowest(ctx, y) < m->bridge_u && bridges < 1000 && tcur > t0) {
+             * within 2 us) and IDA restarts behind them.
+             *
+             * IDA also fails when its last state's algebraic unknowns have
+             * drifted from the constraint (drifted() above): the piece
+             * restarts there with them solved afresh (the same path; no
+             * substeps unless |u| is then below bridge_u). */
+            if ((flag == IDA_CONV_FAIL || flag == IDA_ERR_FAIL) && bridges < 1000 && tcur > t0 &&
+                ((m->slowest && m->slowest(ctx, y) < m->bridge_u) ||
+                 drifted(m, ctx, tcur, y, o->rtol, atol))) {
                 bridges++;
                 bridge = 1;
                 break;
