@@ -1,11 +1,11 @@
-/* report.c - static HTML pages of finished studies (see report.h). */
+/* report.c - a finished study's HTML page: its sections in reading order
+ * (report.h; the index: report_index.c). */
 #include "out/report.h"
 #include "out/report_impl.h"
 
 #include <dirent.h>
 #include <errno.h>
 #include <math.h>
-#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -17,7 +17,7 @@
 
 /* ---- small helpers ------------------------------------------------------ */
 
-static char *slurp(const char *path, size_t *len)
+char *rep_slurp(const char *path, size_t *len)
 {
     /* a FIFO or device would block or never end: regular files only */
     struct stat st;
@@ -66,7 +66,7 @@ static void escn(FILE *f, const char *s, size_t n)
         }
 }
 
-static void esc(FILE *f, const char *s)
+void rep_esc(FILE *f, const char *s)
 {
     if (s)
         escn(f, s, strlen(s));
@@ -84,7 +84,7 @@ static int unreserved(unsigned char c)
  * not URL syntax.  first: the segment starts the URL; a name that needed
  * encoding then gets "./" before it, so it can never read as a scheme
  * (javascript:), and a plain name is written as it is. */
-static void url_seg(FILE *f, const char *name, int first)
+void rep_url_seg(FILE *f, const char *name, int first)
 {
     const unsigned char *s = (const unsigned char *)name;
     size_t plain = 0;
@@ -97,137 +97,6 @@ static void url_seg(FILE *f, const char *name, int first)
             fputc(*s, f);
         else
             fprintf(f, "%%%02X", *s);
-}
-
-/* ---- study.json, read through libfyaml ----------------------------------- */
-
-/* What a page needs from study.json.  Strings are malloc'ed, NULL when
- * study.json does not have them; info_free() releases them. */
-typedef struct info {
-    char *title, *description, *source, *version, *commit, *started, *host;
-    char *notes; /* the study's notes text (report.h), NULL when study.json has none */
-    double wall, cpu; /* cpu: the sum of the cpu_seconds met, have_cpu of them */
-    int have_cpu;
-    long njobs, ok, failed, workers;
-    int have_params;
-    char *model0; /* the first model entry of jobs[0] with a numeric parameter */
-    prm_values prm;
-    jinput *input; /* the first job's input, for the notes */
-    size_t ninput;
-} info;
-
-static void info_free(info *in)
-{
-    char **s[] = {&in->title, &in->description, &in->source, &in->version, &in->commit,
-                  &in->started, &in->host, &in->notes, &in->model0};
-    for (size_t i = 0; i < sizeof s / sizeof s[0]; i++) {
-        free(*s[i]);
-        *s[i] = NULL;
-    }
-    for (size_t i = 0; i < in->ninput; i++) {
-        free(in->input[i].key);
-        free(in->input[i].str);
-    }
-    free(in->input);
-    in->input = NULL;
-    in->ninput = 0;
-}
-
-/* Keep jobs[0].input.KEY (a scalar directly under input). */
-static int add_input(info *in, const char *key, const char *str, double num)
-{
-    jinput *q = realloc(in->input, (in->ninput + 1) * sizeof *q);
-    if (!q)
-        return -1;
-    in->input = q;
-    jinput *e = &q[in->ninput];
-    *e = (jinput){strdup(key), str ? strdup(str) : NULL, num};
-    if (!e->key || (str && !e->str)) {
-        free(e->key);
-        free(e->str);
-        return -1;
-    }
-    in->ninput++;
-    return 0;
-}
-
-/* s, or "" for a string study.json did not have */
-static const char *str_of(const char *s)
-{
-    return s ? s : "";
-}
-
-static int set_str(char **dst, const char *src, size_t n)
-{
-    char *s = strndup(src, n);
-    if (!s)
-        return -1;
-    free(*dst);
-    *dst = s;
-    return 0;
-}
-
-static int on_json(void *user, const char *path, const char *str, double num, int is_str)
-{
-    info *in = user;
-    struct { const char *key; char **dst; } strs[] = {
-        {"title", &in->title}, {"description", &in->description}, {"source", &in->source},
-        {"engine_version", &in->version}, {"git_commit", &in->commit},
-        {"started", &in->started}, {"host", &in->host}, {"notes", &in->notes}};
-    for (size_t i = 0; i < sizeof strs / sizeof strs[0]; i++)
-        if (is_str && !strcmp(path, strs[i].key))
-            return set_str(strs[i].dst, str, strlen(str));
-    if (!strncmp(path, "jobs[0].input.", 14) && !strpbrk(path + 14, ".[") &&
-        add_input(in, path + 14, is_str ? str : NULL, num) < 0)
-        return -1;
-    if (is_str)
-        return 0;
-    if (!strcmp(path, "wall_seconds")) in->wall = num;
-    else if (!strcmp(path, "njobs")) in->njobs = (long)num;
-    else if (!strcmp(path, "ok")) in->ok = (long)num;
-    else if (!strcmp(path, "failed")) in->failed = (long)num;
-    else if (!strcmp(path, "workers")) in->workers = (long)num;
-    const char *tail = strrchr(path, '.');
-    if (tail && !strcmp(tail, ".cpu_seconds") && isfinite(num)) {
-        in->cpu += num;
-        in->have_cpu = 1;
-    }
-    /* jobs[0].models.MODEL.params.KEY of the first model met */
-    if (!strncmp(path, "jobs[0].models.", 15)) {
-        const char *m = path + 15, *dot = strchr(m, '.');
-        if (dot && !strncmp(dot, ".params.", 8)) {
-            size_t ml = (size_t)(dot - m);
-            if (!in->model0 && set_str(&in->model0, m, ml) < 0)
-                return -1;
-            if (strlen(in->model0) == ml && !strncmp(in->model0, m, ml) && isfinite(num)) {
-                char e[256];
-                if (prm_set(&in->prm, dot + 8, num, e, sizeof e) == 0)
-                    in->have_params = 1;
-            }
-        }
-    }
-    return 0;
-}
-
-/* Fill in from study.json at path: 0, or -1 when the file is missing or not
- * JSON (what was read before the damage is kept, the rest stays unset). */
-static int read_info(const char *path, info *in)
-{
-    char *text = slurp(path, NULL);
-    memset(in, 0, sizeof *in);
-    in->wall = NAN; /* cpu starts at 0 (memset): a sum */
-    in->njobs = in->ok = in->failed = in->workers = -1;
-    prm_defaults(&in->prm);
-    if (!text)
-        return -1;
-    int rc = rep_json_walk(text, on_json, in);
-    free(text);
-    if (in->have_params) {
-        char e[256];
-        if (prm_finalize(&in->prm, e, sizeof e) < 0)
-            in->have_params = 0;
-    }
-    return rc;
 }
 
 /* ---- CSV ---------------------------------------------------------------- */
@@ -246,7 +115,7 @@ static void csv_free(csv *t)
 /* Parse RFC-4180-ish CSV (quoted fields with "" escapes). */
 static int csv_read(const char *path, csv *t)
 {
-    char *text = slurp(path, NULL), *p;
+    char *text = rep_slurp(path, NULL), *p;
     size_t cap = 0;
     memset(t, 0, sizeof *t);
     if (!text)
@@ -340,7 +209,7 @@ static void cell_out(FILE *f, const char *s)
             snprintf(b, sizeof b, "%.4g", v);
         fputs(b, f);
     } else
-        esc(f, s);
+        rep_esc(f, s);
 }
 
 /* ---- the pages ---------------------------------------------------------- */
@@ -366,16 +235,16 @@ static const char css[] =
     "h2{break-after:avoid}figure img{max-width:100%;border:none}a{color:inherit;"
     "text-decoration:none}}";
 
-static void head(FILE *f, const char *title)
+void rep_head(FILE *f, const char *title)
 {
     fputs("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n"
           "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n<title>", f);
-    esc(f, title);
+    rep_esc(f, title);
     fprintf(f, "</title>\n<style>%s</style></head><body>\n", css);
 }
 
 /* Sorted names in dir ending with ext; caller frees. */
-static char **list_dir(const char *dir, const char *ext, size_t *n)
+char **rep_list_dir(const char *dir, const char *ext, size_t *n)
 {
     DIR *d = opendir(dir);
     char **v = NULL;
@@ -405,7 +274,7 @@ static char **list_dir(const char *dir, const char *ext, size_t *n)
     return v;
 }
 
-static void free_list(char **v, size_t n)
+void rep_free_list(char **v, size_t n)
 {
     for (size_t i = 0; i < n; i++)
         free(v[i]);
@@ -413,17 +282,17 @@ static void free_list(char **v, size_t n)
 }
 
 /* Title, the study's name and description, and whether study.json was read. */
-static void page_top(FILE *f, const char *sname, const char *title, const info *in, int have_json)
+static void page_top(FILE *f, const char *sname, const char *title, const rep_info *in, int have_json)
 {
-    head(f, title);
+    rep_head(f, title);
     fputs("<nav><a href=\"../report.html\">&larr; all studies</a></nav>\n<h1>", f);
-    esc(f, title);
+    rep_esc(f, title);
     fputs("</h1>\n<p class=\"muted\">Study <code>", f);
-    esc(f, sname);
+    rep_esc(f, sname);
     fputs("</code></p>\n", f);
     if (in->description && *in->description) {
         fputs("<p>", f);
-        esc(f, in->description);
+        rep_esc(f, in->description);
         fputs("</p>\n", f);
     }
     if (!have_json)
@@ -436,11 +305,11 @@ static void page_figures(FILE *f, const char *dir)
     char figdir[4200];
     size_t npng = 0, ncsv = 0;
     snprintf(figdir, sizeof figdir, "%s/figures", dir);
-    char **png = list_dir(figdir, ".png", &npng), **csvs = list_dir(figdir, ".csv", &ncsv);
+    char **png = rep_list_dir(figdir, ".png", &npng), **csvs = rep_list_dir(figdir, ".csv", &ncsv);
     /* animated WebPs (eye3d-animation) among them, in name order: an <img>
      * plays them (Chromium, Firefox) */
     size_t nwebp = 0;
-    char **webp = list_dir(figdir, ".webp", &nwebp), **all = NULL;
+    char **webp = rep_list_dir(figdir, ".webp", &nwebp), **all = NULL;
     if (nwebp && (all = realloc(png, (npng + nwebp) * sizeof *all))) {
         memcpy(all + npng, webp, nwebp * sizeof *webp);
         npng += nwebp;
@@ -449,7 +318,7 @@ static void page_figures(FILE *f, const char *dir)
         png = all;
     }
     if (nwebp)
-        free_list(webp, nwebp); /* not merged (out of memory): left out */
+        rep_free_list(webp, nwebp); /* not merged (out of memory): left out */
     else
         free(webp); /* its names moved into png */
     fputs("<h2>Figures</h2>\n", f);
@@ -457,26 +326,26 @@ static void page_figures(FILE *f, const char *dir)
         fputs("<p class=\"muted\">No figures.</p>\n", f);
     for (size_t i = 0; i < npng; i++) {
         fputs("<figure><img src=\"figures/", f);
-        url_seg(f, png[i], 0);
+        rep_url_seg(f, png[i], 0);
         fputs("\" alt=\"", f);
-        esc(f, png[i]);
+        rep_esc(f, png[i]);
         fputs("\" loading=\"lazy\"><figcaption>", f);
-        esc(f, png[i]);
+        rep_esc(f, png[i]);
         fputs("</figcaption></figure>\n", f);
     }
     if (ncsv) {
         fputs("<p>Tables beside the figures: ", f);
         for (size_t i = 0; i < ncsv; i++) {
             fputs(i ? ", <a href=\"figures/" : "<a href=\"figures/", f);
-            url_seg(f, csvs[i], 0);
+            rep_url_seg(f, csvs[i], 0);
             fputs("\">", f);
-            esc(f, csvs[i]);
+            rep_esc(f, csvs[i]);
             fputs("</a>", f);
         }
         fputs("</p>\n", f);
     }
-    free_list(png, npng);
-    free_list(csvs, ncsv);
+    rep_free_list(png, npng);
+    rep_free_list(csvs, ncsv);
 }
 
 /* Rows 0..shown-1 of t as table rows, row 0 the header (escaped), numbers
@@ -493,7 +362,7 @@ static void table_rows(FILE *f, const csv *t, size_t shown)
                 fputs(" class=\"l\"", f);
             fputs(">", f);
             if (r == 0)
-                esc(f, c);
+                rep_esc(f, c);
             else
                 cell_out(f, c);
             fputs(r == 0 ? "</th>" : "</td>", f);
@@ -554,13 +423,13 @@ static void page_sensitivity(FILE *f, const char *dir)
 }
 
 /* The first job's parameters against Table 4.1, and the derived relations. */
-static void page_params(FILE *f, info *in)
+static void page_params(FILE *f, rep_info *in)
 {
     fputs("<h2>Parameters</h2>\n", f);
     fputs("<p class=\"muted\">Of the first job", f);
     if (in->have_params) {
         fputs(" (", f);
-        esc(f, in->model0);
+        rep_esc(f, in->model0);
         fputs(" model)", f);
     } else {
         fputs(", Table 4.1 defaults: study.json had none", f);
@@ -581,13 +450,13 @@ static void page_params(FILE *f, info *in)
         if (derived)
             v = in->prm.Bg_red_eff;
         fputs("<tr><td class=\"l\"><code>", f);
-        esc(f, pt[k].key);
+        rep_esc(f, pt[k].key);
         fprintf(f, "</code></td><td>%.6g%s</td><td class=\"l\">", v,
                 derived ? " (Bg + 2 Bpm)"
                         : fabs(v - pt[k].value) > 1e-12 * fmax(1, fabs(v)) ? " *" : "");
-        esc(f, pt[k].unit);
+        rep_esc(f, pt[k].unit);
         fputs("</td><td class=\"l\">", f);
-        esc(f, pt[k].meaning);
+        rep_esc(f, pt[k].meaning);
         fputs("</td></tr>\n", f);
     }
     fputs("</table></div>\n<h3>Derived relations (printed value minus the value the relation "
@@ -597,17 +466,17 @@ static void page_params(FILE *f, info *in)
     int nres = prm_residuals(&in->prm, res, 16);
     for (int i = 0; i < nres; i++) {
         fputs("<tr><td class=\"l\">", f);
-        esc(f, res[i].relation);
+        rep_esc(f, res[i].relation);
         fprintf(f, "</td><td>%.6g</td><td>%.6g</td><td>%.3g</td><td class=\"l\">", res[i].printed,
                 res[i].derived, res[i].residual);
-        esc(f, res[i].unit);
+        rep_esc(f, res[i].unit);
         fputs("</td></tr>\n", f);
     }
     fputs("</table></div>\n", f);
 }
 
 /* Engine, commit, date, host, study file, job counts and times. */
-static void page_provenance(FILE *f, const info *in)
+static void page_provenance(FILE *f, const rep_info *in)
 {
     fputs("<h2>Provenance</h2>\n<table>\n", f);
     struct { const char *k, *v; } prov[] = {{"engine version", in->version}, {"git commit", in->commit},
@@ -615,9 +484,9 @@ static void page_provenance(FILE *f, const info *in)
                                             {"study file", in->source}};
     for (size_t i = 0; i < sizeof prov / sizeof prov[0]; i++) {
         fputs("<tr><th class=\"l\">", f);
-        esc(f, prov[i].k);
+        rep_esc(f, prov[i].k);
         fputs("</th><td class=\"l\">", f);
-        esc(f, prov[i].v && *prov[i].v ? prov[i].v : "unknown");
+        rep_esc(f, prov[i].v && *prov[i].v ? prov[i].v : "unknown");
         fputs("</td></tr>\n", f);
     }
     if (in->njobs >= 0)
@@ -649,7 +518,7 @@ static void fit_table(FILE *f, const csv *t)
                 fputs(" class=\"l\"", f);
             fputs(">", f);
             if (r == 0)
-                esc(f, c);
+                rep_esc(f, c);
             else
                 cell_out(f, c);
             fputs(r == 0 ? "</th>" : "</td>", f);
@@ -689,11 +558,11 @@ static void page_fit(FILE *f, const char *dir, const csv *fits)
         fputs("<p>Model comparison over the saccades every model fitted: ", f);
         if (km >= 0 && mc.nrows > 2) {
             fputs("by RMS the <b>", f);
-            esc(f, rep_cell(&mc, best_r, km));
+            rep_esc(f, rep_cell(&mc, best_r, km));
             fprintf(f, "</b> model fits better (mean %.4g deg; lowest in %.0f of %.0f saccades); "
                        "by AIC the <b>", fit_num(&mc, best_r, "rms_mean"),
                     fit_num(&mc, best_r, "better_rms"), fit_num(&mc, best_r, "fits"));
-            esc(f, rep_cell(&mc, best_a, km));
+            rep_esc(f, rep_cell(&mc, best_a, km));
             fprintf(f, "</b> model (total AIC %.6g; lowest in %.0f saccades). "
                        "AIC = n ln(SSR/n) + 2k per saccade, summed.</p>\n",
                     fit_num(&mc, best_a, "aic"), fit_num(&mc, best_a, "better_aic"));
@@ -715,7 +584,7 @@ static void page_fit(FILE *f, const char *dir, const csv *fits)
 }
 
 /* outdir/sname/report.html; in is filled from study.json for the index. */
-static int page(const char *outdir, const char *sname, info *in, char *err, size_t errlen)
+int rep_page(const char *outdir, const char *sname, rep_info *in, char *err, size_t errlen)
 {
     char dir[4096], json[4200], path[4200], html[4200];
     ut_out o;
@@ -725,7 +594,7 @@ static int page(const char *outdir, const char *sname, info *in, char *err, size
      * notes' placeholders need the summary before its section */
     snprintf(dir, sizeof dir, "%s/%s", outdir, sname);
     snprintf(json, sizeof json, "%s/study.json", dir);
-    int have_json = read_info(json, in) == 0;
+    int have_json = rep_read_info(json, in) == 0;
     snprintf(path, sizeof path, "%s/summary.csv", dir);
     if (csv_read(path, &t) != 0)
         memset(&t, 0, sizeof t);
@@ -763,201 +632,5 @@ static int page(const char *outdir, const char *sname, info *in, char *err, size
 done:
     csv_free(&t);
     csv_free(&fits);
-    return rc;
-}
-
-/* The sorted names of outdir's study directories (those with a summary.csv);
- * 0, or REP_EIO / REP_ENOMEM with err set.  *names is the caller's to free. */
-static int study_dirs(const char *outdir, char ***names, size_t *n, char *err, size_t errlen)
-{
-    char path[4200];
-    size_t cap = 0;
-    int rc = 0;
-    DIR *d = opendir(outdir);
-    *names = NULL;
-    *n = 0;
-    if (!d) {
-        snprintf(err, errlen, "%s: cannot read: %s", outdir, strerror(errno));
-        return REP_EIO;
-    }
-    for (struct dirent *e; (e = readdir(d));) {
-        struct stat st;
-        if (e->d_name[0] == '.')
-            continue;
-        snprintf(path, sizeof path, "%s/%s/summary.csv", outdir, e->d_name);
-        if (stat(path, &st) != 0 || !S_ISREG(st.st_mode)) {
-            /* a fit study's directory has fits.csv instead (a FIFO at
-             * either would block the report) */
-            snprintf(path, sizeof path, "%s/%s/fits.csv", outdir, e->d_name);
-            if (stat(path, &st) != 0 || !S_ISREG(st.st_mode))
-                continue;
-        }
-        if (*n + 1 > cap) {
-            cap = cap ? cap * 2 : 16;
-            char **q = realloc(*names, cap * sizeof *q);
-            if (!q) {
-                rc = REP_ENOMEM;
-                break;
-            }
-            *names = q;
-        }
-        if (!((*names)[*n] = strdup(e->d_name))) {
-            rc = REP_ENOMEM;
-            break;
-        }
-        (*n)++;
-    }
-    closedir(d);
-    if (rc < 0)
-        snprintf(err, errlen, "report: out of memory");
-    else if (*n)
-        qsort(*names, *n, sizeof **names, ut_cmp_str);
-    return rc;
-}
-
-/* The index's table: one row per study with its link, title and counts. */
-static void index_table(FILE *f, char **names, const info *in, size_t n)
-{
-    fputs("<h1>Saccade studies</h1>\n<p>Batch studies of the saccadic eye-movement plant "
-          "(complete and reduced models). Each study has its own page with its figures, "
-          "summary table, parameters and provenance.</p>\n<table><tr><th class=\"l\">study</th>"
-          "<th class=\"l\">title</th><th>jobs</th><th>failed</th><th class=\"l\">started</th>"
-          "<th class=\"l\">commit</th></tr>\n", f);
-    for (size_t i = 0; i < n; i++) {
-        fputs("<tr><td class=\"l\"><a href=\"", f);
-        url_seg(f, names[i], 1);
-        fputs("/report.html\">", f);
-        esc(f, names[i]);
-        fputs("</a></td><td class=\"l\">", f);
-        esc(f, str_of(in[i].title));
-        if (in[i].njobs >= 0)
-            fprintf(f, "</td><td>%ld</td><td>%ld</td>", in[i].njobs, in[i].failed);
-        else
-            fputs("</td><td></td><td></td>", f);
-        fputs("<td class=\"l\">", f);
-        esc(f, str_of(in[i].started));
-        fputs("</td><td class=\"l\"><code>", f);
-        esc(f, str_of(in[i].commit));
-        fputs("</code></td></tr>\n", f);
-    }
-    fputs("</table>\n", f);
-}
-
-/* The thesis figures at a glance, in the thesis's order (fig-3-1 ...),
- * whichever study drew them. */
-static void index_thumbs(FILE *f, const char *outdir, char **names, size_t n)
-{
-    typedef struct thumb {
-        char name[256];
-        size_t study;
-    } thumb;
-    thumb th[64];
-    size_t nth = 0;
-    fputs("<h2>Thesis figures</h2>\n<div class=\"grid\">\n", f);
-    for (size_t i = 0; i < n; i++) {
-        size_t np = 0;
-        char fd[4200];
-        snprintf(fd, sizeof fd, "%s/%s/figures", outdir, names[i]);
-        char **png = list_dir(fd, ".png", &np);
-        for (size_t k = 0; k < np && nth < sizeof th / sizeof th[0]; k++)
-            if (!strncmp(png[k], "fig-", 4) && strlen(png[k]) < sizeof th[0].name) {
-                snprintf(th[nth].name, sizeof th[nth].name, "%s", png[k]);
-                th[nth++].study = i;
-            }
-        free_list(png, np);
-    }
-    for (size_t a = 1; a < nth; a++) /* insertion sort: a handful of names */
-        for (size_t b = a; b > 0 && strcmp(th[b - 1].name, th[b].name) > 0; b--) {
-            thumb t = th[b];
-            th[b] = th[b - 1];
-            th[b - 1] = t;
-        }
-    for (size_t k = 0; k < nth; k++) {
-        const char *study = names[th[k].study];
-        fputs("<figure><a href=\"", f);
-        url_seg(f, study, 1);
-        fputs("/report.html\"><img src=\"", f);
-        url_seg(f, study, 1);
-        fputs("/figures/", f);
-        url_seg(f, th[k].name, 0);
-        fputs("\" alt=\"", f);
-        esc(f, th[k].name);
-        fputs("\" loading=\"lazy\"></a><figcaption>", f);
-        esc(f, th[k].name);
-        fputs(" (", f);
-        esc(f, study);
-        fputs(")</figcaption></figure>\n", f);
-    }
-    fputs("</div>\n", f);
-}
-
-int rep_write(const char *outdir, char *err, size_t errlen)
-{
-    char dummy[8], path[4200];
-    char **names = NULL;
-    size_t n = 0;
-    int rc = 0, first = 0;
-    info *in = NULL;
-    ut_out o;
-    struct sigaction ign, old_xfsz;
-    if (!err || !errlen) {
-        err = dummy;
-        errlen = sizeof dummy;
-    }
-    err[0] = 0;
-    /* past a file size limit write() fails with EFBIG, reported, instead of
-     * SIGXFSZ killing the process with a temporary left behind (as run does) */
-    memset(&ign, 0, sizeof ign);
-    ign.sa_handler = SIG_IGN;
-    sigemptyset(&ign.sa_mask);
-    sigaction(SIGXFSZ, &ign, &old_xfsz);
-    if ((rc = study_dirs(outdir, &names, &n, err, errlen)) < 0)
-        goto fail;
-    if (!n) {
-        snprintf(err, errlen, "%s: no study results (no */summary.csv)", outdir);
-        rc = REP_ENONE;
-        goto fail;
-    }
-    if (!(in = calloc(n, sizeof *in))) {
-        snprintf(err, errlen, "report: out of memory");
-        rc = REP_ENOMEM;
-        goto fail;
-    }
-    /* every page, even after one failed: the others are still worth having */
-    for (size_t i = 0; i < n; i++) {
-        char msg[1024];
-        int r = page(outdir, names[i], &in[i], first ? msg : err, first ? sizeof msg : errlen);
-        if (r < 0 && !first)
-            first = r;
-    }
-    /* the index last, from what the pages read; a page's error, the first,
-     * stays the one err reports */
-    snprintf(path, sizeof path, "%s/report.html", outdir);
-    if (ut_out_open(&o, path) != 0) {
-        if (!first)
-            snprintf(err, errlen, "%s: cannot write: %s", path, strerror(errno));
-        rc = first ? first : REP_EIO;
-        goto fail;
-    }
-    head(o.f, "Saccade studies");
-    index_table(o.f, names, in, n);
-    index_thumbs(o.f, outdir, names, n);
-    fputs("</body></html>\n", o.f);
-    if (ut_out_commit(&o) != 0) {
-        if (!first)
-            snprintf(err, errlen, "%s: cannot write: %s", path, strerror(errno));
-        rc = first ? first : REP_EIO;
-        goto fail;
-    }
-    rc = first;
-fail:
-    sigaction(SIGXFSZ, &old_xfsz, NULL);
-    for (size_t i = 0; i < n; i++) {
-        free(names[i]);
-        if (in)
-            info_free(&in[i]);
-    }
-    free(names);
-    free(in);
     return rc;
 }

@@ -1,6 +1,6 @@
-/* report_impl.h - what the report's files share (report.c, the pages;
- * report_notes.c, the notes; report_json.c, the study.json reader); nothing
- * else includes it. */
+/* report_impl.h - what the report's files share (report.c, a study's page;
+ * report_index.c, rep_write and the index page; report_notes.c, the notes;
+ * report_json.c, the study.json reader); nothing else includes it. */
 #ifndef REP_REPORT_IMPL_H
 #define REP_REPORT_IMPL_H
 
@@ -59,5 +59,49 @@ typedef int (*rep_json_fn)(void *user, const char *path, const char *str, double
  * (empty, damaged, deeper than 64 levels) or memory runs out; fn has then
  * been called for what came before. */
 int rep_json_walk(const char *text, rep_json_fn fn, void *user);
+
+/* ---- what a page needs from study.json (report_json.c) ------------------------ */
+
+/* What a page needs from study.json.  Strings are malloc'ed, NULL when
+ * study.json does not have them; rep_info_free() releases them. */
+typedef struct rep_info {
+    char *title, *description, *source, *version, *commit, *started, *host;
+    char *notes; /* the study's notes text (report.h), NULL when study.json has none */
+    double wall, cpu; /* cpu: the sum of the cpu_seconds met, have_cpu of them */
+    int have_cpu;
+    long njobs, ok, failed, workers;
+    int have_params;
+    char *model0; /* the first model entry of jobs[0] with a numeric parameter */
+    prm_values prm;
+    jinput *input; /* the first job's input, for the notes */
+    size_t ninput;
+} rep_info;
+
+/* Fill in from study.json at path: 0, or -1 when the file is missing or not
+ * JSON (what was read before the damage is kept, the rest stays unset).
+ * rep_info_free releases the strings and the input (not in itself). */
+int rep_read_info(const char *path, rep_info *in);
+void rep_info_free(rep_info *in);
+
+/* ---- the page (report.c), for the index (report_index.c) ---------------------- */
+
+/* The regular file at path whole, NUL-terminated (*len: its length, when
+ * len is not NULL); NULL when it is missing, not a regular file (a FIFO
+ * would block) or memory runs out.  Owner: the caller (free). */
+char *rep_slurp(const char *path, size_t *len);
+/* s (NULL: nothing) into HTML text or an attribute value. */
+void rep_esc(FILE *f, const char *s);
+/* name as one percent-encoded path segment of an href or src (report.h,
+ * Links); first: it starts the URL. */
+void rep_url_seg(FILE *f, const char *name, int first);
+/* The document up to <body>: the title and the inline CSS. */
+void rep_head(FILE *f, const char *title);
+/* The sorted names in dir ending with ext, *n of them (NULL when none);
+ * rep_free_list frees them. */
+char **rep_list_dir(const char *dir, const char *ext, size_t *n);
+void rep_free_list(char **v, size_t n);
+/* outdir/sname/report.html; in is filled from study.json for the index
+ * (the caller's to rep_info_free).  0, or REP_EIO / REP_ENOMEM with err set. */
+int rep_page(const char *outdir, const char *sname, rep_info *in, char *err, size_t errlen);
 
 #endif

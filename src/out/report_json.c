@@ -1,5 +1,5 @@
 /* report_json.c - study.json read through libfyaml's event parser, scalar
- * by scalar (see report_impl.h). */
+ * by scalar, and what a page needs from it (see report_impl.h). */
 #include "out/report_impl.h"
 
 #include <math.h>
@@ -176,5 +176,115 @@ done:
         fy_diag_destroy(diag);
     free(p.s);
     free(txt.s);
+    return rc;
+}
+
+/* ---- what a page needs (rep_info) --------------------------------------- */
+
+void rep_info_free(rep_info *in)
+{
+    char **s[] = {&in->title, &in->description, &in->source, &in->version, &in->commit,
+                  &in->started, &in->host, &in->notes, &in->model0};
+    for (size_t i = 0; i < sizeof s / sizeof s[0]; i++) {
+        free(*s[i]);
+        *s[i] = NULL;
+    }
+    for (size_t i = 0; i < in->ninput; i++) {
+        free(in->input[i].key);
+        free(in->input[i].str);
+    }
+    free(in->input);
+    in->input = NULL;
+    in->ninput = 0;
+}
+
+/* Keep jobs[0].input.KEY (a scalar directly under input). */
+static int add_input(rep_info *in, const char *key, const char *str, double num)
+{
+    jinput *q = realloc(in->input, (in->ninput + 1) * sizeof *q);
+    if (!q)
+        return -1;
+    in->input = q;
+    jinput *e = &q[in->ninput];
+    *e = (jinput){strdup(key), str ? strdup(str) : NULL, num};
+    if (!e->key || (str && !e->str)) {
+        free(e->key);
+        free(e->str);
+        return -1;
+    }
+    in->ninput++;
+    return 0;
+}
+
+static int set_str(char **dst, const char *src, size_t n)
+{
+    char *s = strndup(src, n);
+    if (!s)
+        return -1;
+    free(*dst);
+    *dst = s;
+    return 0;
+}
+
+static int on_json(void *user, const char *path, const char *str, double num, int is_str)
+{
+    rep_info *in = user;
+    struct { const char *key; char **dst; } strs[] = {
+        {"title", &in->title}, {"description", &in->description}, {"source", &in->source},
+        {"engine_version", &in->version}, {"git_commit", &in->commit},
+        {"started", &in->started}, {"host", &in->host}, {"notes", &in->notes}};
+    for (size_t i = 0; i < sizeof strs / sizeof strs[0]; i++)
+        if (is_str && !strcmp(path, strs[i].key))
+            return set_str(strs[i].dst, str, strlen(str));
+    if (!strncmp(path, "jobs[0].input.", 14) && !strpbrk(path + 14, ".[") &&
+        add_input(in, path + 14, is_str ? str : NULL, num) < 0)
+        return -1;
+    if (is_str)
+        return 0;
+    if (!strcmp(path, "wall_seconds")) in->wall = num;
+    else if (!strcmp(path, "njobs")) in->njobs = (long)num;
+    else if (!strcmp(path, "ok")) in->ok = (long)num;
+    else if (!strcmp(path, "failed")) in->failed = (long)num;
+    else if (!strcmp(path, "workers")) in->workers = (long)num;
+    const char *tail = strrchr(path, '.');
+    if (tail && !strcmp(tail, ".cpu_seconds") && isfinite(num)) {
+        in->cpu += num;
+        in->have_cpu = 1;
+    }
+    /* jobs[0].models.MODEL.params.KEY of the first model met */
+    if (!strncmp(path, "jobs[0].models.", 15)) {
+        const char *m = path + 15, *dot = strchr(m, '.');
+        if (dot && !strncmp(dot, ".params.", 8)) {
+            size_t ml = (size_t)(dot - m);
+            if (!in->model0 && set_str(&in->model0, m, ml) < 0)
+                return -1;
+            if (strlen(in->model0) == ml && !strncmp(in->model0, m, ml) && isfinite(num)) {
+                char e[256];
+                if (prm_set(&in->prm, dot + 8, num, e, sizeof e) == 0)
+                    in->have_params = 1;
+            }
+        }
+    }
+    return 0;
+}
+
+/* Fill in from study.json at path: 0, or -1 when the file is missing or not
+ * JSON (what was read before the damage is kept, the rest stays unset). */
+int rep_read_info(const char *path, rep_info *in)
+{
+    char *text = rep_slurp(path, NULL);
+    memset(in, 0, sizeof *in);
+    in->wall = NAN; /* cpu starts at 0 (memset): a sum */
+    in->njobs = in->ok = in->failed = in->workers = -1;
+    prm_defaults(&in->prm);
+    if (!text)
+        return -1;
+    int rc = rep_json_walk(text, on_json, in);
+    free(text);
+    if (in->have_params) {
+        char e[256];
+        if (prm_finalize(&in->prm, e, sizeof e) < 0)
+            in->have_params = 0;
+    }
     return rc;
 }
