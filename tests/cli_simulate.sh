@@ -85,6 +85,14 @@ check "--set M=1e-400 rounds to 0 and the range check refuses it" '[ $rc = 2 ] &
 printf 'name: n\ntitle: t\nparams:\n  M: 1e-400\n' >"$tmp/n.yaml"
 "$S" validate "$tmp/n.yaml" >/dev/null 2>"$tmp/e"; rc=$?
 check "a study's M: 1e-400 is refused the same way" '[ $rc = 2 ] && grep -q "must be > 0" "$tmp/e"'
+# tendon constants that break lt(Ft)'s continuity at Ftc: the reduced model
+# (which slid along the knee until its 50000-step budget ran out) refuses
+# them by the relation, the complete model (which does not read ltc) runs
+"$S" simulate --model reduced --set ltc=0.665 >/dev/null 2>"$tmp/e"; rc=$?
+check "reduced model, ltc 0.665: refused with the tendon relation named" \
+    '[ $rc = 2 ] && grep -q "jumps by 0.133 cm at Ftc" "$tmp/e" && grep -q "ltc = lts + ln(kte Ftc/ktl + 1)/(kte G)" "$tmp/e"'
+"$S" simulate --model complete --set ltc=0.665 >/dev/null 2>"$tmp/e"; rc=$?
+check "complete model, ltc 0.665: runs" '[ $rc = 0 ]'
 # a tiny globe inertia is a stiff globe mode (tau = Jg/Bg_reduced = 0.7 ns):
 # the explicit substeps that start the reduced model from rest must stay
 # stable there (they gave a 1.2e8 deg/s spike reported as ok); the peak

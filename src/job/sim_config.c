@@ -1,5 +1,6 @@
 /* sim_config.c - a job's settings: defaults, setting by dotted path, checks. */
 #include "job/sim.h"
+#include "plant/curves.h"
 #include "util/util.h"
 
 #include <errno.h>
@@ -276,6 +277,26 @@ int sim_config_finalize(sim_config *c, char *err, size_t errlen)
         char why[200];
         if (prm_finalize(&c->prm[m], why, sizeof why) != PRM_OK) {
             snprintf(err, errlen, "%s (%s model)", why, sim_model_names[m]);
+            return SIM_EVALUE;
+        }
+    }
+    /* The reduced model holds the tendon branch as state and cannot cross a
+     * jump of lt(Ft) at Ftc: it slides along the knee until the step budget
+     * runs out.  ktl, kte, lts, ltc and Ftc are tied (spec section 2: ltc =
+     * lts + ln(kte Ftc/ktl + 1)/(kte G) makes the curve continuous); Table
+     * 4.1 as printed jumps by 8e-6 cm, one of them varied alone by 0.03 cm
+     * and more.  Refused above 1e-3 cm, twice the rounding of ltc's printed
+     * digits.  (The complete model does not read ltc.) */
+    if (c->models & SIM_MASK(SIM_REDUCED)) {
+        const prm_values *p = &c->prm[SIM_REDUCED];
+        double jump = crv_lt_branch(p, p->Ftc, 1) - crv_lt_branch(p, p->Ftc, 0);
+        if (!(fabs(jump) <= 1e-3)) {
+            snprintf(err, errlen,
+                     "the tendon curve lt(Ft) jumps by %.3g cm at Ftc with these ktl, kte, lts, ltc, "
+                     "Ftc (reduced model): they are tied by ltc = lts + ln(kte Ftc/ktl + 1)/(kte G) "
+                     "(spec section 2); the reduced model cannot integrate across a jump above "
+                     "1e-3 cm",
+                     jump);
             return SIM_EVALUE;
         }
     }
