@@ -68,7 +68,7 @@ typedef struct cli_post {
 /* run_figure_fn for the figure module: every finished job x model as a
  * fig_run (failed runs included: the figures leave them out or gap them);
  * the sensitivity analysis first (data: a cli_post). */
-static int draw_figures(const study *s, const run_results *r, const char *figdir, void *data,
+static int draw_figures(const study *s, const run_results *r, const char *setdir, void *data,
                         char *err, size_t errlen)
 {
     cli_post *post = data;
@@ -84,12 +84,10 @@ static int draw_figures(const study *s, const run_results *r, const char *figdir
         for (int m = 0; m < SIM_NMODELS; m++)
             if ((s->models & SIM_MASK(m)) && r->jobs[i].done)
                 runs[n++] = (fig_run){&s->jobs[i], m, &r->jobs[i].res[m], r->jobs[i].traj[m]};
-    /* sensitivity.csv is part of the output set: beside figdir, in the new
-     * generation (outputs.c), switched into place with the rest */
-    char setdir[4300];
-    size_t fl = strlen(figdir), k = strlen("/figures");
-    snprintf(setdir, sizeof setdir, "%.*s", (int)(fl > k && !strcmp(figdir + fl - k, "/figures") ? fl - k : fl),
-             figdir);
+    /* sensitivity.csv and the figures are part of the output set: in the
+     * new generation (outputs.c), switched into place with the rest */
+    char figdir[4300];
+    snprintf(figdir, sizeof figdir, "%s/figures", setdir);
     int rc = sen_study_outputs(s, runs, n, setdir, post->quiet, &post->sens, err, errlen);
     if (rc == SEN_EREFUSED)
         rc = 0; /* said; the other outputs and figures still come */

@@ -508,23 +508,7 @@ static void page_provenance(FILE *f, const rep_info *in)
 static void fit_table(FILE *f, const csv *t)
 {
     fputs("<div class=\"scroll\"><table>\n", f);
-    for (size_t r = 0; r < t->nrows; r++) {
-        fputs("<tr>", f);
-        for (size_t k = 0; t->cell[r][k]; k++) {
-            const char *c = t->cell[r][k];
-            int text = r == 0 || strspn(c, "0123456789.eE+-") != strlen(c) || !*c;
-            fputs(r == 0 ? "<th" : "<td", f);
-            if (text && r)
-                fputs(" class=\"l\"", f);
-            fputs(">", f);
-            if (r == 0)
-                rep_esc(f, c);
-            else
-                cell_out(f, c);
-            fputs(r == 0 ? "</th>" : "</td>", f);
-        }
-        fputs("</tr>\n", f);
-    }
+    table_rows(f, t, t->nrows);
     fputs("</table></div>\n", f);
 }
 

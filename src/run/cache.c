@@ -93,29 +93,6 @@ int cache_path(char *buf, size_t len, const char *outdir, uint64_t key, int m)
     return k < 0 || (size_t)k >= len ? -1 : 0;
 }
 
-int cache_tmp_path(char *buf, size_t len, const char *final)
-{
-    static unsigned counter;
-    int k = snprintf(buf, len, "%s.tmp.%ld.%u", final, (long)getpid(), counter++);
-    return k < 0 || (size_t)k >= len ? -1 : 0;
-}
-
-/* Create a new temporary for final (O_EXCL: ranks on two nodes may share a
- * pid, and then the counter moves on).  The descriptor, or -1 (errno). */
-static int open_tmp(char *tmp, size_t len, const char *final)
-{
-    for (int attempt = 0; attempt < 100; attempt++) {
-        if (cache_tmp_path(tmp, len, final) != 0) {
-            errno = ENAMETOOLONG;
-            return -1;
-        }
-        int fd = open(tmp, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-        if (fd >= 0 || errno != EEXIST)
-            return fd;
-    }
-    return -1;
-}
-
 typedef struct hash_sink {
     int fd;
     key_state st;
@@ -140,7 +117,7 @@ int cache_write_trajectory(const char *outdir, uint64_t key, int m, const trj_tr
         return ENAMETOOLONG;
     hash_sink k = {-1, {0, 0, {0}, 0}, 0};
     key_init(&k.st, KEY_SEED);
-    if ((k.fd = open_tmp(tmp, sizeof tmp, fin)) < 0)
+    if ((k.fd = ut_tmp_open(tmp, sizeof tmp, fin)) < 0)
         return errno;
     cookie_io_functions_t io = {NULL, sink_write, NULL, NULL};
     FILE *f = fopencookie(&k, "w", io);
@@ -276,7 +253,7 @@ static int record_trajs_ok(run_ctx *c, const cache_record *rec, const char *dir,
         if (!found)
             return 0;
         char tmp[4300];
-        int e = cache_tmp_path(tmp, sizeof tmp, own) != 0 ? ENAMETOOLONG
+        int e = ut_tmp_name(tmp, sizeof tmp, own) != 0 ? ENAMETOOLONG
                                                               : cache_link_or_copy(src, tmp);
         if (e || rename(tmp, own) != 0) {
             run_set_err(c, RUN_EIO, "cannot write '%s': %s", own, strerror(e ? e : errno));

@@ -72,12 +72,6 @@ int cache_append(int fd, const cache_record *rec, size_t n, double *last_sync);
 /* OUTDIR/.cache/<16 hex key>-<model>.csv.  0, or -1 when it does not fit. */
 int cache_path(char *buf, size_t len, const char *outdir, uint64_t key, int m);
 
-/* The temporary name the run layer writes final under before it renames
- * it, when not through ut_out: ut_out's own scheme, "FINAL.tmp.PID.N" (N
- * counts this process's temporaries), so that every sweep of leftovers
- * knows it (gen_tmp_base()).  0, or -1 when it does not fit. */
-int cache_tmp_path(char *buf, size_t len, const char *final);
-
 /* Write trajectory t of model m of the job of key to its cache file (a
  * new temporary name, created O_EXCL, then renamed, so that a file under
  * its final name is always complete), hashing it as it goes: *size and

@@ -30,27 +30,12 @@ static int traj_path(char *buf, size_t len, const run_ctx *c, const char *g, siz
 
 /* ---- summary.csv and study.json ------------------------------------------------ */
 
-static void csv_field(FILE *f, const char *s)
-{
-    if (!strpbrk(s, ",\"\r\n")) {
-        fputs(s, f);
-        return;
-    }
-    fputc('"', f);
-    for (; *s; s++) {
-        if (*s == '"')
-            fputc('"', f);
-        fputc(*s, f);
-    }
-    fputc('"', f);
-}
-
 int run_write_summary(FILE *f, const study *s, const run_results *r)
 {
     fputs("job", f);
     for (size_t k = 0; k < s->nswept; k++) {
         fputc(',', f);
-        csv_field(f, s->swept_paths[k]);
+        ut_csv_field(f, s->swept_paths[k]);
     }
     fprintf(f, ",model,status,message,%s\n", sim_csv_metrics_header(0));
     for (size_t i = 0; i < s->njobs && i < r->njobs; i++) {
@@ -64,10 +49,10 @@ int run_write_summary(FILE *f, const study *s, const run_results *r)
             fputs(s->jobs[i].id, f);
             for (size_t k = 0; k < s->nswept; k++) {
                 fputc(',', f);
-                csv_field(f, s->jobs[i].swept_text[k]);
+                ut_csv_field(f, s->jobs[i].swept_text[k]);
             }
             fprintf(f, ",%s,%s,", sim_model_names[m], run_status_name(j->res[m].status));
-            csv_field(f, j->res[m].message);
+            ut_csv_field(f, j->res[m].message);
             if (sim_csv_metrics(&j->res[m], 0, row, sizeof row) < 0)
                 row[0] = '\0';
             fprintf(f, ",%s\n", row);
@@ -515,7 +500,7 @@ static int write_set(run_ctx *c, const char *g)
     }
     /* the figures are part of the set: drawn before the switch, with
      * SIGINT and SIGTERM still live (drawing may take a while) */
-    snprintf(path, sizeof path, "%s/%s/figures", dir, g);
+    snprintf(path, sizeof path, "%s/%s", dir, g);
     if (c->o->figures) {
         char ferr[512] = "";
         if (c->o->figures(c->s, c->r, path, c->o->figures_data, ferr, sizeof ferr) < 0) {
@@ -523,6 +508,7 @@ static int write_set(run_ctx *c, const char *g)
             return -1;
         }
     }
+    snprintf(path, sizeof path, "%s/%s/figures", dir, g);
     if (ut_fsync_path(path) != 0) {
         run_set_err(c, RUN_EIO, "cannot sync '%s': %s", path, strerror(errno));
         return -1;

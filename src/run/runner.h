@@ -132,12 +132,13 @@ enum {
 const char *run_status_name(int status);
 
 /* Called after the jobs, during the commit, when the run was not
- * interrupted: draw the figures into figdir (the new generation's figures/,
- * existing and empty), before the new outputs are switched into place.
+ * interrupted: write what comes of the results into setdir, the new
+ * generation (its figures/ exists and is empty; a sensitivity.csv there is
+ * part of the set), before the new outputs are switched into place.
  * Returns 0, or < 0 with a one-line message in err; run_study() then
  * returns RUN_EIO and the previous outputs stay. */
 struct run_results;
-typedef int (*run_figure_fn)(const study *s, const struct run_results *r, const char *figdir,
+typedef int (*run_figure_fn)(const study *s, const struct run_results *r, const char *setdir,
                              void *data, char *err, size_t errlen);
 
 typedef struct run_options {

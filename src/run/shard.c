@@ -312,61 +312,9 @@ int shard_file_hash(const char *path, uint64_t *h)
 int shard_read_study(const char *path, char **text, size_t *len, uint64_t *hash, char *err,
                      size_t errlen)
 {
-    char *buf = NULL;
-    size_t n = 0, cap = 0;
-    *text = NULL;
-    *len = 0;
-    int fd = open(path, O_RDONLY | O_CLOEXEC);
-    if (fd < 0) {
-        study_errorf(err, errlen, path, 0, 0, NULL, "cannot read: %s", strerror(errno));
+    /* the parser's own reader: its limits and messages */
+    if (study_read_file(path, text, len, err, errlen) != STUDY_OK)
         return -1;
-    }
-    for (;;) {
-        if (n == cap) {
-            /* one byte past the limit tells "larger than" from "exactly" */
-            if (cap > (size_t)STUDY_MAX_FILE_BYTES) {
-                study_errorf(err, errlen, path, 0, 0, NULL, "larger than %ld bytes",
-                             STUDY_MAX_FILE_BYTES);
-                goto fail;
-            }
-            size_t nc = cap ? 2 * cap : 8192;
-            if (nc > (size_t)STUDY_MAX_FILE_BYTES + 1)
-                nc = (size_t)STUDY_MAX_FILE_BYTES + 1;
-            char *nb = realloc(buf, nc + 1);
-            if (!nb) {
-                study_errorf(err, errlen, path, 0, 0, NULL, "out of memory");
-                goto fail;
-            }
-            buf = nb;
-            cap = nc;
-        }
-        ssize_t k = read(fd, buf + n, cap - n);
-        if (k < 0 && errno == EINTR)
-            continue;
-        if (k < 0) {
-            study_errorf(err, errlen, path, 0, 0, NULL, "cannot read: %s", strerror(errno));
-            goto fail;
-        }
-        if (k == 0)
-            break;
-        n += (size_t)k;
-    }
-    if (n > (size_t)STUDY_MAX_FILE_BYTES) {
-        study_errorf(err, errlen, path, 0, 0, NULL, "larger than %ld bytes", STUDY_MAX_FILE_BYTES);
-        goto fail;
-    }
-    close(fd);
-    if (!buf && !(buf = malloc(1))) {
-        study_errorf(err, errlen, path, 0, 0, NULL, "out of memory");
-        return -1;
-    }
-    buf[n] = '\0';
-    *text = buf;
-    *len = n;
-    *hash = key_hash(KEY_SEED, buf, n);
+    *hash = key_hash(KEY_SEED, *text, *len);
     return 0;
-fail:
-    close(fd);
-    free(buf);
-    return -1;
 }

@@ -1,24 +1,9 @@
 /* csv.c - see csv.h. */
 #include "sens/csv.h"
+#include "util/util.h"
 
 #include <math.h>
 #include <string.h>
-
-static void put_text(FILE *f, const char *s)
-{
-    size_t n = strlen(s);
-    if (!strpbrk(s, ",\"\r\n") && !(n && (s[0] == ' ' || s[n - 1] == ' '))) {
-        fputs(s, f);
-        return;
-    }
-    fputc('"', f);
-    for (; *s; s++) {
-        if (*s == '"')
-            fputc('"', f);
-        fputc(*s, f);
-    }
-    fputc('"', f);
-}
 
 /* ",value" (csv.h: %.6g, -0 as 0, NaN empty) */
 static void put_num(FILE *f, double v)
@@ -36,11 +21,11 @@ static void put_num(FILE *f, double v)
 
 static void put_lead(FILE *f, const char *model, const char *metric, const char *param)
 {
-    put_text(f, model);
+    ut_csv_field(f, model);
     fputc(',', f);
-    put_text(f, metric);
+    ut_csv_field(f, metric);
     fputc(',', f);
-    put_text(f, param);
+    ut_csv_field(f, param);
 }
 
 int sens_csv_sobol_header(FILE *f)
@@ -68,7 +53,7 @@ int sens_csv_sobol_rows(FILE *f, const char *model, const char *metric,
         for (size_t k = j + 1; k < D; k++) {
             put_lead(f, model, metric, names[j]);
             fputc(',', f);
-            put_text(f, names[k]);
+            ut_csv_field(f, names[k]);
             fputs(",,,,,,", f); /* S1 .. ST_hi */
             put_num(f, r->S2[j * D + k]);
             put_num(f, r->S2_lo[j * D + k]);

@@ -138,6 +138,31 @@ int ut_fsync_path(const char *path)
     return rc;
 }
 
+int ut_tmp_name(char *buf, size_t len, const char *final)
+{
+    static unsigned counter;
+    int k = snprintf(buf, len, "%s.tmp.%ld.%u", final, (long)getpid(), counter++);
+    if (k < 0 || (size_t)k >= len) {
+        errno = ENAMETOOLONG;
+        return -1;
+    }
+    return 0;
+}
+
+int ut_tmp_open(char *buf, size_t len, const char *final)
+{
+    /* O_EXCL: concurrent writers (workers, ranks on nodes that share a pid)
+     * never collide; the counter moves on past a name that exists */
+    for (int attempt = 0; attempt < 100; attempt++) {
+        if (ut_tmp_name(buf, len, final) != 0)
+            return -1;
+        int fd = open(buf, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+        if (fd >= 0 || errno != EEXIST)
+            return fd;
+    }
+    return -1;
+}
+
 static void out_reset(ut_out *o)
 {
     free(o->final);
@@ -180,22 +205,14 @@ int ut_out_open(ut_out *o, const char *path)
         }
         return 0;
     }
-    /* same directory as path, so rename() is atomic; O_EXCL with pid and a
-     * counter: concurrent writers (workers, ranks) never collide */
-    static unsigned counter;
+    /* same directory as path, so rename() is atomic */
     size_t len = strlen(path) + 48;
     if (!(o->tmp = malloc(len))) {
         out_reset(o);
         errno = ENOMEM;
         return -1;
     }
-    int fd = -1;
-    for (int attempt = 0; attempt < 100 && fd < 0; attempt++) {
-        snprintf(o->tmp, len, "%s.tmp.%ld.%u", path, (long)getpid(), counter++);
-        fd = open(o->tmp, O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-        if (fd < 0 && errno != EEXIST)
-            break;
-    }
+    int fd = ut_tmp_open(o->tmp, len, path);
     if (fd < 0 || !(o->f = fdopen(fd, "w"))) {
         int e = errno;
         if (fd >= 0) {
@@ -302,4 +319,20 @@ int ut_parse_number(const char *s, double *v)
      * +-inf or to 0), and the setting's own range check rejects it by name */
     *v = strtod(s, NULL);
     return 1;
+}
+
+void ut_csv_field(FILE *f, const char *s)
+{
+    size_t n = strlen(s);
+    if (!strpbrk(s, ",\"\r\n") && !(n && (s[0] == ' ' || s[n - 1] == ' '))) {
+        fputs(s, f);
+        return;
+    }
+    fputc('"', f);
+    for (; *s; s++) {
+        if (*s == '"')
+            fputc('"', f);
+        fputc(*s, f);
+    }
+    fputc('"', f);
 }

@@ -46,6 +46,11 @@ int ut_cmp_u64(const void *a, const void *b);
  * check to refuse by name.  Returns 1 with *v set, 0 when s is no number. */
 int ut_parse_number(const char *s, double *v);
 
+/* One CSV text field (RFC 4180): as it is, or in double quotes with inner
+ * quotes doubled when it holds a comma, quote, CR or LF, or begins or ends
+ * with a space (which readers may trim). */
+void ut_csv_field(FILE *f, const char *s);
+
 /* ---- test-only faults ------------------------------------------------------
  * SACCADE_TEST_FAULT=JOBID:KIND[,JOBID:KIND...] asks the runner's workers
  * (and the MPI ranks) to misbehave on 1-based job JOBID: KIND 1 a solver
@@ -90,6 +95,14 @@ void ut_out_abort(ut_out *o);
  * returns 0, or non-zero to abort (its value is returned, errno as fill
  * left it).  Returns 0 or -1/fill's code with nothing half-written left. */
 int ut_write_file(const char *path, int (*fill)(FILE *f, void *ctx), void *ctx);
+
+/* The temporary name of final (FINAL.tmp.PID.N, the counter this
+ * process's) into buf; -1 (ENAMETOOLONG) when it does not fit.  ut_tmp_open
+ * creates it (O_EXCL, mode 0666 less umask) and returns the descriptor, or
+ * -1 with errno set.  For writers that rename into place themselves (the
+ * results cache defers its renames); the rest use ut_out. */
+int ut_tmp_name(char *buf, size_t len, const char *final);
+int ut_tmp_open(char *buf, size_t len, const char *final);
 
 /* Does name (a file name, no directory) have the temporary marker ".tmp."? */
 int ut_is_temp_name(const char *name);
