@@ -12,7 +12,7 @@ description: >
   Ftc: tied by the derived relations of spec section 2, varied one by one
   they make lt(Ft) jump at Ftc and the reduced model stalls there), the
   geometry (r, lmp, lopt, lms, lmc), Fmc, a0, Ft0 and c.  solver.rtol 1e-6:
-  at 1e-5 the reduced model fails to start in some runs.  The reduced model
+  at 1e-5 one of the 17,408 runs of the reduced model stalls.  The reduced model
   has no muscle mass (M leaves it unchanged: its indices are exactly 0) and
   sees Bpm through its globe viscosity Bg_reduced = Bg + 2 Bpm (convention 4).
 notes: |
