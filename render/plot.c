@@ -355,6 +355,12 @@ void rnd_panel_set_yticks(rnd_panel *p, int on)
         p->no_yticks = !on;
 }
 
+void rnd_panel_set_xlog2(rnd_panel *p, int on)
+{
+    if (p)
+        p->xlog2 = !!on;
+}
+
 void rnd_series_set_color(rnd_series *s, rnd_color c)
 {
     if (s) {
@@ -492,6 +498,7 @@ static void layout_cells(rnd_ctx *c, const rnd_fig *f, pl_panel *pp, const pl_st
             q->cy1 = floor(top + (r + 1) * chh);
             q->has_data = pl_panel_has_data(q->p);
             pl_panel_ranges(q->p, &q->xa.lo, &q->xa.hi, &q->ya.lo, &q->ya.hi);
+            q->xa.log2 = q->p->xlog2;
             pl_panel_vmargins(c, st, q);
         }
 }

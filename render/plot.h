@@ -233,6 +233,11 @@ rnd_series *rnd_panel_text(rnd_panel *p, double x, double y, const char *text);
 /* 0: no y tick labels nor ticks (for a categorical axis labelled with
  * rnd_panel_text); default 1. */
 void rnd_panel_set_yticks(rnd_panel *p, int on);
+
+/* 1: the x data are log2 of a quantity (sample sizes N = 64, 128, ...), so
+ * x ticks fall on whole numbers only and are labelled 2^x ("64", "128"),
+ * never at the half steps a 1-2-5 choice would give; default 0. */
+void rnd_panel_set_xlog2(rnd_panel *p, int on);
 rnd_series *rnd_panel_vline(rnd_panel *p, double x, const char *label);
 
 /* Style; all accept NULL.  Width in pixels at scale 1 (lines: 0.5..50). */

@@ -86,7 +86,10 @@ static int axis_fill(rnd_ctx *c, const pl_style *st, pl_axis *a, double step, in
             v = 0.0;
         int i = a->n++;
         a->v[i] = v;
-        fmt_tick(a->lab[i], sizeof a->lab[i], v * scale, dec);
+        if (a->log2)
+            snprintf(a->lab[i], sizeof a->lab[i], "%.0f", exp2(v));
+        else
+            fmt_tick(a->lab[i], sizeof a->lab[i], v * scale, dec);
         rnd_text_metrics m;
         int rc = rnd_text_measure(c->font, RND_FACE_REGULAR, st->fs_tick, a->lab[i], &m);
         if (rc) {
@@ -110,7 +113,7 @@ void pl_axis_ticks(rnd_ctx *c, const pl_style *st, pl_axis *a, double len, int h
 {
     static const double mant[3] = {1.0, 2.0, 5.0};
     double span = a->hi - a->lo;
-    a->exp10 = axis_exp(a->lo, a->hi);
+    a->exp10 = a->log2 ? 0 : axis_exp(a->lo, a->hi);
     axis_mult_text(a);
     a->n = 0;
     if (!(span > 0) || !(len > 0))
@@ -125,7 +128,7 @@ void pl_axis_ticks(rnd_ctx *c, const pl_style *st, pl_axis *a, double len, int h
         for (int mi = 0; mi < 3; mi++) {
             double step = mant[mi] * pow(10.0, e);
             double px = step / span * len;
-            if (px < 4.0 || !isfinite(step))
+            if (px < 4.0 || !isfinite(step) || (a->log2 && step < 1.0))
                 continue;
             if (!axis_fill(c, st, a, step, e))
                 continue;

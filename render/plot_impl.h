@@ -72,6 +72,7 @@ struct rnd_panel {
     rnd_legend_pos legend;
     int grid;
     int no_yticks; /* rnd_panel_set_yticks(p, 0) */
+    int xlog2;     /* rnd_panel_set_xlog2(p, 1) */
     rnd_series **ser;
     size_t nser, cap;
 };
@@ -260,6 +261,7 @@ typedef struct pl_axis {
     int exp10; /* labels show v / 10^exp10; 0: plain */
     char mult[48]; /* "×10⁻³" when exp10 != 0 */
     double maxw;   /* widest label */
+    int log2;      /* values are log2 of the quantity: whole ticks, labels 2^v */
 } pl_axis;
 
 static inline double ser_x(const rnd_series *s, size_t i)

@@ -478,7 +478,7 @@ static void check_png(void)
     CHECK(rc == 0, "render for PNG");
     if (rc)
         goto done;
-    rnd_png_meta meta = {"Trajectory θ(t)", NULL, "unit-test study", "a straight line"};
+    rnd_png_meta meta = {"Trajectory θ(t)", NULL, "unit-test study", "a straight line", NULL};
     rc = rnd_png_write(&c, &meta, NULL, mem_write, &mb);
     CHECK(rc == 0, "PNG to memory: %s", rnd_strerror(rc));
     CHECK(mb.n > 1000 && mb.n < 200000, "PNG size %zu", mb.n);
@@ -676,7 +676,7 @@ static void golden(const char *name, rnd_fig *f)
     if (rc)
         goto done;
     if (update) {
-        rnd_png_meta meta = {name, NULL, "golden image of tests/unit_render.c", NULL};
+        rnd_png_meta meta = {name, NULL, "golden image of tests/unit_render.c", NULL, NULL};
         rc = rnd_png_write_file(path, &c, &meta, NULL);
         CHECK(rc == 0, "golden %s written to %s: %s", name, path, rnd_strerror(rc));
         if (!rc)
@@ -720,6 +720,34 @@ done:
     rnd_canvas_release(&ref);
 }
 
+/* rnd_panel_set_xlog2: x data that are log2 of N = 64 .. 512 get ticks on
+ * whole numbers only (4 of them, labelled 64 .. 512), where the 1-2-5
+ * choice of a wide panel puts ticks at half or fifth steps. */
+static void check_xlog2(void)
+{
+    static const double x[] = {6, 7, 8, 9}, y[] = {0.5, 0.4, 0.45, 0.42};
+    int n[2] = {0, 0};
+    for (int on = 0; on < 2; on++) {
+        rnd_fig *f = rnd_fig_new(1, 1);
+        rnd_fig_set_size(f, 900, 400);
+        rnd_panel *p = rnd_fig_panel(f, 0, 0);
+        rnd_panel_line(p, x, y, 4, 1, "ST");
+        rnd_panel_set_xlog2(p, on);
+        rnd_canvas c = {0};
+        int rc = rnd_fig_render(ctx, f, &c);
+        CHECK(rc == 0, "xlog2 %d: render: %s", on, rnd_strerror(rc));
+        rnd_panel_layout l;
+        if (rc == 0 && rnd_fig_layout(ctx, 0, 0, &l) == 0)
+            n[on] = l.nxticks;
+        if (on)
+            keep("xlog2", &c);
+        rnd_canvas_release(&c);
+        rnd_fig_free(f);
+    }
+    CHECK(n[0] > 4, "plain axis over 6..9 on 900 px: finer than whole steps (%d ticks)", n[0]);
+    CHECK(n[1] == 4, "log2 axis: ticks at 6, 7, 8, 9 only (%d ticks)", n[1]);
+}
+
 int main(void)
 {
     char why[256];
@@ -734,6 +762,7 @@ int main(void)
     check_legend();
     check_hostile();
     check_rounding_spans();
+    check_xlog2();
     check_png();
     golden_data();
     golden("four_panel", golden_four());

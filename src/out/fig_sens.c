@@ -226,7 +226,8 @@ int fig_draw_sobol_convergence(rctx *r, const study_figure *f, const fig_spec *s
             snprintf(title, sizeof title, "%s: %s (the %d largest ST)", mname, mt,
                      D < CONV_TOP ? (int)D : CONV_TOP);
             rnd_panel_set_title(p, title);
-            rnd_panel_set_xlabel(p, "log2 of the base rows N");
+            rnd_panel_set_xlabel(p, "base rows N (log scale)");
+            rnd_panel_set_xlog2(p, 1);
             rnd_panel_set_ylabel(p, "ST");
             for (size_t q = 0; q < D && q < CONV_TOP; q++) {
                 char name[96];
