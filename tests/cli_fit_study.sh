@@ -111,8 +111,8 @@ check "textcell: the recording's file named" 'grep -q "text.csv" "$tmp/err"'
 badstudy nosac "fit:
   $R
   labels: {column: lab, saccade: 9}" "no saccade"
-# a fit study does not pretend to resume or shard
-"$S" run studies/fit-gazebase.yaml --resume --out "$tmp/bad" >/dev/null 2>"$tmp/err"; rc=$?
-check "--resume refused for a fit study (exit $rc: $(head -1 "$tmp/err"))" '[ $rc = 2 ] && grep -q "not runner jobs" "$tmp/err" && [ ! -e "$tmp/bad" ]'
+# a subject fit is not sharded (resume, shards and merge of fits: cli_fit_jobs.sh)
+"$S" run studies/fit-gazebase-subject.yaml --shard 1/2 --out "$tmp/bad" >/dev/null 2>"$tmp/err"; rc=$?
+check "--shard refused for a subject fit (exit $rc: $(head -1 "$tmp/err"))" '[ $rc = 2 ] && grep -q "is not sharded" "$tmp/err" && [ ! -e "$tmp/bad" ]'
 echo "cli_fit_study: $pass passed, $fail failed"
 [ "$fail" = 0 ]

@@ -14,11 +14,23 @@ int cli_report(int argc, char **argv);
 int cli_merge(int argc, char **argv);    /* cli_study.c */
 int cli_fit(int argc, char **argv);      /* cli_fit.c */
 
-/* saccade run of a study with a fit: section (cli_fit.c): the options of
- * run that apply (-j, --out, --quiet); the exit status of run. */
+/* saccade run and merge of a study with a fit: section (cli_fit.c).
+ * cli_fit_prepare: the recording read and its fits made the runner's jobs
+ * (o->tasks) with their figures (o->figures, unless a shard); a subject
+ * fit refuses --shard and merge, and is not timed out unless
+ * timeout_given.  0, or 2 with the message said; *fr the caller's
+ * (fit_study_free).  cli_fit_account: after run_study() returned rc (err
+ * its message), the failed fits and the closing account said (who
+ * prefixes errors: "run: ", "merge: "); returns the exit status. */
 struct study;
 struct run_options;
-int cli_fit_study(const struct study *s, const struct run_options *o);
+struct run_results;
+struct fit_study_run;
+int cli_fit_prepare(const struct study *s, struct run_options *o, int timeout_given,
+                    struct fit_study_run **fr);
+int cli_fit_account(const struct study *s, const struct run_options *o,
+                    const struct fit_study_run *fr, const struct run_results *res, int rc,
+                    const char *err, const char *who);
 
 struct sim_config;
 

@@ -14,6 +14,7 @@
 
 #include <errno.h>
 #include <math.h>
+#include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -369,50 +370,79 @@ out:
 
 /* ---- a study's fit: section (saccade run STUDY with fit:) ------------------- */
 
-int cli_fit_study(const study *s, const run_options *o)
+/* run_figure_fn: the fit figures of the study into the new generation's
+ * figures/ (the tables were written just before, so fr holds every fit). */
+static int draw_fit_figures(const study *s, const run_results *res, const char *setdir,
+                            void *data, char *err, size_t errlen)
 {
-    char err[1024], dir[4096], figdir[4200];
-    fit_study_run *r = NULL;
-    int status = 2, lock = -1, code;
-    if (o->resume || o->shard.count || o->nseed) {
-        cli_error("run: %s: a fit study runs whole: --resume and --shard are for sweeps "
-                  "(its fits are not runner jobs)", s->name);
-        return 2;
-    }
-    /* everything read and checked before anything is created */
-    if (fit_study_prepare(s, stderr, &r, err, sizeof err) != 0) {
+    char figdir[4300];
+    (void)res;
+    if (s->nfigures == 0)
+        return 0;
+    snprintf(figdir, sizeof figdir, "%s/figures", setdir);
+    return fig_render_fit(s, data, figdir, err, errlen) != 0 ? -1 : 0;
+}
+
+int cli_fit_prepare(const study *s, run_options *o, int timeout_given, fit_study_run **fr)
+{
+    char err[1024];
+    *fr = NULL;
+    if (fit_study_prepare(s, stderr, fr, err, sizeof err) != 0) {
         fprintf(stderr, "saccade: %s\n", err);
         return 2;
     }
-    if ((size_t)snprintf(dir, sizeof dir, "%s/%s", o->out_dir, s->name) >= sizeof dir) {
-        cli_error("run: %s/%s: path too long", o->out_dir, s->name);
-        goto out;
+    fit_study_run *r = *fr;
+    if (r->nshared && (o->shard.count || o->nseed)) {
+        cli_error("%s: a subject fit is one joint problem per model (fit.shared): it is not "
+                  "sharded; run it whole (--no-shard inside a Slurm array)", s->name);
+        fit_study_free(r);
+        *fr = NULL;
+        return 2;
     }
-    snprintf(figdir, sizeof figdir, "%s/figures", dir);
-    if (ut_mkdir_p(dir) != 0 || (s->nfigures && ut_mkdir_p(figdir) != 0)) {
-        cli_error("run: cannot create %s: %s", dir, strerror(errno));
-        goto out;
+    /* a subject fit is one long job per model: no timeout unless asked */
+    if (r->nshared && !timeout_given)
+        o->job_timeout = 1e9;
+    o->tasks = fit_study_tasks(r, o->jobs);
+    o->keep_trajectories = 0;
+    if (!o->shard.count) { /* a shard's figures would be of a part: merge draws them */
+        o->figures = draw_fit_figures;
+        o->figures_data = r;
     }
-    if ((lock = run_lock(dir, &code, err, sizeof err)) < 0) {
-        cli_error("run: %s", err);
-        goto out;
+    return 0;
+}
+
+int cli_fit_account(const study *s, const run_options *o, const fit_study_run *r,
+                    const run_results *res, int rc, const char *err, const char *who)
+{
+    if (res && o->resume && (!o->quiet || res->nrejected))
+        cli_error("%s: resume: %zu job%s reused, %zu recomputed, %zu record%s rejected (damaged), "
+                  "%zu not of this study%s", s->name, res->nreused, res->nreused == 1 ? "" : "s",
+                  res->nwant - res->nreused, res->nrejected, res->nrejected == 1 ? "" : "s",
+                  res->nstale, r->nshared ? " (a subject fit is fitted again)" : "");
+    if (rc == RUN_EINTERRUPTED) {
+        cli_error("%s%s: %s", who, s->name, err);
+        return 128 + (res && res->signal ? res->signal : SIGINT);
     }
-    int workers = o->jobs < 1 ? 1 : o->jobs;
-    int rc = fit_study_fit(r, workers);
     if (rc < 0) {
-        cli_error("run: %s: out of memory", s->name);
-        status = 1;
-        goto out;
+        cli_error("%s%s", who, err);
+        return 2;
     }
-    if (fit_study_write(r, dir, err, sizeof err) != 0 ||
-        (s->nfigures && fig_render_fit(s, r, figdir, err, sizeof err) != 0)) {
-        cli_error("run: %s", err);
-        status = 2;
-        goto out;
-    }
-    size_t shown = 0, bad = 0;
+    if (res->signal)
+        cli_error("%s: signal %d (%s) came as the outputs were being switched into place; they "
+                  "are complete, in %s/", s->name, res->signal, strsignal(res->signal),
+                  res->outdir);
+    size_t shown = 0, bad = 0, rows = 0;
+    long sims = 0;
     for (size_t i = 0; i < r->nrows; i++) {
         const fit_result *x = &r->res[i];
+        size_t job = r->nshared ? 0 : i;
+        for (size_t j = 0; r->nshared && j < r->njobs; j++)
+            if (r->job_model[j] == r->rows[i].model)
+                job = j;
+        if (!res->jobs[job].done)
+            continue; /* another shard's */
+        rows++;
+        sims += x->simulations;
         if (x->status == FIT_S_OK || x->status == FIT_S_BOUND)
             continue;
         bad++;
@@ -421,20 +451,16 @@ int cli_fit_study(const study *s, const run_options *o)
                       sim_model_names[r->rows[i].model], fit_status_names[x->status], x->message);
     }
     if (!o->quiet) {
-        long sims = 0;
-        for (size_t i = 0; i < r->nrows; i++)
-            sims += r->res[i].simulations;
-        fprintf(stderr, "saccade: %s: %zu saccade%s x %zu model%s%s, %zu fitted, %zu failed, "
-                        "%ld simulations, %.2f s wall (-j %d); %s/\n",
-                s->name, r->ns, r->ns == 1 ? "" : "s", r->ns ? r->nrows / r->ns : 0,
-                r->ns && r->nrows / r->ns == 1 ? "" : "s",
-                r->nshared ? " (subject fit)" : "", r->nrows - bad, bad, sims, r->wall_seconds,
-                workers, dir);
+        char part[96] = "";
+        if (o->shard.count)
+            snprintf(part, sizeof part, " shard %d of %d: %zu of %zu fits,", o->shard.index,
+                     o->shard.count, rows, r->nrows);
+        size_t nm = r->ns ? r->nrows / r->ns : 0;
+        fprintf(stderr, "saccade: %s:%s %zu saccade%s x %zu model%s%s, %zu job%s, %zu fitted, "
+                        "%zu failed, %ld simulations, %.2f s wall (-j %d); %s/\n",
+                s->name, part, r->ns, r->ns == 1 ? "" : "s", nm, nm == 1 ? "" : "s",
+                r->nshared ? " (subject fit)" : "", res->nwant, res->nwant == 1 ? "" : "s",
+                rows - bad, bad, sims, res->wall_seconds, res->workers, res->outdir);
     }
-    status = rc == 0 ? 0 : 1;
-out:
-    if (lock >= 0)
-        close(lock);
-    fit_study_free(r);
-    return status;
+    return rc == RUN_OK ? 0 : 1;
 }

@@ -6,6 +6,7 @@
 #include "out/report.h"
 #include "render/gl.h"
 #include "out/sensitivity.h"
+#include "run/fit_study.h"
 #include "run/runner.h"
 #include "study/study.h"
 #ifdef SAC_MPI
@@ -205,10 +206,11 @@ int cli_run(int argc, char **argv)
 {
     run_options o;
     const char *path = NULL;
-    int force = 0, status = 2, no_shard = 0, use_mpi = 0;
+    int force = 0, status = 2, no_shard = 0, use_mpi = 0, timeout_given = 0;
     study *s = NULL;
     run_results *res = NULL;
     rnd_ctx *figctx = NULL;
+    fit_study_run *fr = NULL;
     char err[1024];
     run_options_defaults(&o);
     for (int i = 1; i < argc; i++) {
@@ -245,6 +247,7 @@ int cli_run(int argc, char **argv)
                 return 2;
             }
             o.job_timeout = t;
+            timeout_given = 1;
         } else if (!strcmp(argv[i], "--quiet") || !strcmp(argv[i], "-q")) {
             o.quiet = 1;
         } else if (!strcmp(argv[i], "--force")) {
@@ -317,14 +320,17 @@ int cli_run(int argc, char **argv)
         fprintf(stderr, "%s\n", err);
         goto out;
     }
-    if (s->fit) { /* fits, not forward jobs (cli_fit.c) */
+    if (s->fit) { /* fits as the runner's jobs (cli_fit.c, run/fit_study.h) */
         if (use_mpi) {
-            cli_error("run: %s: a fit study does not run under --mpi", s->name);
+            cli_error("run: %s: a fit study does not run under --mpi (use --shard and merge)",
+                      s->name);
             goto out;
         }
-        if (env_shard) /* a Slurm array's fit study: every task fits it all */
-            o.shard = (shard_spec){0};
-        status = cli_fit_study(s, &o);
+        (void)env_shard;
+        if ((status = cli_fit_prepare(s, &o, timeout_given, &fr)) != 0)
+            goto out;
+        int frc = run_study(s, &o, &res, err, sizeof err);
+        status = cli_fit_account(s, &o, fr, res, frc, err, "run: ");
         goto out;
     }
     /* a shard holds part of the jobs: its figures and the sensitivity
@@ -388,6 +394,7 @@ int cli_run(int argc, char **argv)
 out:
     run_results_free(res);
     rnd_ctx_free(figctx);
+    fit_study_free(fr);
     study_free(s);
     return status;
 }
@@ -425,6 +432,7 @@ int cli_merge(int argc, char **argv)
     study *s = NULL;
     run_results *res = NULL;
     rnd_ctx *figctx = NULL;
+    fit_study_run *fr = NULL;
     char err[1024];
     run_options_defaults(&o);
     o.jobs = 1;
@@ -494,7 +502,27 @@ int cli_merge(int argc, char **argv)
         goto out;
     }
     free(text);
-    if (mrg_check_study(set, s, study_path, h, err, sizeof err) != MRG_OK ||
+    o.seed_dirs = set->dirs;
+    o.nseed = (int)set->n;
+    if (s->fit) { /* a fit study's shards: the fits are its jobs (cli_fit.c) */
+        if (fig_validate(s, err, sizeof err) != 0) {
+            cli_error("merge: %s", err);
+            goto out;
+        }
+        if (cli_fit_prepare(s, &o, 0, &fr) != 0)
+            goto out;
+        if (mrg_check_study(set, s, o.tasks->njobs, o.tasks->keys, study_path, h, err,
+                            sizeof err) != MRG_OK) {
+            cli_error("merge: %s", err);
+            goto out;
+        }
+        int frc = run_study(s, &o, &res, err, sizeof err);
+        status = cli_fit_account(s, &o, fr, res, frc, err, "merge: ");
+        if (status <= 1 && !o.quiet)
+            fprintf(stderr, "saccade: %s: merged %zu shards\n", s->name, set->n);
+        goto out;
+    }
+    if (mrg_check_study(set, s, 0, NULL, study_path, h, err, sizeof err) != MRG_OK ||
         fig_validate(s, err, sizeof err) != 0) {
         cli_error("merge: %s", err);
         goto out;
@@ -506,8 +534,6 @@ int cli_merge(int argc, char **argv)
     if (figures_context(s, &o, &figctx) != 0)
         goto out;
     post.figctx = figctx;
-    o.seed_dirs = set->dirs;
-    o.nseed = (int)set->n;
     int rc = run_study(s, &o, &res, err, sizeof err);
     if (rc == RUN_EINTERRUPTED) {
         cli_error("merge: %s: %s", s->name, err);
@@ -527,6 +553,7 @@ int cli_merge(int argc, char **argv)
 out:
     run_results_free(res);
     rnd_ctx_free(figctx);
+    fit_study_free(fr);
     study_free(s);
     mrg_set_free(set);
     free(dirs);
@@ -539,7 +566,11 @@ static const char validate_help[] =
     "Load and check a study file (every key, value and job, and the figures'\n"
     "options) without running it, and print\n"
     "    STUDY: ok, N jobs (R runs of K models)\n"
-    "or the first error as FILE:LINE:COL: key 'KEY': MESSAGE.\n"
+    "or the first error as FILE:LINE:COL: key 'KEY': MESSAGE.  A study with a\n"
+    "fit: section has its recording read and its saccades found, and prints\n"
+    "    STUDY: ok, N jobs (fits of S saccades x K models)\n"
+    "or, for a subject fit (fit.shared), one job per model:\n"
+    "    STUDY: ok, K jobs (subject fits of S saccades, one per model)\n"
     "\n"
     "  --force   accept a study that expands past its max_jobs\n"
     "\n"
@@ -585,6 +616,24 @@ int cli_validate(int argc, char **argv)
     int k = 0;
     for (int m = 0; m < SIM_NMODELS; m++)
         k += (s->models & SIM_MASK(m)) != 0;
+    if (s->fit) { /* its jobs are its fits: the recording says how many */
+        fit_study_run *fr = NULL;
+        if (fit_study_prepare(s, stderr, &fr, err, sizeof err) != 0) {
+            fprintf(stderr, "saccade: %s\n", err);
+            study_free(s);
+            return 2;
+        }
+        if (fr->nshared)
+            printf("%s: ok, %zu job%s (subject fits of %zu saccade%s, one per model)\n", path,
+                   fr->njobs, fr->njobs == 1 ? "" : "s", fr->ns, fr->ns == 1 ? "" : "s");
+        else
+            printf("%s: ok, %zu job%s (fits of %zu saccade%s x %d model%s)\n", path, fr->njobs,
+                   fr->njobs == 1 ? "" : "s", fr->ns, fr->ns == 1 ? "" : "s", k,
+                   k == 1 ? "" : "s");
+        fit_study_free(fr);
+        study_free(s);
+        return 0;
+    }
     size_t runs = s->njobs * (size_t)k;
     printf("%s: ok, %zu job%s (%zu run%s of %d model%s)\n", path, s->njobs,
            s->njobs == 1 ? "" : "s", runs, runs == 1 ? "" : "s", k, k == 1 ? "" : "s");

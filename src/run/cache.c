@@ -39,6 +39,19 @@ void cache_record_fill(cache_record *rec, uint64_t key, unsigned models, const s
     rec->check = rec_check(rec);
 }
 
+void cache_record_fill_task(cache_record *rec, uint64_t key, const void *res, size_t size,
+                            int runner_failed)
+{
+    memset(rec, 0, sizeof *rec);
+    rec->magic = CACHE_REC_MAGIC;
+    rec->size = (uint32_t)sizeof *rec;
+    snprintf(rec->engine, sizeof rec->engine, "%s", key_engine_id());
+    rec->key = key;
+    rec->flags = CACHE_F_TASK | (runner_failed ? CACHE_F_RUNNER : 0);
+    memcpy(rec->task, res, size < CACHE_TASK_MAX ? size : CACHE_TASK_MAX);
+    rec->check = rec_check(rec);
+}
+
 int cache_record_valid(const cache_record *rec)
 {
     return rec->magic == CACHE_REC_MAGIC && rec->size == sizeof *rec && rec->check == rec_check(rec) &&
@@ -47,6 +60,8 @@ int cache_record_valid(const cache_record *rec)
 
 int cache_record_runner_failed(const cache_record *rec)
 {
+    if (rec->flags & CACHE_F_TASK)
+        return (rec->flags & CACHE_F_RUNNER) != 0;
     for (int m = 0; m < SIM_NMODELS; m++)
         if ((rec->models & SIM_MASK(m)) && rec->res[m].status >= RUN_STATUS_CRASHED &&
             rec->res[m].status <= RUN_STATUS_EXITED)
@@ -196,12 +211,16 @@ int cache_link_or_copy(const char *from, const char *to)
 /* ---- the runner's side ------------------------------------------------------ */
 
 void cache_record_job(run_ctx *c, size_t job, const sim_result *res, const uint64_t *tsize,
-                      const uint64_t *tsum)
+                      const uint64_t *tsum, int runner_failed)
 {
-    if (c->rec_fd < 0)
+    if (c->rec_fd < 0 || (c->tasks && !c->tasks->record))
         return;
     cache_record rec;
-    cache_record_fill(&rec, c->keys[job], c->s->models, res, tsize, tsum);
+    if (c->tasks)
+        cache_record_fill_task(&rec, c->keys[job], c->r->task_res + job * c->tasks->size,
+                               c->tasks->size, runner_failed);
+    else
+        cache_record_fill(&rec, c->keys[job], c->s->models, res, tsize, tsum);
     if (cache_append(c->rec_fd, &rec, 1, &c->last_sync) != 0) {
         run_set_err(c, RUN_EIO, "cannot write '%s/.results': %s", c->r->outdir, strerror(errno));
         close(c->rec_fd);
@@ -232,7 +251,7 @@ static int file_matches(const char *path, uint64_t size, uint64_t sum)
 static int record_trajs_ok(run_ctx *c, const cache_record *rec, const char *dir, int foreign,
                            const run_key_ix *first, const run_key_ix *end)
 {
-    if (!c->s->trajectories)
+    if (!c->traj)
         return 1;
     for (int m = 0; m < SIM_NMODELS; m++) {
         if (!(c->s->models & SIM_MASK(m)) || rec->res[m].status != SIM_OK)
@@ -246,7 +265,7 @@ static int record_trajs_ok(run_ctx *c, const cache_record *rec, const char *dir,
         }
         int found = 0;
         for (const run_key_ix *x = first; x < end && !found; x++) {
-            snprintf(src, sizeof src, "%s/trajectories/%s-%s.csv", dir, c->s->jobs[x->job].id,
+            snprintf(src, sizeof src, "%s/trajectories/%s-%s.csv", dir, run_job_id(c, x->job),
                      sim_model_names[m]);
             found = file_matches(src, rec->tsize[m], rec->tsum[m]);
         }
@@ -285,7 +304,12 @@ static void take_results(run_ctx *c, const cache_record *rec, size_t a, size_t e
         if (!shard_owns(&c->o->shard, j) || jb->done)
             continue;
         int ok = 1;
-        for (int m = 0; m < SIM_NMODELS; m++)
+        if (c->tasks) {
+            unsigned char *dst = r->task_res + j * c->tasks->size;
+            memcpy(dst, rec->task, c->tasks->size);
+            ok = c->tasks->ok(c->tasks->data, j, dst);
+        }
+        for (int m = 0; !c->tasks && m < SIM_NMODELS; m++)
             if (c->s->models & SIM_MASK(m)) {
                 jb->res[m] = rec->res[m];
                 ok &= rec->res[m].status == SIM_OK;
@@ -308,7 +332,7 @@ static void take_record(run_ctx *c, const cache_record *rec, const char *dir, in
     const study *s = c->s;
     run_results *r = c->r;
     /* the jobs of this run with the key: kix[a..e) */
-    size_t a = 0, b = s->njobs;
+    size_t a = 0, b = r->njobs;
     while (a < b) {
         size_t mid = a + (b - a) / 2;
         if (c->kix[mid].key < rec->key)
@@ -318,7 +342,7 @@ static void take_record(run_ctx *c, const cache_record *rec, const char *dir, in
     }
     size_t e = a;
     int wanted = 0, open_job = 0;
-    while (e < s->njobs && c->kix[e].key == rec->key) {
+    while (e < r->njobs && c->kix[e].key == rec->key) {
         size_t j = c->kix[e].job;
         if (shard_owns(&c->o->shard, j)) {
             wanted = 1;
@@ -326,7 +350,10 @@ static void take_record(run_ctx *c, const cache_record *rec, const char *dir, in
         }
         e++;
     }
-    if (!wanted || rec->models != s->models) {
+    /* a record of the other kind, or of other models, is not this job's */
+    int kind_ok = c->tasks ? (rec->flags & CACHE_F_TASK) && rec->models == 0
+                           : !(rec->flags & CACHE_F_TASK) && rec->models == s->models;
+    if (!wanted || !kind_ok) {
         r->nstale++;
         return;
     }
@@ -334,7 +361,7 @@ static void take_record(run_ctx *c, const cache_record *rec, const char *dir, in
         return; /* a duplicate of a record already taken */
     if (!foreign && cache_record_runner_failed(rec))
         return; /* a crash, a timeout, an exit: --resume runs it again */
-    if (s->trajectories && !record_has_trajs(rec)) {
+    if (c->traj && !record_has_trajs(rec)) {
         r->nstale++; /* of a run without trajectories: intact, not what is needed */
         return;
     }
@@ -424,19 +451,20 @@ int cache_prepare(run_ctx *c)
 {
     const study *s = c->s;
     run_results *r = c->r;
-    if (!(c->keys = calloc(s->njobs, sizeof *c->keys)) ||
-        !(c->kix = calloc(s->njobs, sizeof *c->kix)) ||
-        !(c->todo = calloc(s->njobs, sizeof *c->todo))) {
+    size_t njobs = r->njobs;
+    if (!(c->keys = calloc(njobs + 1, sizeof *c->keys)) ||
+        !(c->kix = calloc(njobs + 1, sizeof *c->kix)) ||
+        !(c->todo = calloc(njobs + 1, sizeof *c->todo))) {
         run_set_err(c, RUN_ENOMEM, "out of memory");
         return -1;
     }
     /* the keys, sorted with their jobs: a record finds its jobs by bsearch */
-    for (size_t i = 0; i < s->njobs; i++) {
-        c->keys[i] = key_job(&s->jobs[i].cfg);
+    for (size_t i = 0; i < njobs; i++) {
+        c->keys[i] = c->tasks ? c->tasks->keys[i] : key_job(&s->jobs[i].cfg);
         c->kix[i] = (run_key_ix){c->keys[i], i};
         r->nwant += shard_owns(&c->o->shard, i);
     }
-    qsort(c->kix, s->njobs, sizeof *c->kix, key_ix_cmp);
+    qsort(c->kix, njobs, sizeof *c->kix, key_ix_cmp);
     /* a killed runner's leftovers go first, before anything is trusted */
     outputs_sweep_stale(c);
     if (c->o->nseed > 0) {
@@ -460,7 +488,7 @@ int cache_prepare(run_ctx *c)
     if (open_records(c) != 0)
         return -1;
     /* what is left to compute; merge computes nothing, so any is an error */
-    for (size_t i = 0; i < s->njobs; i++)
+    for (size_t i = 0; i < njobs; i++)
         if (shard_owns(&c->o->shard, i) && !r->jobs[i].done)
             c->todo[c->ntodo++] = i;
     if (c->o->nseed > 0 && c->ntodo > 0) {
@@ -468,7 +496,7 @@ int cache_prepare(run_ctx *c)
         size_t len = 0;
         for (size_t k = 0; k < c->ntodo && k < 8; k++)
             len += (size_t)snprintf(ids + len, sizeof ids - len, "%s%s", k ? ", " : "",
-                                    s->jobs[c->todo[k]].id);
+                                    run_job_id(c, c->todo[k]));
         run_set_err(c, RUN_EMISSING, "%zu job%s without a valid result in the shards (%s%s)",
                 c->ntodo, c->ntodo == 1 ? "" : "s", ids, c->ntodo > 8 ? ", ..." : "");
         return -1;

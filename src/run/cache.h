@@ -18,6 +18,13 @@
  * crashed, timed out or exited are recorded with that runner status (merge
  * takes them as the failed rows they are; --resume runs them again).
  *
+ * A job of another kind (runner.h, run_tasks: a fit) has a record of the
+ * same layout with models 0, CACHE_F_TASK in flags and its result's bytes
+ * in task[] (at most CACHE_TASK_MAX; the rest zero); a job whose worker
+ * did not report has CACHE_F_RUNNER as well.  A task's key never equals a
+ * sim job's (its key names its kind), and each kind takes only its own
+ * records.
+ *
  * Used by the runner (the functions on run_ctx at the end: resume, seeding,
  * recording) and by the MPI farm (mpi/farm.c, which records its ranks'
  * answers here for the runner to verify and take). */
@@ -37,13 +44,22 @@ typedef struct cache_record {
     uint32_t size;   /* sizeof(cache_record): another layout is another format */
     char engine[24]; /* key_engine_id(): "0.1.0+1234abcd.5f3a9c01" at most */
     uint64_t key;    /* the job key (jobkey.h) */
-    uint32_t models; /* SIM_MASK bits */
-    uint32_t zero;
-    sim_result res[SIM_NMODELS];
+    uint32_t models; /* SIM_MASK bits; 0 for a task */
+    uint32_t flags;  /* CACHE_F_* */
+    union {
+        sim_result res[SIM_NMODELS];
+        unsigned char task[SIM_NMODELS * sizeof(sim_result)]; /* CACHE_F_TASK */
+    };
     uint64_t tsize[SIM_NMODELS]; /* the trajectory files written, bytes */
     uint64_t tsum[SIM_NMODELS];  /* and their key_hash() */
     uint64_t check;              /* key_hash() of every byte before it */
 } cache_record;
+
+#define CACHE_TASK_MAX (SIM_NMODELS * sizeof(sim_result))
+enum {
+    CACHE_F_TASK = 1,  /* a task's record: task[] holds its result */
+    CACHE_F_RUNNER = 2 /* a task whose worker did not report (crashed, timeout, exited) */
+};
 
 /* Fill rec for a job of key whose models (SIM_MASK bits) gave res[] and
  * trajectory files of tsize[]/tsum[] (NULL: none written): zeroed first, so
@@ -51,11 +67,16 @@ typedef struct cache_record {
 void cache_record_fill(cache_record *rec, uint64_t key, unsigned models, const sim_result *res,
                        const uint64_t *tsize, const uint64_t *tsum);
 
+/* Fill rec for a task of key whose result is the size bytes at res
+ * (size <= CACHE_TASK_MAX); runner_failed: its worker did not report. */
+void cache_record_fill_task(cache_record *rec, uint64_t key, const void *res, size_t size,
+                            int runner_failed);
+
 /* Is rec whole and this build's (magic, size, checksum, engine id)? */
 int cache_record_valid(const cache_record *rec);
 
-/* Does rec hold a runner status (crashed, timeout, exited) for a model:
- * a failed row for merge, no result for --resume? */
+/* Does rec hold a runner status (crashed, timeout, exited) for a model,
+ * or CACHE_F_RUNNER: a failed row for merge, no result for --resume? */
 int cache_record_runner_failed(const cache_record *rec);
 
 /* Read the next record of fd (a whole one, through short reads and EINTR).
@@ -95,9 +116,11 @@ int cache_prepare(run_ctx *c);
 
 /* Record a finished job (res[] of the study's models, trajectory files
  * tsize[]/tsum[], NULL for none) in .results.  A failed write is RUN_EIO and
- * closes the file. */
+ * closes the file.  With c->tasks: res, tsize and tsum are ignored and the
+ * job's task result (c->r->task_res) is recorded, when tasks->record;
+ * runner_failed marks a worker that did not report. */
 void cache_record_job(run_ctx *c, size_t job, const sim_result *res, const uint64_t *tsize,
-                      const uint64_t *tsum);
+                      const uint64_t *tsum, int runner_failed);
 
 /* Put the file from at to: a hard link (the cache keeps its copy for a
  * later resume), or a copy where links do not work (another file system).

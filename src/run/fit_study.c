@@ -4,6 +4,7 @@
 
 #include "fit/fit_pool.h"
 #include "job/jobkey.h"
+#include "run/outputs.h"
 #include "util/util.h"
 
 #include <errno.h>
@@ -44,6 +45,8 @@ static int set_free(const study *s, const study_fit_param *list, size_t n, const
         return key_error(s, &list[0], what, why, err, errlen);
     return 0;
 }
+
+static int make_jobs(fit_study_run *r);
 
 int fit_study_prepare(const study *s, FILE *report, fit_study_run **out, char *err,
                       size_t errlen)
@@ -143,6 +146,10 @@ int fit_study_prepare(const study *s, FILE *report, fit_study_run **out, char *e
         for (int m = 0; m < SIM_NMODELS; m++)
             if (r->models & SIM_MASK(m))
                 r->rows[r->nrows++] = (fit_row){q, m};
+    if (make_jobs(r) != 0) {
+        rc = fit_errorf(err, errlen, FIT_ENOMEM, "out of memory");
+        goto fail;
+    }
     *out = r;
     return 0;
 fail:
@@ -150,16 +157,24 @@ fail:
     return rc;
 }
 
-static void fit_task(size_t i, void *out, void *data)
+/* ---- the fits as jobs of the runner -------------------------------------------
+ * Job layout (fit_study.h): per-saccade, job i is rows[i] and its result one
+ * fit_result; a subject fit, job k is model job_model[k] and its result a
+ * fit_subject_result followed by ns fit_results (one per saccade). */
+
+static size_t job_size(const fit_study_run *r)
 {
-    const fit_study_run *r = data;
-    fit_result *res = out;
-    if (fit_one(&r->fo, r->rows[i].model, &r->data[r->rows[i].saccade], res) < 0)
-        res->status = FIT_S_SOLVER;
+    return r->nshared ? sizeof(fit_subject_result) + r->ns * sizeof(fit_result)
+                      : sizeof(fit_result);
 }
 
-/* A row whose worker died. */
-static void lost_row(fit_result *res, size_t nfree)
+static int row_ok(const fit_result *x)
+{
+    return x->status == FIT_S_OK || x->status == FIT_S_BOUND;
+}
+
+/* A row without a fit: status solver-failed, msg why. */
+static void lost_row(fit_result *res, size_t nfree, const char *msg)
 {
     memset(res, 0, sizeof *res);
     res->status = FIT_S_SOLVER;
@@ -167,49 +182,247 @@ static void lost_row(fit_result *res, size_t nfree)
     for (size_t k = 0; k < FIT_MAXFREE; k++)
         res->value[k] = res->se[k] = NAN;
     res->rms = res->max_error = res->peak_velocity = res->duration = NAN;
-    snprintf(res->message, sizeof res->message, "the worker process died");
+    snprintf(res->message, sizeof res->message, "%s", msg);
+}
+
+static void task_run(void *data, size_t i, int fault, void *out)
+{
+    const fit_study_run *r = data;
+    fit_opts o = r->fo;
+    o.base.fault = fault; /* the test switch's kind 1: a genuine solver failure */
+    if (!r->nshared) {
+        fit_result *res = out;
+        if (fit_one(&o, r->rows[i].model, &r->data[r->rows[i].saccade], res) < 0)
+            lost_row(res, r->fo.nfree, "out of memory");
+        return;
+    }
+    fit_subject_result *sub = out;
+    fit_result *per = (fit_result *)(sub + 1);
+    int rc = fit_subject(&o, r->shared, r->nshared, r->job_model[i], r->data, r->ns,
+                         (size_t)r->inner, per, sub);
+    if (rc == FIT_ENOMEM) {
+        for (size_t q = 0; q < r->ns; q++)
+            lost_row(&per[q], r->all.nfree, "out of memory");
+        sub->status = FIT_S_SOLVER;
+        snprintf(sub->message, sizeof sub->message, "out of memory");
+    }
+}
+
+static void task_lost(void *data, size_t i, int status, const char *msg, void *out)
+{
+    const fit_study_run *r = data;
+    char why[160];
+    snprintf(why, sizeof why, "%s: %s", run_status_name(status), msg);
+    if (!r->nshared) {
+        lost_row(out, r->fo.nfree, why);
+        return;
+    }
+    fit_subject_result *sub = out;
+    fit_result *per = (fit_result *)(sub + 1);
+    (void)i;
+    memset(sub, 0, sizeof *sub);
+    sub->status = FIT_S_SOLVER;
+    sub->nshared = r->nshared;
+    sub->rms = NAN;
+    for (size_t k = 0; k < FIT_MAXFREE; k++)
+        sub->value[k] = sub->se[k] = sub->lo[k] = sub->hi[k] = NAN;
+    snprintf(sub->message, sizeof sub->message, "%s", why);
+    for (size_t q = 0; q < r->ns; q++)
+        lost_row(&per[q], r->all.nfree, why);
+}
+
+static int task_ok(void *data, size_t i, const void *res)
+{
+    const fit_study_run *r = data;
+    (void)i;
+    if (!r->nshared)
+        return row_ok(res);
+    const fit_result *per = (const fit_result *)((const fit_subject_result *)res + 1);
+    for (size_t q = 0; q < r->ns; q++)
+        if (!row_ok(&per[q]))
+            return 0;
+    return 1;
+}
+
+/* Job j's result (size bytes at res) into r->res and r->sub. */
+static void install(fit_study_run *r, size_t j, const void *res)
+{
+    if (!r->nshared) {
+        memcpy(&r->res[j], res, sizeof r->res[j]);
+        return;
+    }
+    int m = r->job_model[j];
+    const fit_subject_result *sub = res;
+    const fit_result *per = (const fit_result *)(sub + 1);
+    r->sub[m] = *sub;
+    for (size_t i = 0; i < r->nrows; i++)
+        if (r->rows[i].model == m)
+            r->res[i] = per[r->rows[i].saccade];
+}
+
+/* Is row i's job one of the done ones (done NULL: all)? */
+static int row_done(const fit_study_run *r, const unsigned char *done, size_t i)
+{
+    if (!done)
+        return 1;
+    if (!r->nshared)
+        return done[i];
+    for (size_t j = 0; j < r->njobs; j++)
+        if (r->job_model[j] == r->rows[i].model)
+            return done[j];
+    return 0;
+}
+
+static int write_tables(const fit_study_run *r, const char *dir, int whole,
+                        const unsigned char *done, char *err, size_t errlen);
+
+static int task_write(void *data, const run_results *rr, const char *setdir, char *err,
+                      size_t errlen)
+{
+    fit_study_run *r = data;
+    unsigned char *done = malloc(r->njobs + 1);
+    if (!done) {
+        snprintf(err, errlen, "out of memory");
+        return -1;
+    }
+    size_t size = job_size(r);
+    for (size_t j = 0; j < r->njobs; j++) {
+        done[j] = (unsigned char)(rr->jobs[j].done != 0);
+        if (done[j])
+            install(r, j, rr->task_res + j * size);
+    }
+    r->workers = rr->workers;
+    r->wall_seconds = rr->wall_seconds;
+    r->nreused = rr->nreused;
+    snprintf(r->started, sizeof r->started, "%s", rr->started);
+    int whole = !rr->shard || rr->shard->count == 0;
+    int rc = write_tables(r, setdir, whole, done, err, errlen);
+    free(done);
+    return rc;
+}
+
+/* Continue key h over the fit options of model m: the base settings
+ * (key_job: engine id, parameters, input, time, solver), the free
+ * settings with their bounds, the iteration limit. */
+static uint64_t key_opts(uint64_t h, const fit_opts *o, int m)
+{
+    sim_config b = o->base;
+    b.models = SIM_MASK(m);
+    uint64_t k = key_job(&b);
+    h = key_hash(h, &k, sizeof k);
+    uint64_t n = o->nfree, it = (uint64_t)(int64_t)o->max_iter;
+    h = key_hash(h, &n, sizeof n);
+    for (size_t i = 0; i < o->nfree; i++) {
+        h = key_hash(h, o->free[i].key, strlen(o->free[i].key) + 1);
+        h = key_hash(h, &o->free[i].lo, sizeof(double));
+        h = key_hash(h, &o->free[i].hi, sizeof(double));
+    }
+    return key_hash(h, &it, sizeof it);
+}
+
+/* ... and over one window's data. */
+static uint64_t key_data(uint64_t h, const fit_data *d)
+{
+    uint64_t n = d->n;
+    double v[3] = {d->start, d->amplitude, d->onset};
+    h = key_hash(h, &n, sizeof n);
+    h = key_hash(h, d->t, d->n * sizeof *d->t);
+    h = key_hash(h, d->x, d->n * sizeof *d->x);
+    return key_hash(h, v, sizeof v);
+}
+
+/* The jobs: their models, keys and ids.  0 or FIT_ENOMEM. */
+static int make_jobs(fit_study_run *r)
+{
+    if (r->nshared)
+        for (int m = 0; m < SIM_NMODELS; m++)
+            if (r->models & SIM_MASK(m))
+                r->job_model[r->njobs++] = m;
+    if (!r->nshared)
+        r->njobs = r->nrows;
+    if (!(r->keys = calloc(r->njobs + 1, sizeof *r->keys)) ||
+        !(r->idbuf = calloc(r->njobs + 1, sizeof *r->idbuf)) ||
+        !(r->ids = calloc(r->njobs + 1, sizeof *r->ids)))
+        return FIT_ENOMEM;
+    for (size_t j = 0; j < r->njobs; j++) {
+        uint64_t h;
+        if (!r->nshared) {
+            static const char tag[] = "saccade-fit-key/1";
+            const fit_row *w = &r->rows[j];
+            h = key_opts(key_hash(KEY_SEED, tag, sizeof tag), &r->fo, w->model);
+            h = key_data(h, &r->data[w->saccade]);
+            snprintf(r->idbuf[j], sizeof r->idbuf[j], "%03zu-%s", w->saccade + 1,
+                     sim_model_names[w->model]);
+        } else {
+            static const char tag[] = "saccade-fit-subject-key/1";
+            int m = r->job_model[j];
+            fit_opts sh = r->fo;
+            sh.nfree = r->nshared;
+            memcpy(sh.free, r->shared, r->nshared * sizeof sh.free[0]);
+            h = key_opts(key_hash(KEY_SEED, tag, sizeof tag), &r->fo, m);
+            h = key_opts(h, &sh, m);
+            for (size_t q = 0; q < r->ns; q++)
+                h = key_data(h, &r->data[q]);
+            snprintf(r->idbuf[j], sizeof r->idbuf[j], "subject-%s", sim_model_names[m]);
+        }
+        r->keys[j] = h;
+        r->ids[j] = r->idbuf[j];
+    }
+    return 0;
+}
+
+const run_tasks *fit_study_tasks(fit_study_run *r, int jobs)
+{
+    /* Every subject job evaluates its saccades over all the workers: the
+     * models' fits take unequal times (one about three times the other on
+     * the shipped recording), and an even split would leave the longer one
+     * on half the workers once the shorter ends; the processes exceed the
+     * workers only while both run. */
+    r->inner = jobs < 1 ? 1 : jobs;
+    r->tasks = (run_tasks){.njobs = r->njobs,
+                           .size = job_size(r),
+                           .keys = r->keys,
+                           .ids = r->ids,
+                           .record = !r->nshared,
+                           .data = r,
+                           .run = task_run,
+                           .lost = task_lost,
+                           .ok = task_ok,
+                           .write = task_write};
+    return &r->tasks;
+}
+
+/* fit_pool's task: job i into out. */
+static void pool_task(size_t i, void *out, void *data)
+{
+    task_run(data, i, 0, out);
 }
 
 int fit_study_fit(fit_study_run *r, int nworkers)
 {
     double t0 = ut_now_mono();
+    fit_study_tasks(r, nworkers);
+    size_t size = job_size(r);
     r->workers = nworkers;
-    if (!r->nshared) {
-        unsigned char *done = malloc(r->nrows + 1);
-        if (!done)
-            return FIT_ENOMEM;
-        if (fit_pool_run(r->nrows, sizeof *r->res, fit_task, r, (size_t)nworkers, r->res,
-                         done) != 0) {
-            free(done);
-            return FIT_ENOMEM;
-        }
-        for (size_t i = 0; i < r->nrows; i++)
-            if (!done[i])
-                lost_row(&r->res[i], r->fo.nfree);
-        free(done);
-    } else {
-        fit_result *per = calloc(r->ns + 1, sizeof *per);
-        if (!per)
-            return FIT_ENOMEM;
-        for (int m = 0; m < SIM_NMODELS; m++) {
-            if (!(r->models & SIM_MASK(m)))
-                continue;
-            if (fit_subject(&r->fo, r->shared, r->nshared, m, r->data, r->ns, (size_t)nworkers,
-                            per, &r->sub[m]) == FIT_ENOMEM) {
-                free(per);
-                return FIT_ENOMEM;
-            }
-            for (size_t i = 0; i < r->nrows; i++)
-                if (r->rows[i].model == m)
-                    r->res[i] = per[r->rows[i].saccade];
-        }
-        free(per);
+    unsigned char *done = malloc(r->njobs + 1), *buf = calloc(r->njobs + 1, size);
+    int rc = FIT_ENOMEM;
+    /* a subject fit's parallelism is inside its job (one per model) */
+    if (!done || !buf || fit_pool_run(r->njobs, size, pool_task, r,
+                                      r->nshared ? 1 : (size_t)nworkers, buf, done) != 0)
+        goto out;
+    rc = 0;
+    for (size_t j = 0; j < r->njobs; j++) {
+        if (!done[j])
+            task_lost(r, j, RUN_STATUS_CRASHED, "the worker process died", buf + j * size);
+        install(r, j, buf + j * size);
+        if (!task_ok(r, j, buf + j * size))
+            rc = 1;
     }
     r->wall_seconds = ut_now_mono() - t0;
-    for (size_t i = 0; i < r->nrows; i++)
-        if (r->res[i].status != FIT_S_OK && r->res[i].status != FIT_S_BOUND)
-            return 1;
-    return 0;
+out:
+    free(done);
+    free(buf);
+    return rc;
 }
 
 /* ---- tables ------------------------------------------------------------------- */
@@ -300,16 +513,25 @@ void fit_study_compare(const fit_study_run *r, int m, size_t *nfit, size_t *nsam
     *aic = *nfit ? as + 2.0 * (double)r->nshared : (double)NAN;
 }
 
+/* What write_tables() writes from. */
+typedef struct tables {
+    const fit_study_run *r;
+    int whole;          /* the whole set, else a shard's slice */
+    const fit_row *rows; /* the rows with results, and those results */
+    const fit_result *res;
+    size_t n;
+} tables;
+
 static int fill_fits(FILE *f, void *ctx)
 {
-    const fit_study_run *r = ctx;
-    fit_csv_write(f, r->rec, r->sac, &r->all, r->rows, r->nrows, r->res);
+    const tables *t = ctx;
+    fit_csv_write(f, t->r->rec, t->r->sac, &t->r->all, t->rows, t->n, t->res);
     return ferror(f) ? -1 : 0;
 }
 
 static int fill_shared(FILE *f, void *ctx)
 {
-    const fit_study_run *r = ctx;
+    const fit_study_run *r = ((const tables *)ctx)->r;
     fputs("model,key,value,se,lo,hi,status,saccades,samples,unknowns,rms,iterations,"
           "simulations\n", f);
     for (int m = 0; m < SIM_NMODELS; m++) {
@@ -333,7 +555,7 @@ static int fill_shared(FILE *f, void *ctx)
 
 static int fill_models(FILE *f, void *ctx)
 {
-    const fit_study_run *r = ctx;
+    const fit_study_run *r = ((const tables *)ctx)->r;
     fputs("model,fits,samples,rms_mean,aic,better_rms,better_aic\n", f);
     for (int m = 0; m < SIM_NMODELS; m++) {
         if (!(r->models & SIM_MASK(m)))
@@ -369,11 +591,12 @@ static void json_str(FILE *f, const char *s)
 
 static int fill_json(FILE *f, void *ctx)
 {
-    const fit_study_run *r = ctx;
+    const tables *t = ctx;
+    const fit_study_run *r = t->r;
     const study *s = r->s;
     size_t ok = 0;
-    for (size_t i = 0; i < r->nrows; i++)
-        ok += r->res[i].status == FIT_S_OK || r->res[i].status == FIT_S_BOUND;
+    for (size_t i = 0; i < t->n; i++)
+        ok += row_ok(&t->res[i]);
     fputs("{\n  \"name\": ", f);
     json_str(f, s->name);
     fputs(",\n  \"title\": ", f);
@@ -388,39 +611,59 @@ static int fill_json(FILE *f, void *ctx)
     }
     fputs(",\n  \"kind\": \"fit\",\n  \"source\": ", f);
     json_str(f, s->path);
-    fputs(",\n  \"engine_version\": ", f);
-    json_str(f, key_engine_id());
+    run_json_provenance(f, key_engine_id(), r->started);
     fputs(",\n  \"recording\": ", f);
     json_str(f, s->fit->path);
+    /* njobs, ok, failed: fits.csv's rows (the report's counts); fit_jobs:
+     * the runner's jobs (a subject fit: one per model) */
     fprintf(f, ",\n  \"saccades\": %zu,\n  \"njobs\": %zu,\n  \"ok\": %zu,\n  \"failed\": %zu,\n"
-               "  \"shared\": %zu,\n  \"workers\": %d,\n  \"wall_seconds\": %.6f\n}\n",
-            r->ns, r->nrows, ok, r->nrows - ok, r->nshared, r->workers, r->wall_seconds);
+               "  \"shared\": %zu,\n  \"fit_jobs\": %zu,\n  \"reused\": %zu,\n"
+               "  \"workers\": %d,\n  \"wall_seconds\": %.6f\n}\n",
+            r->ns, t->n, ok, t->n - ok, r->nshared, r->njobs, r->nreused, r->workers,
+            r->wall_seconds);
     return ferror(f) ? -1 : 0;
 }
 
-int fit_study_write(const fit_study_run *r, const char *dir, char *err, size_t errlen)
+/* The tables of the rows whose job is done (done NULL: all) into dir;
+ * whole: the set (models.csv, shared.csv too), else a shard's slice. */
+static int write_tables(const fit_study_run *r, const char *dir, int whole,
+                        const unsigned char *done, char *err, size_t errlen)
 {
+    tables t = {r, whole, NULL, NULL, 0};
+    fit_row *rows = malloc((r->nrows + 1) * sizeof *rows);
+    fit_result *res = malloc((r->nrows + 1) * sizeof *res);
+    int rc = 0;
+    if (!rows || !res) {
+        rc = fit_errorf(err, errlen, FIT_ENOMEM, "out of memory");
+        goto out;
+    }
+    for (size_t i = 0; i < r->nrows; i++)
+        if (row_done(r, done, i)) {
+            rows[t.n] = r->rows[i];
+            res[t.n++] = r->res[i];
+        }
+    t.rows = rows;
+    t.res = res;
     struct {
         const char *name;
         int (*fill)(FILE *, void *);
         int want;
-    } files[] = {{"models.csv", fill_models, 1},
-                 {"shared.csv", fill_shared, r->nshared > 0},
+    } files[] = {{"models.csv", fill_models, whole},
+                 {"shared.csv", fill_shared, whole && r->nshared > 0},
                  {"study.json", fill_json, 1},
                  {"fits.csv", fill_fits, 1}}; /* fits.csv last: its presence says "done" */
     char path[4200];
-    for (size_t i = 0; i < sizeof files / sizeof files[0]; i++) {
-        snprintf(path, sizeof path, "%s/%s", dir, files[i].name);
-        if (!files[i].want) {
-            if (remove(path) != 0 && errno != ENOENT)
-                return fit_errorf(err, errlen, FIT_EIO, "%s: cannot remove: %s", path,
-                                  strerror(errno));
+    for (size_t i = 0; i < sizeof files / sizeof files[0] && !rc; i++) {
+        if (!files[i].want)
             continue;
-        }
-        if (ut_write_file(path, files[i].fill, (void *)r) != 0)
-            return fit_errorf(err, errlen, FIT_EIO, "%s: cannot write: %s", path, strerror(errno));
+        snprintf(path, sizeof path, "%s/%s", dir, files[i].name);
+        if (ut_write_file(path, files[i].fill, &t) != 0)
+            rc = fit_errorf(err, errlen, FIT_EIO, "%s: cannot write: %s", path, strerror(errno));
     }
-    return 0;
+out:
+    free(rows);
+    free(res);
+    return rc;
 }
 
 void fit_study_free(fit_study_run *r)
@@ -434,5 +677,8 @@ void fit_study_free(fit_study_run *r)
     free(r->tbuf);
     free(r->xbuf);
     free(r->data);
+    free(r->keys);
+    free(r->idbuf);
+    free(r->ids);
     free(r);
 }

@@ -5,8 +5,29 @@
  * Layer: above src/study (it reads the study) and src/run's public headers,
  * below src/out (whose fit figures read fit_study_run) and src/cli.
  *
- * Outputs in DIR (out/<name>/), each through ut_out (a temporary name, then
- * renamed: nothing half-written):
+ * The fits are jobs of the runner (runner.h, run_tasks; fit_study_tasks()):
+ *   per-saccade fits  one job per saccade x model (fits.csv's rows, in
+ *                     order), its result one fit_result, recorded in the
+ *                     results cache under a key of what it computes: the
+ *                     tag "saccade-fit-key/1", key_job() of the base
+ *                     settings for that model (engine id, parameters,
+ *                     input, time and solver settings), the free settings
+ *                     with their bounds, the iteration limit, and the
+ *                     window's samples themselves (times, positions, start,
+ *                     amplitude, onset: the recording's content as far as
+ *                     the fit reads it).  So they run in parallel, resume
+ *                     (--resume takes a finished fit's record) and shard
+ *                     (--shard I/N, then saccade merge) like sim jobs.
+ *   subject fits      one job per model: the whole joint problem (fit_subject.h),
+ *                     its saccades evaluated in parallel inside the job
+ *                     over the job's share of the workers.  Its result
+ *                     (every saccade's row) is larger than a cache record
+ *                     and is not recorded: --resume fits it again, and it
+ *                     cannot be sharded (the caller refuses --shard).
+ *
+ * Outputs in the run's new generation (gen.h: written whole, then one
+ * rename switches them in; a kill leaves the old set or the new), each
+ * through ut_out:
  *   fits.csv    one row per saccade x model, the columns of `saccade fit`
  *               (cli_fit.c's help): saccade,model,status,start_row,end_row,
  *               onset,direction,amplitude,rms,max_error,peak_velocity_data,
@@ -17,8 +38,11 @@
  *               saccades,samples,unknowns,rms,iterations,simulations
  *   models.csv  the model comparison: model,fits,samples,rms_mean,aic,
  *               better_rms,better_aic (below)
- *   study.json  name, title, description, notes, the recording, counts,
- *               workers and wall time (for the report)
+ *   study.json  name, title, description, notes, kind "fit", source, engine
+ *               version, git commit, started, host, the recording, counts,
+ *               runner jobs, reused, workers and wall time (for the report)
+ * A shard writes fits.csv with its slice's rows, study.json and the
+ * manifest; merge writes the whole set.
  *
  * The comparison.  Over the saccades fitted by every model (a finite rms
  * for each), per saccade and model AIC = n ln(SSR / n) + 2 k (n the
@@ -29,10 +53,10 @@
  * in both models k is equal, so per saccade AIC ranks as rms does; the sums
  * weigh the saccades differently (log of the residual).
  *
- * Determinism: the fits are tasks of fit_pool.h, so every table is
- * byte-identical at any number of workers (wall time only in study.json).
- * Not runner jobs: no --resume, no --shard (cli refuses them for a fit
- * study).
+ * Determinism: a fit depends only on its job (computed in a worker from
+ * the memory it inherited), so every table is byte-identical at any number
+ * of workers, after --resume and from merged shards (wall time, host and
+ * start only in study.json).
  *
  * Return codes: 0, FIT_EDATA/FIT_EARG/FIT_EIO (bad input: err names the
  * file and row or the study key), FIT_ENOMEM. */
@@ -45,6 +69,7 @@
 #include "fit/fit.h"
 #include "fit/fit_subject.h"
 #include "fit/recording.h"
+#include "run/runner.h"
 #include "study/study.h"
 
 typedef struct fit_row {
@@ -70,6 +95,16 @@ typedef struct fit_study_run {
     fit_data *data;           /* ns windows (into tbuf, xbuf) */
     int workers;
     double wall_seconds;
+    /* the runner's jobs (fit_study_tasks) */
+    size_t njobs;             /* nrows, or a subject fit's models */
+    int job_model[SIM_NMODELS]; /* a subject fit: job k's model */
+    uint64_t *keys;           /* njobs */
+    char (*idbuf)[32];
+    const char **ids;         /* njobs, into idbuf */
+    run_tasks tasks;
+    int inner;                /* a subject fit's workers inside its job */
+    size_t nreused;           /* of the run that wrote the tables */
+    char started[32];
 } fit_study_run;
 
 /* Read s->fit's recording, find its saccades, check the fitted settings.
@@ -78,12 +113,17 @@ typedef struct fit_study_run {
 int fit_study_prepare(const study *s, FILE *report, fit_study_run **out, char *err,
                       size_t errlen);
 
-/* Fit everything over nworkers processes.  Returns 0 (every fit ok or at a
- * bound), 1 (some fit failed: its row says how), FIT_ENOMEM. */
-int fit_study_fit(fit_study_run *r, int nworkers);
+/* The runner's jobs for r (above), run with `jobs` workers (a subject
+ * fit's job evaluates its saccades over `jobs` processes of its own).  The tasks' write()
+ * puts the results into r->res and r->sub and writes the tables; r owns
+ * them, valid while r lives. */
+const run_tasks *fit_study_tasks(fit_study_run *r, int jobs);
 
-/* The tables above into dir (which exists). */
-int fit_study_write(const fit_study_run *r, const char *dir, char *err, size_t errlen);
+/* Fit everything in this process and nworkers forked ones (fit_pool.h),
+ * without the runner and its files: the same jobs, the same results.
+ * Returns 0 (every fit ok or at a bound), 1 (some fit failed: its row says
+ * how), FIT_ENOMEM. */
+int fit_study_fit(fit_study_run *r, int nworkers);
 
 void fit_study_free(fit_study_run *r);
 

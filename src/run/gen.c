@@ -16,7 +16,8 @@
 
 const gen_name gen_names[GEN_NNAMES] = {
     {"trajectories", 1}, {"figures", 1},    {"manifest.txt", 0},
-    {"sensitivity.csv", 0}, {"study.json", 0}, {"summary.csv", 0},
+    {"sensitivity.csv", 0}, {"models.csv", 0}, {"shared.csv", 0},
+    {"study.json", 0},   {"fits.csv", 0},   {"summary.csv", 0},
 };
 
 /* ---- names ------------------------------------------------------------------ */
@@ -125,9 +126,9 @@ static int frames_dir(const char *name)
 
 static int top_file(const char *name, size_t n)
 {
-    static const char *const f[] = {"summary.csv", "study.json", "manifest.txt", "sensitivity.csv"};
-    for (int i = 0; i < 4; i++)
-        if (strlen(f[i]) == n && !strncmp(name, f[i], n))
+    for (int k = 0; k < GEN_NNAMES; k++)
+        if (!gen_names[k].dir && strlen(gen_names[k].name) == n &&
+            !strncmp(name, gen_names[k].name, n))
             return 1;
     return 0;
 }

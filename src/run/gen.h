@@ -5,7 +5,10 @@
  * directory that holds the state of the runs (.lock, .results, .cache/,
  * shards/) and the output set's names, each a symlink the engine made:
  *
- *     summary.csv  -> .current/summary.csv
+ *     summary.csv  -> .current/summary.csv     (sim studies)
+ *     fits.csv     -> .current/fits.csv        (fit studies, with models.csv
+ *                                               and a subject fit's shared.csv)
+ *     sensitivity.csv -> .current/sensitivity.csv (sensitivity studies)
  *     study.json   -> .current/study.json
  *     trajectories -> .current/trajectories   (studies with trajectories)
  *     figures      -> .current/figures
@@ -19,7 +22,7 @@
  * first run, nothing).  The names above never change once made.
  *
  * What the engine owns, and so may delete: the names above; in a .gen-ID/
- * summary.csv, study.json, manifest.txt, trajectories/<digits>-<model>.csv,
+ * the files among them (gen_names), trajectories/<digits>-<model>.csv,
  * figures/<[A-Za-z0-9_.-]+>.png|.csv; in .cache/ <16 hex>-<model>.csv; and
  * the temporary names of each (gen_tmp_base()).  It deletes only those, by
  * name, with unlinkat() relative to a directory opened O_NOFOLLOW, so never
@@ -44,13 +47,13 @@
 #define GEN_NAMELEN 64
 
 /* The output names of OUT, in the order a migration handles them
- * (summary.csv last); GEN_NNAMES of them, gen_names[i].dir says which are
+ * (fits.csv and summary.csv last); GEN_NNAMES of them, gen_names[i].dir says which are
  * directories. */
 typedef struct gen_name {
     const char *name;
     int dir;
 } gen_name;
-#define GEN_NNAMES 6
+#define GEN_NNAMES 9
 extern const gen_name gen_names[GEN_NNAMES];
 
 /* Does name end in a temporary suffix the engine makes (".tmp.PID.N" of

@@ -219,9 +219,11 @@ fail:
     return rc;
 }
 
-int mrg_check_study(const mrg_set *set, const study *s, const char *study_path,
-                    uint64_t study_hash, char *err, size_t errlen)
+int mrg_check_study(const mrg_set *set, const study *s, size_t njobs, const uint64_t *keys,
+                    const char *study_path, uint64_t study_hash, char *err, size_t errlen)
 {
+    if (!keys)
+        njobs = s->njobs;
     const shard_manifest *a = set->m[0];
     uint64_t h = study_hash;
     if (strcmp(s->name, a->study) != 0) {
@@ -239,12 +241,12 @@ int mrg_check_study(const mrg_set *set, const study *s, const char *study_path,
     for (size_t k = 0; k < set->n; k++) {
         const shard_manifest *m = set->m[k];
         size_t want = 0;
-        for (size_t i = 0; i < s->njobs; i++)
+        for (size_t i = 0; i < njobs; i++)
             want += shard_owns(&m->spec, i);
-        int bad = m->njobs_total != s->njobs || m->n != want;
+        int bad = m->njobs_total != njobs || m->n != want;
         for (size_t i = 0; !bad && i < m->n; i++)
-            bad = m->job[i] >= s->njobs || !shard_owns(&m->spec, m->job[i]) ||
-                  m->key[i] != key_job(&s->jobs[m->job[i]].cfg);
+            bad = m->job[i] >= njobs || !shard_owns(&m->spec, m->job[i]) ||
+                  m->key[i] != (keys ? keys[m->job[i]] : key_job(&s->jobs[m->job[i]].cfg));
         if (bad) {
             snprintf(err, errlen, "%s: its job list does not match study %s (%s)", m->dir, s->name,
                      study_path);

@@ -49,9 +49,11 @@ int mrg_collect(const char *const *args, int nargs, mrg_set **out, char *err, si
 /* Check the study s against the set: s was parsed from the bytes whose
  * key_hash() is study_hash (shard_read_study()), read from study_path (the
  * manifests' study_file, or another path given by the user), which names
- * the file in the messages.  The file is not read again, so a FIFO works. */
-int mrg_check_study(const mrg_set *set, const study *s, const char *study_path,
-                    uint64_t study_hash, char *err, size_t errlen);
+ * the file in the messages.  The file is not read again, so a FIFO works.
+ * keys: NULL for the study's own sim jobs, else the njobs keys of the jobs
+ * the runner runs instead (runner.h, run_tasks: a fit study's fits). */
+int mrg_check_study(const mrg_set *set, const study *s, size_t njobs, const uint64_t *keys,
+                    const char *study_path, uint64_t study_hash, char *err, size_t errlen);
 
 /* Accepts NULL. */
 void mrg_set_free(mrg_set *set);

@@ -206,12 +206,22 @@ static void json_job(FILE *f, const study *s, const run_results *r, size_t i)
     fputs("}}", f);
 }
 
+void run_json_provenance(FILE *f, const char *engine, const char *started)
+{
+    char host[256];
+    run_host_name(host, sizeof host);
+    fputs(",\n  \"engine_version\": ", f);
+    json_str(f, engine);
+    fputs(",\n  \"git_commit\": ", f);
+    json_str(f, run_git_commit());
+    fputs(",\n  \"started\": ", f);
+    json_str(f, started);
+    fputs(",\n  \"host\": ", f);
+    json_str(f, host);
+}
+
 static int write_json(FILE *f, const study *s, const run_results *r, const run_options *o)
 {
-    char host[256] = "unknown";
-    if (gethostname(host, sizeof host) != 0)
-        snprintf(host, sizeof host, "unknown");
-    host[sizeof host - 1] = '\0';
     fputs("{\n  \"name\": ", f);
     json_str(f, s->name);
     fputs(",\n  \"title\": ", f);
@@ -224,14 +234,7 @@ static int write_json(FILE *f, const study *s, const run_results *r, const run_o
     }
     fputs(",\n  \"source\": ", f);
     json_str(f, s->path);
-    fputs(",\n  \"engine_version\": ", f);
-    json_str(f, SAC_VERSION);
-    fputs(",\n  \"git_commit\": ", f);
-    json_str(f, run_git_commit());
-    fputs(",\n  \"started\": ", f);
-    json_str(f, r->started);
-    fputs(",\n  \"host\": ", f);
-    json_str(f, host);
+    run_json_provenance(f, SAC_VERSION, r->started);
     if (o->gl_backend) {
         fputs(",\n  \"gl_backend\": ", f);
         json_str(f, o->gl_backend);
@@ -417,7 +420,7 @@ static int write_manifest(run_ctx *c, const char *g)
     free(abs);
     snprintf(m->engine, sizeof m->engine, "%s", key_engine_id());
     m->spec = c->o->shard;
-    m->njobs_total = c->s->njobs;
+    m->njobs_total = c->r->njobs;
     if (c->o->study_hash_set) {
         m->study_hash = c->o->study_hash;
     } else if (shard_file_hash(c->s->path, &m->study_hash) != 0) {
@@ -433,11 +436,11 @@ static int write_manifest(run_ctx *c, const char *g)
         run_set_err(c, RUN_ENOMEM, "out of memory");
         goto out;
     }
-    for (size_t i = 0; i < c->s->njobs; i++)
+    for (size_t i = 0; i < c->r->njobs; i++)
         if (shard_owns(&m->spec, i)) {
             m->job[m->n] = i;
             m->key[m->n] = c->keys[i];
-            mf.ids[m->n++] = c->s->jobs[i].id;
+            mf.ids[m->n++] = run_job_id(c, i);
         }
     rc = write_one(c, g, "manifest.txt", fill_manifest, &mf);
 out:
@@ -450,24 +453,37 @@ out:
 /* Does this run put job i's trajectory of model m in place? */
 static int traj_wanted(const run_ctx *c, size_t i, int m)
 {
-    return c->s->trajectories && (c->s->models & SIM_MASK(m)) && shard_owns(&c->o->shard, i) &&
+    return c->traj && (c->s->models & SIM_MASK(m)) && shard_owns(&c->o->shard, i) &&
            c->r->jobs[i].res[m].status == SIM_OK;
 }
 
-/* Does this run's set (generation g) have output name k (gen_names[k])? */
+/* Does this run's set (generation g) have output name k (gen_names[k])?
+ * The directories: figures always, trajectories with the study's; a file
+ * when phase 1 wrote it (the manifest of a shard, sensitivity.csv unless
+ * the analysis refused, a task kind's tables). */
 static int name_wanted(const run_ctx *c, const char *g, int k)
 {
     const char *n = gen_names[k].name;
     if (!strcmp(n, "trajectories"))
-        return c->s->trajectories;
-    if (!strcmp(n, "manifest.txt"))
-        return c->o->shard.count != 0;
-    if (!strcmp(n, "sensitivity.csv")) { /* written by the analysis, unless it refused */
-        char p[GEN_NAMELEN + 32];
-        snprintf(p, sizeof p, "%s/%s", g, n);
-        return faccessat(c->out_fd, p, F_OK, AT_SYMLINK_NOFOLLOW) == 0;
+        return c->traj;
+    if (gen_names[k].dir)
+        return 1;
+    char p[GEN_NAMELEN + 32];
+    snprintf(p, sizeof p, "%s/%s", g, n);
+    return faccessat(c->out_fd, p, F_OK, AT_SYMLINK_NOFOLLOW) == 0;
+}
+
+/* A task kind's tables (runner.h, run_tasks.write) into generation g. */
+static int write_tasks(run_ctx *c, const char *g)
+{
+    char path[4300], terr[1024] = "";
+    snprintf(path, sizeof path, "%s/%s", c->r->outdir, g);
+    if (c->tasks->write(c->tasks->data, c->r, path, terr, sizeof terr) != 0) {
+        run_set_err(c, RUN_EIO, "%s", terr[0] ? terr : "cannot write the tables");
+        return -1;
     }
-    return 1;
+    commit_step(c);
+    return 0;
 }
 
 /* Phase 1: the whole new set in generation g, synced; the figures drawn
@@ -476,11 +492,13 @@ static int write_set(run_ctx *c, const char *g)
 {
     char path[4300];
     const char *dir = c->r->outdir;
-    if (write_one(c, g, "summary.csv", fill_summary, c) != 0 ||
-        write_one(c, g, "study.json", fill_json, c) != 0 ||
-        (c->o->shard.count && write_manifest(c, g) != 0))
+    if (c->tasks ? write_tasks(c, g) != 0
+                 : write_one(c, g, "summary.csv", fill_summary, c) != 0 ||
+                       write_one(c, g, "study.json", fill_json, c) != 0)
         return -1;
-    for (size_t i = 0; i < c->s->njobs; i++)
+    if (c->o->shard.count && write_manifest(c, g) != 0)
+        return -1;
+    for (size_t i = 0; !c->tasks && i < c->s->njobs; i++)
         for (int m = 0; m < SIM_NMODELS; m++) {
             if (!traj_wanted(c, i, m))
                 continue;
@@ -494,7 +512,7 @@ static int write_set(run_ctx *c, const char *g)
             }
         }
     snprintf(path, sizeof path, "%s/%s/trajectories", dir, g);
-    if (c->s->trajectories && ut_fsync_path(path) != 0) {
+    if (c->traj && ut_fsync_path(path) != 0) {
         run_set_err(c, RUN_EIO, "cannot sync '%s': %s", path, strerror(errno));
         return -1;
     }
@@ -574,7 +592,7 @@ fail:
 int outputs_commit(run_ctx *c)
 {
     char g[GEN_NAMELEN] = "", gerr[4600];
-    int sub = GEN_FIGURES | (c->s->trajectories ? GEN_TRAJECTORIES : 0);
+    int sub = GEN_FIGURES | (c->traj ? GEN_TRAJECTORIES : 0);
     if (gen_create(c->out_fd, c->r->outdir, sub, g, gerr, sizeof gerr) != 0) {
         run_set_err(c, RUN_EIO, "%s", gerr);
         return -1;

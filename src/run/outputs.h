@@ -39,6 +39,10 @@ typedef struct run_ctx run_ctx;
  * tools too).  Returns 0, or -1 on a write error (errno set). */
 int run_write_summary(FILE *f, const study *s, const struct run_results *r);
 
+/* study.json's provenance members, each after ",\n  ": "engine_version"
+ * (engine), "git_commit", "started" and "host" (this machine's). */
+void run_json_provenance(FILE *f, const char *engine, const char *started);
+
 /* Create OUTDIR and its .cache/, open OUTDIR (c->out_fd) and check its
  * entries (gen_check(): a symlinked .cache or a foreign link at an output
  * name is refused).  0, or -1 (RUN_EIO naming the path). */

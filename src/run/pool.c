@@ -157,7 +157,7 @@ typedef struct pool_wire_head {
     uint32_t magic;
     uint32_t job;
     int32_t io_errno; /* the worker could not write a trajectory file */
-    uint32_t nmodels;
+    uint32_t nmodels; /* 0 for a task (its result follows the head) */
     uint64_t payload; /* bytes after the head */
     uint64_t tsize[SIM_NMODELS]; /* the trajectory files written, bytes */
     uint64_t tsum[SIM_NMODELS];  /* and their key_hash() */
@@ -222,7 +222,7 @@ static int worker_job(const run_ctx *c, size_t job, sim_result *res, trj_traj **
         if (!(s->models & SIM_MASK(m)))
             continue;
         sim_run(&cfg, m, &res[m], c->want_traj ? traj[m] : NULL);
-        if (s->trajectories && res[m].status == SIM_OK && !io)
+        if (c->traj && res[m].status == SIM_OK && !io)
             io = cache_write_trajectory(c->r->outdir, c->keys[job], m, traj[m], &h->tsize[m],
                                         &h->tsum[m]);
     }
@@ -242,6 +242,7 @@ static void worker_main(const run_ctx *c, int job_fd, int res_fd)
     if (getppid() != (pid_t)c->self)
         _exit(0); /* the parent died before prctl() */
     trj_traj *traj[SIM_NMODELS] = {NULL, NULL};
+    unsigned char *tres = NULL; /* a task's result */
     if (c->want_traj)
         for (int m = 0; m < SIM_NMODELS; m++)
             if (!(traj[m] = trj_new(4096)))
@@ -261,16 +262,28 @@ static void worker_main(const run_ctx *c, int job_fd, int res_fd)
         }
         size_t job = idx;
         run_test_fault_enact(fault_of(c, job)); /* test-only, see runner.h */
-        sim_result res[SIM_NMODELS];
-        memset(res, 0, sizeof res);
         pool_wire_head h;
         memset(&h, 0, sizeof h);
-        int io = worker_job(c, job, res, traj, &h);
         h.magic = WIRE_MAGIC;
         h.job = idx;
+        wlen = 0;
+        if (c->tasks) { /* the head, then the task's result */
+            wput(&h, sizeof h);
+            if (!tres && !(tres = malloc(c->tasks->size + 1)))
+                abort(); /* the allocation policy for workers */
+            memset(tres, 0, c->tasks->size);
+            c->tasks->run(c->tasks->data, job, fault_of(c, job) == 1, tres);
+            wput(tres, c->tasks->size);
+            ((pool_wire_head *)wbuf)->payload = wlen - sizeof h;
+            if (run_write_all(res_fd, wbuf, wlen) != 0)
+                _exit(72);
+            continue;
+        }
+        sim_result res[SIM_NMODELS];
+        memset(res, 0, sizeof res);
+        int io = worker_job(c, job, res, traj, &h);
         h.io_errno = io;
         h.nmodels = (uint32_t)run_nmodels(c->s);
-        wlen = 0;
         wput(&h, sizeof h);
         for (int m = 0; m < SIM_NMODELS; m++)
             if (c->s->models & SIM_MASK(m))
@@ -360,10 +373,15 @@ int pool_fill(run_ctx *c)
 static void record_failure(run_ctx *c, long job, int status, const char *msg)
 {
     run_job *j = &c->r->jobs[job];
-    const sim_config *cfg = &c->s->jobs[job].cfg;
-    for (int m = 0; m < SIM_NMODELS; m++) {
+    if (c->tasks) {
+        unsigned char *out = c->r->task_res + (size_t)job * c->tasks->size;
+        memset(out, 0, c->tasks->size);
+        c->tasks->lost(c->tasks->data, (size_t)job, status, msg, out);
+    }
+    for (int m = 0; !c->tasks && m < SIM_NMODELS; m++) {
         if (!(c->s->models & SIM_MASK(m)))
             continue;
+        const sim_config *cfg = &c->s->jobs[job].cfg;
         sim_result *res = &j->res[m];
         memset(res, 0, sizeof *res);
         res->model = m;
@@ -380,7 +398,7 @@ static void record_failure(run_ctx *c, long job, int status, const char *msg)
      * job again (a hang or a crash may have been the machine's).  A worker
      * killed mid-write leaves a partial ".tmp." file in the cache: the run's
      * end sweeps it. */
-    cache_record_job(c, (size_t)job, j->res, NULL, NULL);
+    cache_record_job(c, (size_t)job, j->res, NULL, NULL, 1);
     j->done = 1;
     c->r->ndone++;
     c->r->nfailed++;
@@ -440,16 +458,21 @@ static long take_reply(run_ctx *c, pool_worker *w)
     if (w->len < sizeof h)
         return 0;
     memcpy(&h, w->buf, sizeof h);
-    int nm = run_nmodels(c->s);
+    int nm = c->tasks ? 0 : run_nmodels(c->s);
     if (h.magic != WIRE_MAGIC || (long)h.job != w->q[0] || h.nmodels != (uint32_t)nm ||
-        h.payload < (uint64_t)nm * sizeof(sim_result))
+        (c->tasks ? h.payload != c->tasks->size : h.payload < (uint64_t)nm * sizeof(sim_result)))
         return -1;
     if (w->len - sizeof h < h.payload)
         return 0;
     run_job *j = &c->r->jobs[h.job];
     const unsigned char *p = w->buf + sizeof h;
     int ok = 1;
-    for (int m = 0; m < SIM_NMODELS; m++) {
+    if (c->tasks) {
+        unsigned char *dst = c->r->task_res + (size_t)h.job * c->tasks->size;
+        memcpy(dst, p, c->tasks->size);
+        ok = c->tasks->ok(c->tasks->data, h.job, dst);
+    }
+    for (int m = 0; !c->tasks && m < SIM_NMODELS; m++) {
         if (!(c->s->models & SIM_MASK(m)))
             continue;
         memcpy(&j->res[m], p, sizeof j->res[m]);
@@ -472,9 +495,9 @@ static long take_reply(run_ctx *c, pool_worker *w)
     }
     if (h.io_errno)
         run_set_err(c, RUN_EIO, "cannot write the trajectories of job %s under %s/.cache: %s",
-                    c->s->jobs[h.job].id, c->r->outdir, strerror(h.io_errno));
+                    run_job_id(c, h.job), c->r->outdir, strerror(h.io_errno));
     else if (!fault_of(c, h.job))
-        cache_record_job(c, h.job, j->res, h.tsize, h.tsum);
+        cache_record_job(c, h.job, j->res, h.tsize, h.tsum, 0);
     j->done = 1;
     j->wall_seconds = ut_now_mono() - w->started;
     c->r->ndone++;

@@ -28,6 +28,8 @@ struct run_ctx {
     run_pool *pool;        /* pool.c's */
     int keep;              /* workers send trajectories back (o->keep_trajectories) */
     int want_traj;         /* workers compute full trajectories */
+    const run_tasks *tasks; /* o->tasks: jobs of the caller's kind, else NULL */
+    int traj;              /* sim jobs writing trajectories (s->trajectories) */
     long self;             /* the parent's pid */
     ut_fault *faults;      /* SACCADE_TEST_FAULT (test-only) */
     size_t nfaults;
@@ -59,9 +61,8 @@ void run_set_err(run_ctx *c, int code, const char *fmt, ...) __attribute__((form
 /* The number of models the study runs. */
 int run_nmodels(const study *s);
 
-/* The git commit of this build, for study.json: the Makefile bakes it into
- * runner.o alone (SAC_GIT_COMMIT), so that a new commit recompiles one file. */
-const char *run_git_commit(void);
+/* Job i's id: the study job's, or the task's (o->tasks). */
+const char *run_job_id(const run_ctx *c, size_t i);
 
 /* write() all n bytes, retrying after EINTR and short writes; 0, or -1 with
  * errno set. */

@@ -27,6 +27,18 @@ const char *run_git_commit(void)
     return SAC_GIT_COMMIT;
 }
 
+void run_host_name(char *buf, size_t len)
+{
+    if (gethostname(buf, len) != 0)
+        snprintf(buf, len, "unknown");
+    buf[len - 1] = '\0';
+}
+
+const char *run_job_id(const run_ctx *c, size_t i)
+{
+    return c->tasks ? c->tasks->ids[i] : c->s->jobs[i].id;
+}
+
 const char *run_status_name(int status)
 {
     switch (status) {
@@ -59,6 +71,7 @@ void run_results_free(run_results *r)
         for (int m = 0; m < SIM_NMODELS; m++)
             trj_free(r->jobs[i].traj[m]);
     free(r->jobs);
+    free(r->task_res);
     free(r);
 }
 
@@ -222,11 +235,18 @@ static int setup(run_ctx *c, pool_sigsave *sig)
     const run_options *o = c->o;
     run_results *r = c->r;
     r->study = s;
-    r->njobs = s->njobs;
+    r->shard = &o->shard;
     if (check_options(c) != 0)
         return -1;
-    c->keep = o->keep_trajectories;
-    c->want_traj = s->trajectories || c->keep;
+    if (c->tasks && (c->tasks->record && c->tasks->size > CACHE_TASK_MAX)) {
+        run_set_err(c, RUN_EARG, "a recorded job result of %zu bytes does not fit a record (%zu)",
+                    c->tasks->size, (size_t)CACHE_TASK_MAX);
+        return -1;
+    }
+    /* tasks have no trajectories: they are not sim runs */
+    c->traj = !c->tasks && s->trajectories;
+    c->keep = !c->tasks && o->keep_trajectories;
+    c->want_traj = c->traj || c->keep;
     c->bar = o->progress == RUN_PROGRESS_BAR ||
              (o->progress == RUN_PROGRESS_AUTO && isatty(STDERR_FILENO));
     /* handlers before any fork or file: a signal could come at any time */
@@ -334,9 +354,14 @@ int run_study(const study *s, const run_options *o, run_results **out, char *err
     c->rec_fd = -1;
     c->lock_fd = -1;
     c->out_fd = -1;
+    c->tasks = o->tasks;
+    size_t njobs = c->tasks ? c->tasks->njobs : s->njobs;
     run_results *r = calloc(1, sizeof *r);
-    if (!r || !(r->jobs = calloc(s->njobs, sizeof *r->jobs))) {
-        free(r);
+    if (r)
+        r->njobs = njobs;
+    if (!r || !(r->jobs = calloc(njobs + 1, sizeof *r->jobs)) ||
+        (c->tasks && !(r->task_res = calloc(njobs * c->tasks->size + 1, 1)))) {
+        run_results_free(r);
         *out = NULL;
         run_set_err(c, RUN_ENOMEM, "out of memory");
         return c->fatal;

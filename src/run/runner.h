@@ -141,6 +141,47 @@ struct run_results;
 typedef int (*run_figure_fn)(const study *s, const struct run_results *r, const char *setdir,
                              void *data, char *err, size_t errlen);
 
+/* Jobs of another kind than the study's sim runs (a fit study's fits,
+ * run/fit_study.h): with run_options.tasks the runner runs tasks->njobs
+ * jobs of the caller's through the same pool, results cache, shards, merge
+ * and generation switch.  A job's result is tasks->size bytes of the
+ * caller's layout, computed in a worker from the memory it inherited at
+ * the fork (nothing is sent but the index), so that it depends only on the
+ * job; the parent keeps it in run_results.task_res.
+ *
+ * Recorded (tasks->record, size at most CACHE_TASK_MAX of cache.h) results
+ * go into .results under tasks->keys[i], so that --resume takes a finished
+ * job's result instead of computing it again and merge takes a shard's.  A
+ * kind with record 0 is never recorded: --resume computes it again, and a
+ * shard of it cannot be merged (the caller refuses --shard).
+ *
+ * Faults (SACCADE_TEST_FAULT) apply by job number as for sim jobs; kind 1
+ * is passed to run() as fault = 1.  A job whose worker died gets lost()'s
+ * row.  Trajectories are never written for tasks. */
+struct run_results;
+typedef struct run_tasks {
+    size_t njobs;
+    size_t size;             /* bytes of one job's result */
+    const uint64_t *keys;    /* njobs job keys: what each job computes */
+    const char *const *ids;  /* njobs ids for messages and manifests ("007") */
+    int record;              /* record the results in the cache (see above) */
+    void *data;              /* the callbacks' */
+    /* In a worker: compute job i into out (size bytes, zeroed); fault 1:
+     * fail genuinely (the test switch's kind 1). */
+    void (*run)(void *data, size_t i, int fault, void *out);
+    /* In the parent: the result of job i whose worker did not report
+     * (status RUN_STATUS_*, msg why) into out (size bytes, zeroed). */
+    void (*lost)(void *data, size_t i, int status, const char *msg, void *out);
+    /* Is res a success (counted in nok, else nfailed)? */
+    int (*ok)(void *data, size_t i, const void *res);
+    /* The commit's phase 1: write the tables of r (the jobs with done set,
+     * results in r->task_res) into setdir, the new generation, each through
+     * ut_out; a shard (r's shard count > 0) writes its slice's.  0, or < 0
+     * with a one-line message in err. */
+    int (*write)(void *data, const struct run_results *r, const char *setdir, char *err,
+                 size_t errlen);
+} run_tasks;
+
 typedef struct run_options {
     int jobs;             /* workers, >= 1 (capped at the job count) */
     const char *out_dir;  /* the study goes to out_dir/<name>/ */
@@ -167,6 +208,7 @@ typedef struct run_options {
     size_t mpi_prior;     /* jobs done before the farm (--resume): only these
                              count as "reused" (->nfarmed counts the others) */
     double mpi_t0;        /* ut_now_mono() when the farm began: the wall time's start */
+    const run_tasks *tasks; /* NULL: the study's sim jobs; else these (above) */
 } run_options;
 
 /* Take the lock of a run directory: flock(LOCK_EX | LOCK_NB) on dir/.lock
@@ -218,6 +260,9 @@ typedef struct run_results {
     size_t nrejected;   /* records (or their trajectory files) found damaged */
     size_t nstale;      /* valid records of a job this study does not have */
     size_t nfarmed;     /* with o->mpi_ranks: jobs taken from the ranks' records */
+    const shard_spec *shard; /* the run's slice (o->shard) */
+    unsigned char *task_res; /* with o->tasks: njobs x tasks->size bytes, job i's
+                                result at i x size (valid where done) */
 } run_results;
 
 /* Run the study.  *out (never NULL on return unless out of memory before
@@ -230,5 +275,13 @@ int run_study(const study *s, const run_options *o, run_results **out, char *err
 
 /* Accepts NULL. */
 void run_results_free(run_results *r);
+
+/* The git commit of this build, for study.json: the Makefile bakes it into
+ * runner.o alone (SAC_GIT_COMMIT), so that a new commit recompiles one file. */
+const char *run_git_commit(void);
+
+/* This machine's host name into buf ("unknown" when it has none), for
+ * study.json. */
+void run_host_name(char *buf, size_t len);
 
 #endif
