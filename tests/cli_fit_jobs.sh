@@ -133,23 +133,15 @@ check "flat layout adopted: exit 0, links, identical tables" sh -c "[ '$rc' = 0 
 check "flat layout: a per-saccade set has no shared.csv" [ ! -e "$F/shared.csv" ]
 
 # ---- a subject fit: --resume fits it again, identically ---------------------------------
-cat >"$tmp/sub.yaml" <<EOT
-name: sub
-title: shared Fmax
-models: [complete]
-fit:
-  recording: {file: $here/tests/data/gazebase/hss-excerpt.csv, time: n, time_unit: ms, x: x}
-  labels: {column: lab, saccade: 2}
-  shared: [params.Fmax]
-EOT
-$SACCADE run "$tmp/sub.yaml" -j 2 --out "$tmp/s" --quiet; rc=$?
+SUB=tests/studies/fit-subject-fmax.yaml
+$SACCADE run $SUB -j 2 --out "$tmp/s" --quiet; rc=$?
 check "subject fit: exit 0 (got $rc)" [ "$rc" = 0 ]
 cp "$tmp/s/sub/fits.csv" "$tmp/s/sub/shared.csv" "$tmp/keep/" 2>/dev/null
-$SACCADE run "$tmp/sub.yaml" -j 1 --out "$tmp/s" --resume 2>"$tmp/s.err"; rc=$?
+$SACCADE run $SUB -j 1 --out "$tmp/s" --resume 2>"$tmp/s.err"; rc=$?
 set -- $(reused "$tmp/s.err")
 check "subject fit --resume: fitted again (0 reused, 1 recomputed: $*)" [ "$rc" = 0 ] && [ "${1:-x}" = 0 ] && [ "${2:-x}" = 1 ]
 check "subject fit --resume -j 1: fits.csv and shared.csv byte-identical" sh -c "cmp -s '$tmp/keep/fits.csv' '$tmp/s/sub/fits.csv' && cmp -s '$tmp/keep/shared.csv' '$tmp/s/sub/shared.csv'"
-$SACCADE run "$tmp/sub.yaml" --shard 1/2 --out "$tmp/s" 2>"$tmp/s2.err"; rc=$?
+$SACCADE run $SUB --shard 1/2 --out "$tmp/s" 2>"$tmp/s2.err"; rc=$?
 check "subject fit --shard: exit 2 with the reason" [ "$rc" = 2 ] && grep -q "subject fit is one joint problem per model" "$tmp/s2.err"
 
 echo "cli_fit_jobs: $pass passed, $fail failed"

@@ -35,18 +35,9 @@ check "models.csv columns" '[ "$(head -1 "$d/models.csv")" = "model,fits,samples
 
 # ---- a subject fit (complete model, shared Fmax), -j 1 and -j 2 ---------------
 mkdir -p "$tmp/st"
-cat >"$tmp/st/sub.yaml" <<EOT
-name: sub
-title: shared Fmax
-models: [complete]
-fit:
-  recording: {file: $here/tests/data/gazebase/hss-excerpt.csv, time: n, time_unit: ms, x: x}
-  labels: {column: lab, saccade: 2}
-  shared: [params.Fmax]
-EOT
-"$S" run "$tmp/st/sub.yaml" -q -j 2 --out "$tmp/s2" 2>"$tmp/err"; rc=$?
+"$S" run tests/studies/fit-subject-fmax.yaml -q -j 2 --out "$tmp/s2" 2>"$tmp/err"; rc=$?
 check "subject fit exits 0 (got $rc: $(head -2 "$tmp/err"))" '[ $rc = 0 ]'
-"$S" run "$tmp/st/sub.yaml" -q -j 1 --out "$tmp/s1" 2>/dev/null
+"$S" run tests/studies/fit-subject-fmax.yaml -q -j 1 --out "$tmp/s1" 2>/dev/null
 check "subject fits.csv byte-identical at -j 1 and -j 2" 'cmp -s "$tmp/s1/sub/fits.csv" "$tmp/s2/sub/fits.csv"'
 check "shared.csv byte-identical at -j 1 and -j 2" 'cmp -s "$tmp/s1/sub/shared.csv" "$tmp/s2/sub/shared.csv"'
 check "shared.csv: one row, Fmax with a standard error" 'awk -F, "NR == 2 && \$1 == \"complete\" && \$2 == \"params.Fmax\" && \$3 > 25 && \$3 < 400 && \$4 > 0 { found = 1 } END { exit !(found && NR == 2) }" "$tmp/s2/sub/shared.csv"'

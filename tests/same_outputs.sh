@@ -5,7 +5,8 @@
 #
 # Builds REV (a commit, default the one before the restructure) in a scratch
 # worktree, runs every shipped study and the report with that build and with
-# SACCADE (default build/saccade), and compares summary.csv, trajectories/,
+# SACCADE (default build/saccade), and compares summary.csv, a fit study's
+# fits.csv, models.csv and shared.csv, trajectories/,
 # figures/ and report.html byte for byte.  The report's provenance cells
 # (started, host, commit, wall and CPU time) are the only parts masked: they
 # change from run to run by design.  PNGs are compared byte for byte after
@@ -47,6 +48,10 @@ for s in $(git ls-tree --name-only "$REV" studies/ | grep '\.yaml$'); do
     git show "$REV:$s" > "$work/rev/$s" || exit 2
     names="$names $s"
 done
+# REV's data beside its studies: a fit study reads ../tests/data/... from there
+if git ls-tree -d --name-only "$REV" tests/data | grep -q .; then
+    git archive "$REV" tests/data | tar -x -C "$work/rev" || exit 2
+fi
 run_all() { # BIN OUT DIR
     for s in $names; do
         [ -e "$3/$s" ] || { echo "same_outputs: $s is gone from $3"; continue; }
@@ -80,19 +85,21 @@ same_file() { # A B
 run_all "$refbin" "$work/a" "$work/rev"
 run_all "$SACCADE" "$work/b" "$top"
 
-# provenance that differs by design: times, host, commit
+# provenance that differs by design: times, host, commit, and the build's
+# engine id (version+commit.sourcehash) that a fit study's page shows
 mask() { sed -E '/>(git commit|started|host|wall time|CPU time of the runs)<\/th>/d;
                   s/[0-9]{4}-[0-9]{2}-[0-9]{2}[T ][0-9:]+Z?/TIME/g;
+                  s/\+[0-9a-f]{8}\.[0-9a-f]{8}/+ENGINE/g;
                   s/[0-9a-f]{12}(-dirty)?/COMMIT/g' "$1"; }
 
 for d in "$work"/a/*/; do
     name=$(basename "$d")
-    for f in $(cd "$d" && find -H summary.csv trajectories figures -type f 2>/dev/null | LC_ALL=C sort); do
+    for f in $(cd "$d" && find -H summary.csv fits.csv models.csv shared.csv trajectories figures -type f 2>/dev/null | LC_ALL=C sort); do
         if [ -e "$work/b/$name/$f" ] && same_file "$d/$f" "$work/b/$name/$f"; then pass=$((pass + 1))
         else fail=$((fail + 1)); echo "differs: $name/$f"; fi
     done
     # a file only the new build wrote is a change too
-    for f in $(cd "$work/b/$name" && find -H summary.csv trajectories figures -type f 2>/dev/null); do
+    for f in $(cd "$work/b/$name" && find -H summary.csv fits.csv models.csv shared.csv trajectories figures -type f 2>/dev/null); do
         [ -e "$d/$f" ] || { fail=$((fail + 1)); echo "new: $name/$f"; }
     done
 done

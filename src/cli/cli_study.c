@@ -145,6 +145,11 @@ static const char run_help[] =
     "                    worker count and wall time\n"
     "  figures/          the study's figures (outputs.figures), <name>.png,\n"
     "                    drawn after the jobs\n"
+    "A study with a fit: section writes fits.csv, models.csv (a subject fit:\n"
+    "shared.csv), study.json and figures/ instead; its jobs are the fits of\n"
+    "each saccade x model (a subject fit: one per model), run, resumed and\n"
+    "sharded as below (a subject fit is fitted again on --resume and refuses\n"
+    "--shard).\n"
     "When every job is done the new outputs are written, figures included,\n"
     "into a fresh directory DIR/<name>/.gen-ID/, and one rename of the link\n"
     "DIR/<name>/.current switches every name above to them at once (each name\n"
@@ -289,13 +294,10 @@ int cli_run(int argc, char **argv)
     }
     /* a Slurm array task runs its shard without being told (not under
      * --mpi: the ranks of one mpirun are one run) */
-    int env_shard = 0;
-    if (!no_shard && !use_mpi && !o.shard.count) {
-        if (shard_from_env(&o.shard, err, sizeof err) < 0) {
-            cli_error("run: %s", err);
-            return 2;
-        }
-        env_shard = o.shard.count != 0;
+    if (!no_shard && !use_mpi && !o.shard.count &&
+        shard_from_env(&o.shard, err, sizeof err) < 0) {
+        cli_error("run: %s", err);
+        return 2;
     }
     /* Load and check everything before anything is created under --out.
      * The file is read once and those bytes are both hashed and parsed: the
@@ -326,7 +328,6 @@ int cli_run(int argc, char **argv)
                       s->name);
             goto out;
         }
-        (void)env_shard;
         if ((status = cli_fit_prepare(s, &o, timeout_given, &fr)) != 0)
             goto out;
         int frc = run_study(s, &o, &res, err, sizeof err);

@@ -10,7 +10,9 @@
  *              two-phase commit, the sweeps of leftovers
  *   gen.h      the generations of the output set, the one switch, and the
  *              only ways the run layer deletes a file
- * No threads, no shell.
+ * No threads, no shell.  The jobs are the study's sim runs, or jobs of
+ * another kind given by the caller (run_tasks below: a fit study's fits),
+ * which go through the same pool, cache, shards, merge and commit.
  *
  * Fault isolation.  A job whose worker dies (a signal, an early exit) or
  * stays past the job timeout (the parent SIGKILLs it) is recorded with a
