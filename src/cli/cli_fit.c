@@ -456,11 +456,14 @@ int cli_fit_account(const study *s, const run_options *o, const fit_study_run *r
             snprintf(part, sizeof part, " shard %d of %d: %zu of %zu fits,", o->shard.index,
                      o->shard.count, rows, r->nrows);
         size_t nm = r->ns ? r->nrows / r->ns : 0;
+        char pool[32] = ""; /* merge computes nothing: no pool to name */
+        if (!o->nseed)
+            snprintf(pool, sizeof pool, " (-j %d)", res->workers);
         fprintf(stderr, "saccade: %s:%s %zu saccade%s x %zu model%s%s, %zu job%s, %zu fitted, "
-                        "%zu failed, %ld simulations, %.2f s wall (-j %d); %s/\n",
+                        "%zu failed, %ld simulations, %.2f s wall%s; %s/\n",
                 s->name, part, r->ns, r->ns == 1 ? "" : "s", nm, nm == 1 ? "" : "s",
                 r->nshared ? " (subject fit)" : "", res->nwant, res->nwant == 1 ? "" : "s",
-                rows - bad, bad, sims, res->wall_seconds, res->workers, res->outdir);
+                rows - bad, bad, sims, res->wall_seconds, pool, res->outdir);
     }
     return rc == RUN_OK ? 0 : 1;
 }
