@@ -258,6 +258,71 @@ static void e3_muscle_label(rnd_eye3d *e, const char *text, v3 anchor, double fs
     rnd_schem_pen_disc(e->pen, ax, ay, fmax(1.5, fs / 8.0), 0, E3_INK);
 }
 
+/* The pixels a frame can draw, {x0, y0, x1, y1} (x1, y1 past the end),
+ * from e->vp, the arrays and the pen's queue: the globe inside the
+ * projection of its bounding cube (perspective keeps the hull of the
+ * corners convex, all in front of the camera), every vertex of the
+ * muscles, axes and annulus, the labels' quads; two pixels more for the
+ * samples of edge pixels.  Outside it the target keeps the clear colour,
+ * so only this area is resolved and read back: with 4x multisampling the
+ * resolve costs as much as the clear (bench_eye3d), and the scene leaves
+ * a third of the canvas white.  The whole canvas when a point is behind
+ * the camera (not with the fitted camera, but the bound must hold). */
+static void e3_area(const rnd_eye3d *e, int area[4])
+{
+    double x0 = 1e30, y0 = 1e30, x1 = -1e30, y1 = -1e30, c[4];
+    const double r = e->radius;
+    int whole = 0;
+    for (size_t i = 0; i < 8 + e->nv && !whole; i++) {
+        v3 p = i < 8 ? V(i & 1 ? r : -r, i & 2 ? r : -r, i & 4 ? r : -r)
+                     : V(e->v[i - 8].p[0], e->v[i - 8].p[1], e->v[i - 8].p[2]);
+        if (!e3_clip(&e->vp, p, c)) {
+            whole = 1;
+            break;
+        }
+        double px = (c[0] / c[3] + 1.0) * 0.5 * e->w, py = (c[1] / c[3] + 1.0) * 0.5 * e->h;
+        x0 = fmin(x0, px);
+        x1 = fmax(x1, px);
+        y0 = fmin(y0, py);
+        y1 = fmax(y1, py);
+    }
+    double pb[4];
+    if (rnd_schem_pen_bounds(e->pen, pb) == 0) {
+        x0 = fmin(x0, pb[0]);
+        y0 = fmin(y0, pb[1]);
+        x1 = fmax(x1, pb[2]);
+        y1 = fmax(y1, pb[3]);
+    }
+    if (whole || !(x1 >= x0) || !(y1 >= y0)) {
+        x0 = y0 = 0;
+        x1 = e->w;
+        y1 = e->h;
+    }
+    area[0] = (int)fmax(0.0, floor(x0) - 2);
+    area[1] = (int)fmax(0.0, floor(y0) - 2);
+    area[2] = (int)fmin((double)e->w, ceil(x1) + 2);
+    area[3] = (int)fmin((double)e->h, ceil(y1) + 2);
+    if (area[2] < area[0])
+        area[2] = area[0];
+    if (area[3] < area[1])
+        area[3] = area[1];
+}
+
+/* The clear colour (white) around area, on the CPU: what the resolve would
+ * have given there, byte for byte. */
+static void e3_fill_outside(rnd_canvas *c, const int area[4])
+{
+    for (int y = 0; y < c->h; y++) {
+        unsigned char *row = rnd_canvas_at(c, 0, y);
+        if (y < area[1] || y >= area[3] || area[2] <= area[0]) {
+            memset(row, 255, (size_t)c->w * 3);
+            continue;
+        }
+        memset(row, 255, (size_t)area[0] * 3);
+        memset(row + (size_t)area[2] * 3, 255, (size_t)(c->w - area[2]) * 3);
+    }
+}
+
 int rnd_eye3d_render(rnd_eye3d *e, const rnd_eye3d_in *in, rnd_canvas *out)
 {
     if (!e)
@@ -312,6 +377,7 @@ int rnd_eye3d_render(rnd_eye3d *e, const rnd_eye3d_in *in, rnd_canvas *out)
         return rc;
     }
     e->w = in->w;
+    e->radius = r;
     e->h = in->h;
     const double fs = fmax(11.0, 26.0 * sqrt((double)in->w * in->h / (1280.0 * 960.0)));
 
@@ -397,10 +463,9 @@ int rnd_eye3d_render(rnd_eye3d *e, const rnd_eye3d_in *in, rnd_canvas *out)
      * globe's silhouette is measured along sx */
     v3 f = vnorm(vsub(target, campos)), up = fabs(f.z) > 0.999 ? V(1, 0, 0) : V(0, 0, 1);
     v3 sx = vnorm(vcross(f, up)), uy = vcross(sx, f);
-    if ((rc = e3_gl_draw(e, in, campos, f, sx, uy, psi)) != RND_OK)
-        return rc;
-
-    /* what the labels and tests need */
+    /* what the labels and tests need (from the projection alone: the
+     * labels are queued before anything is drawn, so that the area to read
+     * back is known first) */
     rnd_eye3d_info *inf = &e->info;
     memset(inf, 0, sizeof *inf);
     e3_px(e, V(0, 0, 0), &inf->globe_px[0], &inf->globe_px[1]);
@@ -454,15 +519,20 @@ int rnd_eye3d_render(rnd_eye3d *e, const rnd_eye3d_in *in, rnd_canvas *out)
     if (in->note && in->note[0])
         rnd_schem_pen_text(e->pen, in->note, 0.8 * fs, in->h - 0.8 * fs, 0.9 * fs, RND_SCHEM_LEFT | RND_SCHEM_BOTTOM,
                            E3_INK, NULL);
+    int area[4];
+    e3_area(e, area);
+    if ((rc = e3_gl_draw(e, in, campos, f, sx, uy, psi)) != RND_OK)
+        return rc;
     if ((rc = rnd_schem_pen_flush(e->pen, in->w, in->h)) != RND_OK) {
         e3_fail(e, "labels: %s", rnd_schem_pen_errmsg(e->pen));
         e->valid = 0;
         return rc;
     }
-    if ((rc = rnd_gl_read(e->gl, out)) != RND_OK) {
-        e3_fail(e, "rnd_gl_read: %s", rnd_gl_errmsg(e->gl));
+    if ((rc = rnd_gl_read_area(e->gl, out, area[0], area[1], area[2] - area[0], area[3] - area[1])) != RND_OK) {
+        e3_fail(e, "rnd_gl_read_area: %s", rnd_gl_errmsg(e->gl));
         e->valid = 0;
         return rc;
     }
+    e3_fill_outside(out, area);
     return RND_OK;
 }

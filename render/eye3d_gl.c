@@ -198,6 +198,7 @@ int e3_gl_draw(rnd_eye3d *e, const rnd_eye3d_in *in, v3 campos, v3 f, v3 sx, v3 
     const double r = in->r;
     int rc;
     const rnd_glapi *a = e->api;
+    /* white: eye3d.c fills what it does not read back with 255 */
     a->ClearColor(1.0f, 1.0f, 1.0f, 1.0f);
     a->ClearDepth(1.0);
     a->DepthMask(GL_TRUE);

@@ -96,6 +96,7 @@ struct rnd_eye3d {
     int oom;
     m4 vp;        /* head frame to clip (with the pixel fit) */
     int w, h, valid;
+    double radius; /* the globe's, cm, of the frame being drawn */
     rnd_eye3d_info info;
     char errmsg[320];
 };

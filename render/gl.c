@@ -339,23 +339,28 @@ int rnd_gl_begin_target(rnd_gl *g, int w, int h, const rnd_gl_target *t)
 
 int rnd_gl_begin(rnd_gl *g, int w, int h) { return rnd_gl_begin_target(g, w, h, NULL); }
 
-int rnd_gl_read(rnd_gl *g, rnd_canvas *c)
+int rnd_gl_read_area(rnd_gl *g, rnd_canvas *c, int x, int y, int w, int h)
 {
-    if (!g || !c || !c->pixels || c->w != g->cur_w || c->h != g->cur_h || c->stride < 3 * c->w)
+    if (!g || !c || !c->pixels || c->w != g->cur_w || c->h != g->cur_h || c->stride < 3 * c->w || x < 0 || y < 0 ||
+        w < 0 || h < 0 || x + w > c->w || y + h > c->h)
         return RND_EINVAL;
     const rnd_glapi *gl = &g->api;
     int rc = gl_make_current(g);
     if (rc)
         return rc;
+    if (w == 0 || h == 0)
+        return RND_OK;
     gl_target *src = &g->tg[g->cur];
     if (src->samples) {
         /* resolve: each pixel of the plain target the mean of the samples
-         * (a blit from a multisampled buffer must keep the rectangle) */
+         * (a blit from a multisampled buffer must keep the rectangle); only
+         * the area: llvmpipe's resolve is a draw, its time goes with the
+         * pixels it covers */
         if ((rc = gl_cover(g, &g->tg[0], c->w, c->h)) != RND_OK)
             return rc;
         gl->BindFramebuffer(GL_READ_FRAMEBUFFER, src->fbo);
         gl->BindFramebuffer(GL_DRAW_FRAMEBUFFER, g->tg[0].fbo);
-        gl->BlitFramebuffer(0, 0, c->w, c->h, 0, 0, c->w, c->h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+        gl->BlitFramebuffer(x, y, x + w, y + h, x, y, x + w, y + h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
         if ((rc = gl_check(g, "glBlitFramebuffer (multisample resolve)")) != RND_OK)
             return rc;
         src = &g->tg[0];
@@ -363,18 +368,26 @@ int rnd_gl_read(rnd_gl *g, rnd_canvas *c)
     gl->BindFramebuffer(GL_READ_FRAMEBUFFER, src->fbo);
     /* tightly packed RGB rows straight into the caller's buffer: no
      * intermediate copy, no alpha to strip afterwards */
+    unsigned char *dst = c->pixels + (size_t)y * (size_t)c->stride + (size_t)x * 3;
     gl->PixelStorei(GL_PACK_ALIGNMENT, 1);
     if (c->stride % 3 == 0) {
         gl->PixelStorei(GL_PACK_ROW_LENGTH, c->stride / 3);
-        gl->ReadPixels(0, 0, c->w, c->h, GL_RGB, GL_UNSIGNED_BYTE, c->pixels);
+        gl->ReadPixels(x, y, w, h, GL_RGB, GL_UNSIGNED_BYTE, dst);
         gl->PixelStorei(GL_PACK_ROW_LENGTH, 0);
     } else {
-        for (int y = 0; y < c->h; y++)
-            gl->ReadPixels(0, y, c->w, 1, GL_RGB, GL_UNSIGNED_BYTE, c->pixels + (size_t)y * (size_t)c->stride);
+        for (int r = 0; r < h; r++)
+            gl->ReadPixels(x, y + r, w, 1, GL_RGB, GL_UNSIGNED_BYTE, dst + (size_t)r * (size_t)c->stride);
     }
     if (src != &g->tg[g->cur])
         gl->BindFramebuffer(GL_FRAMEBUFFER, g->tg[g->cur].fbo);
     return gl_check(g, "glReadPixels");
+}
+
+int rnd_gl_read(rnd_gl *g, rnd_canvas *c)
+{
+    if (!c)
+        return RND_EINVAL;
+    return rnd_gl_read_area(g, c, 0, 0, c->w, c->h);
 }
 
 const rnd_glapi *rnd_gl_api(const rnd_gl *g) { return &g->api; }

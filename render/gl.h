@@ -200,6 +200,14 @@ int rnd_gl_begin_target(rnd_gl *g, int w, int h, const rnd_gl_target *t);
  * RND_ESIZE. */
 int rnd_gl_read(rnd_gl *g, rnd_canvas *c);
 
+/* rnd_gl_read of the area x..x+w-1, rows y..y+h-1 only (canvas = GL
+ * rows, as above) into the same place of c; the rest of c is not touched.
+ * Resolving and reading cost in proportion to the area (llvmpipe's resolve
+ * is a draw over it), so a figure that knows where it drew reads only
+ * that.  w or h 0 reads nothing.  Errors: RND_EINVAL (c not the size of
+ * the last begin, the area not inside it), RND_EGL, RND_ESIZE. */
+int rnd_gl_read_area(rnd_gl *g, rnd_canvas *c, int x, int y, int w, int h);
+
 /* The function table of g's context; valid while g lives. */
 const rnd_glapi *rnd_gl_api(const rnd_gl *g);
 

@@ -115,6 +115,12 @@ int rnd_schem_pen_text(rnd_schem_pen *p, const char *markup, double x, double y,
  * without drawing.  Errors: RND_EINVAL, RND_ENOMEM, RND_EFONT. */
 int rnd_schem_pen_measure(rnd_schem_pen *p, const char *markup, double size, int flags, double box[4]);
 
+/* The extent of what is queued, {x0, y0, x1, y1} in canvas pixels: every
+ * pixel the next flush can touch lies inside (the strokes' quads include
+ * their anti-aliasing fringe).  Returns 0 with the box when something is
+ * queued, 1 (box untouched) when the batch is empty, RND_EINVAL (NULL). */
+int rnd_schem_pen_bounds(const rnd_schem_pen *p, double box[4]);
+
 /* Draw the batch into the target bound now (rnd_gl_begin[_target] of the
  * pen's gl, w x h: canvas pixels map 1:1 to its rows, gl.h), over what is
  * there (source-over blending, no depth test), then empty it.  Returns the

@@ -380,6 +380,39 @@ static void check_msaa(const char *name, scene *s)
               "%s: 8 samples above GL_MAX_SAMPLES %d: rc %d, \"%s\"", name, rnd_gl_max_samples(s->g), rc,
               rnd_gl_errmsg(s->g));
     }
+    /* rnd_gl_read_area: the area equals the full read's pixels there, the
+     * rest of the canvas keeps what it had (grey 77 here), both with the
+     * multisampled target (the resolve of the area) and the plain one */
+    for (int k = 0; k < 2; k++) {
+        const rnd_gl_target *t = k ? &ms4 : &ss;
+        rnd_canvas full = {0}, part = {0};
+        rnd_canvas_alloc(&full, w, h);
+        rnd_canvas_alloc(&part, w, h);
+        int ax = 37, ay = 21, aw = 101, ah = 64;
+        rc = edge_scene(s, t, w, h, &full);
+        memset(part.pixels, 77, (size_t)part.stride * (size_t)h);
+        int rc2 = rnd_gl_read_area(s->g, &part, ax, ay, aw, ah);
+        long in_diff = 0, out_kept = 0, out_n = 0;
+        for (int y = 0; y < h; y++)
+            for (int x = 0; x < w; x++) {
+                const unsigned char *a = rnd_canvas_at(&full, x, y), *b = rnd_canvas_at(&part, x, y);
+                if (x >= ax && x < ax + aw && y >= ay && y < ay + ah)
+                    in_diff += memcmp(a, b, 3) != 0;
+                else {
+                    out_n++;
+                    out_kept += b[0] == 77 && b[1] == 77 && b[2] == 77;
+                }
+            }
+        CHECK(rc == RND_OK && rc2 == RND_OK && in_diff == 0 && out_kept == out_n,
+              "%s: rnd_gl_read_area %d samples: rc %d %d, %ld pixels differ inside, %ld of %ld kept outside", name,
+              t->samples, rc, rc2, in_diff, out_kept, out_n);
+        CHECK(rnd_gl_read_area(s->g, &part, w - 10, 0, 11, 5) == RND_EINVAL &&
+                  rnd_gl_read_area(s->g, &part, -1, 0, 5, 5) == RND_EINVAL &&
+                  rnd_gl_read_area(s->g, &part, 0, 0, 0, 0) == RND_OK,
+              "%s: rnd_gl_read_area: an area outside the target refused, an empty one read", name);
+        rnd_canvas_release(&full);
+        rnd_canvas_release(&part);
+    }
     /* the plain target again, smaller, after the resolve wrote into it */
     rnd_canvas small = {0};
     rnd_canvas_alloc(&small, 32, 32);
