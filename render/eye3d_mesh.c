@@ -284,25 +284,59 @@ void e3_annulus(rnd_eye3d *e, double d)
 
 /* ---- the globe ----------------------------------------------------------------------------- */
 
-#define E3_STACKS 48
-#define E3_SLICES 96
+/* An icosahedron's faces, each cut into E3_ICO_N^2 triangles and pushed
+ * out onto the sphere: triangles of one size everywhere (5120, edges of
+ * 4 deg, as fine at the silhouette as the 48 x 96 latitude grid it
+ * replaces, whose 9216 triangles crowded into slivers at the poles: one of
+ * them at the front pole, in the iris, where the shader is dearest; llvmpipe
+ * shades 4 x 4 blocks, and a sliver pays for every block it touches).  A
+ * point on an edge two faces share is computed bit for bit alike in both
+ * (the same products, one of them exactly zero, summed in either order), so
+ * the mesh has no cracks.  Shading and colours come from the interpolated
+ * position (eye3d_gl.c), not from the mesh. */
+#define E3_ICO_N 16
 
 int e3_sphere_mesh(rnd_eye3d *e)
 {
-    size_t nv = (size_t)(E3_STACKS + 1) * (E3_SLICES + 1), ni = (size_t)E3_STACKS * E3_SLICES * 6;
+    const int n = E3_ICO_N;
+    const double ph = 0.5 * (1.0 + sqrt(5.0));
+    const v3 ico[12] = {V(-1, ph, 0), V(1, ph, 0),  V(-1, -ph, 0), V(1, -ph, 0), V(0, -1, ph), V(0, 1, ph),
+                        V(0, -1, -ph), V(0, 1, -ph), V(ph, 0, -1),  V(ph, 0, 1),  V(-ph, 0, -1), V(-ph, 0, 1)};
+    static const unsigned char face[20][3] = {{0, 11, 5}, {0, 5, 1},  {0, 1, 7},   {0, 7, 10}, {0, 10, 11},
+                                              {1, 5, 9},  {5, 11, 4}, {11, 10, 2}, {10, 7, 6}, {7, 1, 8},
+                                              {3, 9, 4},  {3, 4, 2},  {3, 2, 6},   {3, 6, 8},  {3, 8, 9},
+                                              {4, 9, 5},  {2, 4, 11}, {6, 2, 10},  {8, 6, 7},  {9, 8, 1}};
+    const size_t per = (size_t)(n + 1) * (size_t)(n + 2) / 2;
     e->nv = e->ni = 0;
-    if (e3_reserve(e, nv, ni))
+    if (e3_reserve(e, 20 * per, 20 * 3 * (size_t)n * (size_t)n))
         return RND_ENOMEM;
-    for (int i = 0; i <= E3_STACKS; i++) {
-        double th = M_PI * i / E3_STACKS;
-        for (int j = 0; j <= E3_SLICES; j++) {
-            double ph = 2 * M_PI * j / E3_SLICES;
-            /* poles on the x axis: the front pole, where the iris is, gets
-             * the rings of the mesh */
-            v3 n = V(cos(th), sin(th) * cos(ph), sin(th) * sin(ph));
-            e3_vert(e, n, n, E3_SCLERA, 1, 0.16);
-        }
+    for (int f = 0; f < 20; f++) {
+        const v3 A = ico[face[f][0]], B = ico[face[f][1]], C = ico[face[f][2]];
+        /* the sphere's triangles wind clockwise seen from outside
+         * (eye3d_gl.c culls with that): swap the face's B and C roles when
+         * its listed order is the other way */
+        const int flip = vdot(vcross(vsub(B, A), vsub(C, A)), A) > 0;
+        const size_t base = e->nv;
+        for (int i = 0; i <= n; i++)
+            for (int j = 0; j <= n - i; j++) {
+                v3 q = vnorm(vadd(vadd(vmul(A, n - i - j), vmul(B, i)), vmul(C, j)));
+                e3_vert(e, q, q, E3_SCLERA, 1, 0.16);
+            }
+/* index of grid point (i, j) of this face: rows of n + 1 - i points */
+#define E3_IX(i, j) ((unsigned)(base + (size_t)(i) * (size_t)(2 * n + 3 - (i)) / 2 + (size_t)(j)))
+        for (int i = 0; i < n; i++)
+            for (int j = 0; j < n - i; j++) {
+                unsigned t[2][3] = {{E3_IX(i, j), E3_IX(i + 1, j), E3_IX(i, j + 1)},
+                                    {E3_IX(i + 1, j), E3_IX(i + 1, j + 1), E3_IX(i, j + 1)}};
+                for (int k = 0; k < (j < n - i - 1 ? 2 : 1); k++) {
+                    unsigned *q = &e->idx[e->ni];
+                    q[0] = t[k][0];
+                    q[1] = flip ? t[k][2] : t[k][1];
+                    q[2] = flip ? t[k][1] : t[k][2];
+                    e->ni += 3;
+                }
+            }
+#undef E3_IX
     }
-    e3_grid(e, 0, E3_STACKS + 1, E3_SLICES + 1);
     return RND_OK;
 }
