@@ -6,7 +6,10 @@
  *   of figure 2.1 (llvmpipe compiles its shader variants there);
  *   warm, in this process: one 1280 x 960 frame of figure 2.1 with 4x
  *   multisampling, PNG encoding (to memory) included, median of FRAMES,
- *   against the budget of 25 ms; figure 2.2 likewise;
+ *   against the budget of 25 ms; beside it the floor of such a frame on
+ *   this GL: a clear, one full-screen quad of a one-line shader, the
+ *   resolve and read back of the whole target, with 4 and with 1 sample a
+ *   pixel, and the PNG of figure 2.1 alone; figure 2.2 likewise;
  *   25 frames of a saccade's figure 2.1 plus the animated WebP encoding,
  *   against 1.5 s, at 800 x 600 (an animation's size) and at 1280 x 960,
  *   lossless (the default) and lossy q90, with the file sizes.
@@ -108,6 +111,60 @@ static void cold(const char *backend)
     int st;
     if (pid > 0)
         waitpid(pid, &st, 0);
+}
+
+/* The floor of a w x h frame with samples on this GL: clear colour and
+ * depth, one full-screen quad (a constant colour), resolve and read back
+ * the whole target; median ms of FRAMES.  No figure can be faster. */
+static double floor_frame(rnd_gl *gl, int w, int h, int samples)
+{
+    static const char vs[] = "#version 330 core\nlayout(location = 0) in vec2 p;\n"
+                             "void main() { gl_Position = vec4(p, 0.5, 1.0); }\n";
+    static const char fs[] = "#version 330 core\nout vec4 o;\nvoid main() { o = vec4(0.5, 0.6, 0.7, 1.0); }\n";
+    static const float quad[] = {-1, -1, 1, -1, 1, 1, -1, -1, 1, 1, -1, 1};
+    const rnd_gl_target t = {24, samples};
+    const rnd_glapi *a = rnd_gl_api(gl);
+    char why[256];
+    unsigned prog = 0;
+    GLuint vao = 0, vbo = 0;
+    rnd_canvas c = {0};
+    double tt[FRAMES], ms = NAN;
+    if (rnd_gl_begin_target(gl, w, h, &t) || rnd_schem_gl_program(a, vs, fs, &prog, why, sizeof why) ||
+        rnd_canvas_alloc(&c, w, h))
+        return NAN;
+    a->GenVertexArrays(1, &vao);
+    a->BindVertexArray(vao);
+    a->GenBuffers(1, &vbo);
+    a->BindBuffer(GL_ARRAY_BUFFER, vbo);
+    a->BufferData(GL_ARRAY_BUFFER, sizeof quad, quad, GL_STATIC_DRAW);
+    a->VertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 2 * sizeof(float), NULL);
+    a->EnableVertexAttribArray(0);
+    for (int i = -2; i < FRAMES; i++) {
+        double t0 = now_ms();
+        if (rnd_gl_begin_target(gl, w, h, &t))
+            goto done;
+        a->ClearColor(1, 1, 1, 1);
+        a->ClearDepth(1);
+        a->Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+        a->Enable(GL_DEPTH_TEST);
+        a->UseProgram(prog);
+        a->BindVertexArray(vao);
+        a->DrawArrays(GL_TRIANGLES, 0, 6);
+        a->Disable(GL_DEPTH_TEST);
+        if (rnd_gl_read(gl, &c))
+            goto done;
+        if (i >= 0)
+            tt[i] = now_ms() - t0;
+    }
+    qsort(tt, FRAMES, sizeof *tt, cmp_d);
+    ms = tt[FRAMES / 2];
+done:
+    a->BindVertexArray(0);
+    a->DeleteBuffers(1, &vbo);
+    a->DeleteVertexArrays(1, &vao);
+    a->DeleteProgram(prog);
+    rnd_canvas_release(&c);
+    return ms;
 }
 
 /* The 25-frame animation at w x h: render and encode, total ms. */
@@ -318,6 +375,9 @@ int main(void)
     printf("bench_eye3d: fig 2.1 1280x960 4x MSAA: render %.1f ms + PNG %.1f ms = %.1f ms (median of %d, min %.1f; "
            "budget 25 ms) %zu bytes\n",
            tr[FRAMES / 2], tp[FRAMES / 2], tt[FRAMES / 2], FRAMES, tt[0], png_bytes);
+    printf("bench_eye3d: floor 1280x960: clear + full-screen quad + resolve + read: 4x MSAA %.1f ms, 1 sample "
+           "%.1f ms; + fig 2.1's PNG %.1f ms (median of %d)\n",
+           floor_frame(gl, 1280, 960, 4), floor_frame(gl, 1280, 960, 0), tp[FRAMES / 2], FRAMES);
 
     rnd_schem_in si;
     rnd_schem_defaults(&si);
