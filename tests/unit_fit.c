@@ -212,13 +212,40 @@ static void test_recovery(void)
     gsl_rng_free(rng);
 }
 
-/* The forward differences of the fit (step 1e-4 in u, i.e. dp = 1e-4 dp/du)
- * against central differences 10 times wider: the Jacobian is not noise. */
+/* Column k of the model's Jacobian at truth by central differences of
+ * step H (in the setting), into b (d->n values). */
+static void central_column(const fit_opts *o, int model, const fit_data *d, const double *truth,
+                           int k, double H, double *b)
+{
+    double v[FIT_MAXFREE], fp[400], fm[400];
+    memcpy(v, truth, o->nfree * sizeof v[0]);
+    v[k] = truth[k] + H;
+    fit_model_at(o, model, d, v, d->t, d->n, fp);
+    v[k] = truth[k] - H;
+    fit_model_at(o, model, d, v, d->t, d->n, fm);
+    for (size_t i = 0; i < d->n; i++)
+        b[i] = (fp[i] - fm[i]) / (2 * H);
+}
+
+/* |a - b| / |b| (2-norms), a read with a stride. */
+static double rel_error(const double *a, size_t stride, const double *b, size_t n)
+{
+    double num = 0, den = 0;
+    for (size_t i = 0; i < n; i++) {
+        num += (a[i * stride] - b[i]) * (a[i * stride] - b[i]);
+        den += b[i] * b[i];
+    }
+    return sqrt(num / den);
+}
+
+/* Forward differences at the reported model's tolerance (rtol 1e-8, step
+ * FIT_FD_STEP 1e-4 in u, i.e. dp = 1e-4 dp/du: the subject fit's) against
+ * central differences 10 times wider: the Jacobian is not noise. */
 static void test_jacobian(void)
 {
     const double truth[4] = {0.8, 0.033, 12.0, 0.020};
     const double lo[4] = {0.05, 0.002, 0.0, 0.0}, hi[4] = {1.0, 0.15, 60.0, 0.036};
-    double t[200], x[200], f0[200], f1[200], fm[200], fp[200];
+    double t[200], x[200], f0[200], f1[200];
     size_t n = synth(SIM_COMPLETE, truth, -5.0, 1000.0, 0.15, 0.0, NULL, t, x);
     fit_opts o;
     fit_opts_defaults(&o);
@@ -231,23 +258,105 @@ static void test_jacobian(void)
           "(rtol 1e-10, its own grid) within %.3g deg", worst);
     for (int k = 0; k < 4; k++) {
         double v[4], dpdu = (truth[k] - lo[k]) * (hi[k] - truth[k]) / (hi[k] - lo[k]);
-        double h = 1e-4 * dpdu, H = 1e-3 * dpdu;
+        double h = 1e-4 * dpdu, a[200], b[200];
         memcpy(v, truth, sizeof v);
         v[k] = truth[k] + h;
         fit_model_at(&o, SIM_COMPLETE, &d, v, t, n, f1);
-        v[k] = truth[k] + H;
-        fit_model_at(&o, SIM_COMPLETE, &d, v, t, n, fp);
-        v[k] = truth[k] - H;
-        fit_model_at(&o, SIM_COMPLETE, &d, v, t, n, fm);
-        double num = 0, den = 0;
-        for (size_t i = 0; i < n; i++) {
-            double a = (f1[i] - f0[i]) / h, b = (fp[i] - fm[i]) / (2 * H);
-            num += (a - b) * (a - b);
-            den += b * b;
-        }
-        CHECK(sqrt(num / den) < 1e-3, "Jacobian column %d: forward vs central differ by %.3g "
-              "(relative, 2-norm)", k, sqrt(num / den));
+        for (size_t i = 0; i < n; i++)
+            a[i] = (f1[i] - f0[i]) / h;
+        central_column(&o, SIM_COMPLETE, &d, truth, k, 1e-3 * dpdu, b);
+        double e = rel_error(a, 1, b, n);
+        CHECK(e < 1e-3, "Jacobian column %d: forward vs central differ by %.3g "
+              "(relative, 2-norm)", k, e);
     }
+}
+
+/* The search's Jacobian (fit_jacobian(): forward differences at the
+ * search's tolerance, step sqrt(10 rtol) in u, the onset's column from
+ * dtheta) against central differences of the model at rtol 1e-11 (step
+ * 1e-3 in u): 3, 12 and 28 deg saccades of both models, the 28 deg one
+ * with its pulse height near the bound 1 (fit.h, "Jacobian"). */
+static void test_search_jacobian(void)
+{
+    const struct {
+        int model;
+        double truth[4], start;
+    } cases[] = {
+        {SIM_COMPLETE, {0.8, 0.033, 12.0, 0.020}, -5.0},
+        {SIM_COMPLETE, {0.95, 0.060, 28.0, 0.020}, -14.0},
+        {SIM_REDUCED, {0.8, 0.033, 12.0, 0.020}, -5.0},
+        {SIM_REDUCED, {0.95, 0.060, 28.0, 0.020}, -14.0},
+        {SIM_COMPLETE, {0.3, 0.010, 3.0, 0.015}, 2.0},
+        {SIM_REDUCED, {0.3, 0.010, 3.0, 0.015}, 2.0},
+    };
+    const double lo[4] = {0.05, 0.002, 0.0, 0.0}, hi[4] = {1.0, 0.15, 60.0, 0.036};
+    static double t[200], x[200], J[200 * 4];
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+        const double *truth = cases[c].truth;
+        int m = cases[c].model;
+        size_t n = synth(m, truth, cases[c].start, 1000.0, 0.15, 0.0, NULL, t, x);
+        fit_opts o, ref;
+        fit_opts_defaults(&o);
+        ref = o;
+        ref.base.rtol = 1e-11, ref.base.atol = 1e-13;
+        fit_data d = {t, x, n, cases[c].start, truth[2], 0.026};
+        CHECK(fit_jacobian(&o, m, &d, truth, J) == 0, "case %zu: the search's Jacobian", c);
+        for (int k = 0; k < 4; k++) {
+            double b[200], H = 1e-3 * (truth[k] - lo[k]) * (hi[k] - truth[k]) / (hi[k] - lo[k]);
+            central_column(&ref, m, &d, truth, k, H, b);
+            double e = rel_error(J + k, 4, b, n);
+            printf("search Jacobian, %s %g deg, column %d: %.3g from central differences at "
+                   "rtol 1e-11\n", sim_model_names[m], truth[2], k, e);
+            CHECK(e < 3e-3, "%s %g deg: search Jacobian column %d within 3e-3 (relative, "
+                  "2-norm) of central differences at rtol 1e-11: %.3g", sim_model_names[m],
+                  truth[2], k, e);
+        }
+    }
+}
+
+/* The fit ends at the minimum (fit.h, "Convergence"): along each fitted
+ * setting k, chi^2 = SSR / s^2 of the reported model at the fitted values
+ * moved by +-0.1 of its standard error, D+ and D- above the fitted one,
+ * puts the minimum of the parabola through the three at 0.05 (D- - D+) /
+ * (D+ + D-) standard errors from the fitted value: within 0.01 for the 12
+ * deg saccade of test_recovery with both models, over 5 seeds. */
+static void test_converged(void)
+{
+    const double truth[4] = {0.8, 0.033, 12.0, 0.020};
+    double t[400], x[400], th[400];
+    gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
+    fit_opts o;
+    fit_opts_defaults(&o);
+    for (int m = 0; m < SIM_NMODELS; m++)
+        for (int seed = 0; seed < 5; seed++) {
+            gsl_rng_set(rng, (unsigned long)seed + 101);
+            size_t n = synth(m, truth, -5.0, 1000.0, 0.15, 0.02, rng, t, x);
+            fit_data d = {t, x, n, -5.0, 12.3, 0.026};
+            fit_result r;
+            fit_one(&o, m, &d, &r);
+            CHECK(r.status == FIT_S_OK, "%s seed %d: %s", sim_model_names[m], seed, r.message);
+            double ss0 = r.rms * r.rms * (double)n, s2 = ss0 / (double)(n - 4), worst = 0;
+            for (int k = 0; k < 4; k++) {
+                double D[2];
+                for (int j = 0; j < 2; j++) {
+                    double v[4], ss = 0;
+                    memcpy(v, r.value, sizeof v);
+                    v[k] += (j ? -0.1 : 0.1) * r.se[k];
+                    CHECK(fit_model_at(&o, m, &d, v, t, n, th) == 0, "model runs");
+                    for (size_t i = 0; i < n; i++)
+                        ss += (th[i] - x[i]) * (th[i] - x[i]);
+                    D[j] = (ss - ss0) / s2;
+                }
+                double off = 0.05 * (D[1] - D[0]) / (D[0] + D[1]);
+                CHECK(D[0] > 0 && D[1] > 0 && fabs(off) < 0.01,
+                      "%s seed %d, setting %d: the minimum %.3g SE from the fit (chi^2 +%.3g, "
+                      "+%.3g at +-0.1 SE)", sim_model_names[m], seed, k, off, D[0], D[1]);
+                worst = fmax(worst, fabs(off));
+            }
+            printf("converged: %s seed %d, %ld simulations: the minimum within %.4f SE\n",
+                   sim_model_names[m], seed, r.simulations, worst);
+        }
+    gsl_rng_free(rng);
 }
 
 /* ---- reader --------------------------------------------------------------- */
@@ -499,6 +608,8 @@ int main(void)
     test_reader();
     test_detect();
     test_jacobian();
+    test_search_jacobian();
+    test_converged();
     test_recovery();
     return check_done("unit_fit");
 }

@@ -159,12 +159,16 @@ typedef struct fit_ctx {
     size_t p;
     double lo[FIT_MAXFREE], hi[FIT_MAXFREE];
     int above1[FIT_MAXFREE]; /* input.pulse_ag allowed above 1 */
-    double t_end;
+    int k_onset;      /* the free input.pulse_onset, or -1 */
+    double rtol, atol; /* of the runs: the search's or the model's (fit.h) */
+    double fd_step;   /* forward-difference step in u */
+    double t_max;     /* the last time asked for */
     trj_traj *traj;
     sim_result last;  /* of the last successful run */
     long sims;
     /* the last evaluation, reused by the Jacobian at the same point */
     gsl_vector *u_last, *f_last;
+    double *dth_last; /* dtheta at the samples of the last evaluation (onset's column) */
     int have_last;
     sim_result *res_out; /* fit_model_eval's */
     char why[256];    /* the last failure */
@@ -202,15 +206,29 @@ static double dp_du(const fit_ctx *c, size_t k, double p)
     return fit_dp_du(c->lo[k], c->hi[k], p);
 }
 
-/* Run the model with the settings values[] and write theta at t[0..n). */
-static int run_at(fit_ctx *c, const double *values, const double *t, size_t n, double *theta)
+/* Run the model with the settings values[] and write theta at t[0..n)
+ * (and its rate at t into dtheta, when not NULL).
+ *
+ * The eye rests at the start until the pulse begins, so the run starts at
+ * the pulse onset: it simulates with input.pulse_onset 0 and theta(t) is
+ * the run's theta at t - onset (the rest state before it).  The model is
+ * time-invariant and the rest state is its equilibrium, so this is the
+ * same solution as a run from the window's first sample, without the
+ * integration of the rest before the pulse; and the onset moves the
+ * samples along one trajectory (theta is exactly smooth in the onset:
+ * its Jacobian column is -dtheta, no simulation).  The run ends two grid
+ * steps after the last time asked for, or after the pulse when that is
+ * later (sim_run refuses a pulse past the end). */
+static int run_at(fit_ctx *c, const double *values, const double *t, size_t n, double *theta,
+                  double *dtheta)
 {
     const fit_opts *o = c->o;
     sim_config cfg = o->base;
     char err[256];
     cfg.models = SIM_MASK(c->model);
-    cfg.t_end = c->t_end;
     cfg.dt = FIT_DT;
+    cfg.rtol = c->rtol;
+    cfg.atol = c->atol;
     cfg.input.start = c->d->start;
     cfg.input.initial = INP_INITIAL_EQUILIBRIUM;
     for (size_t k = 0; k < c->p; k++) {
@@ -229,6 +247,10 @@ static int run_at(fit_ctx *c, const double *values, const double *t, size_t n, d
             return 1;
         }
     }
+    double onset = cfg.input.pulse_onset;
+    double pulse = cfg.input.matched ? 0.0 : cfg.input.pulse_width + cfg.input.width_error;
+    cfg.input.pulse_onset = 0.0;
+    cfg.t_end = fmax(c->t_max - onset, pulse) + 2 * FIT_DT;
     if (sim_config_finalize(&cfg, err, sizeof err) != SIM_OK) {
         snprintf(c->why, sizeof c->why, "%s", err);
         return 1;
@@ -245,44 +267,76 @@ static int run_at(fit_ctx *c, const double *values, const double *t, size_t n, d
     /* cubic Hermite between the grid rows around each t (fit.h) */
     const trj_traj *tr = c->traj;
     for (size_t i = 0; i < n; i++) {
-        double kf = floor(t[i] / FIT_DT);
-        size_t k = kf < 0 ? 0 : (size_t)kf;
+        double tau = t[i] - onset;
+        if (tau <= 0) { /* at rest */
+            theta[i] = trj_row(tr, 0)[TRJ_THETA];
+            if (dtheta)
+                dtheta[i] = 0.0;
+            continue;
+        }
+        double kf = floor(tau / FIT_DT);
+        size_t k = (size_t)kf;
         if (k + 1 >= tr->n)
             k = tr->n - 2;
         const double *a = trj_row(tr, k), *b = trj_row(tr, k + 1);
-        double h = b[TRJ_T] - a[TRJ_T], s = (t[i] - a[TRJ_T]) / h;
+        double h = b[TRJ_T] - a[TRJ_T], s = (tau - a[TRJ_T]) / h;
         double s2 = s * s, s3 = s2 * s;
         theta[i] = (2 * s3 - 3 * s2 + 1) * a[TRJ_THETA] + (s3 - 2 * s2 + s) * h * a[TRJ_DTHETA] +
                    (-2 * s3 + 3 * s2) * b[TRJ_THETA] + (s3 - s2) * h * b[TRJ_DTHETA];
+        if (dtheta) /* the interpolant's own slope */
+            dtheta[i] = 6 * (s2 - s) * (a[TRJ_THETA] - b[TRJ_THETA]) / h +
+                        (3 * s2 - 4 * s + 1) * a[TRJ_DTHETA] + (3 * s2 - 2 * s) * b[TRJ_DTHETA];
     }
     return 0;
 }
 
-static int residuals_u(fit_ctx *c, const gsl_vector *u, double *f)
+static int residuals_u(fit_ctx *c, const gsl_vector *u, double *f, double *dth)
 {
     double v[FIT_MAXFREE];
     for (size_t k = 0; k < c->p; k++)
         v[k] = to_p(c, k, gsl_vector_get(u, k));
-    if (run_at(c, v, c->d->t, c->d->n, f))
+    if (run_at(c, v, c->d->t, c->d->n, f, dth))
         return 1;
     for (size_t i = 0; i < c->d->n; i++)
         f[i] -= c->d->x[i];
     return 0;
 }
 
+static int same_point(const fit_ctx *c, const gsl_vector *u)
+{
+    if (!c->have_last)
+        return 0;
+    for (size_t k = 0; k < c->p; k++)
+        if (gsl_vector_get(c->u_last, k) != gsl_vector_get(u, k))
+            return 0;
+    return 1;
+}
+
+/* The residuals at u, and u, f, dtheta kept as the last evaluation. */
+static int eval_keep(fit_ctx *c, const gsl_vector *u, gsl_vector *f)
+{
+    if (residuals_u(c, u, f->data, c->dth_last)) {
+        c->have_last = 0;
+        return 1;
+    }
+    gsl_vector_memcpy(c->u_last, u);
+    if (f != c->f_last)
+        gsl_vector_memcpy(c->f_last, f);
+    c->have_last = 1;
+    return 0;
+}
+
 static int gsl_f(const gsl_vector *u, void *data, gsl_vector *f)
 {
     fit_ctx *c = data;
-    if (residuals_u(c, u, f->data)) {
+    if (same_point(c, u)) { /* the start point, checked before the solver began */
+        gsl_vector_memcpy(f, c->f_last);
+        return GSL_SUCCESS;
+    }
+    if (eval_keep(c, u, f))
         /* a trial point the model cannot run: a large residual, so the
          * trust region rejects the step and shrinks */
         gsl_vector_set_all(f, FAIL_RESID);
-        c->have_last = 0;
-        return GSL_SUCCESS;
-    }
-    gsl_vector_memcpy(c->u_last, u);
-    gsl_vector_memcpy(c->f_last, f);
-    c->have_last = 1;
     return GSL_SUCCESS;
 }
 
@@ -291,51 +345,37 @@ static int gsl_df(const gsl_vector *u, void *data, gsl_matrix *J)
     fit_ctx *c = data;
     size_t n = c->d->n;
     int rc = GSL_EFAILED;
-    gsl_vector *f0 = gsl_vector_alloc(n), *f1 = gsl_vector_alloc(n), *uu = gsl_vector_alloc(c->p);
-    if (!f0 || !f1 || !uu)
+    gsl_vector *f1 = gsl_vector_alloc(n), *uu = gsl_vector_alloc(c->p);
+    if (!f1 || !uu)
         goto out;
-    int same = c->have_last;
-    for (size_t k = 0; same && k < c->p; k++)
-        same = gsl_vector_get(c->u_last, k) == gsl_vector_get(u, k);
-    if (same)
-        gsl_vector_memcpy(f0, c->f_last);
-    else if (residuals_u(c, u, f0->data))
+    /* GSL asks for the Jacobian where it has just evaluated f */
+    if (!same_point(c, u) && eval_keep(c, u, c->f_last))
         goto out;
+    const double *f0 = c->f_last->data;
     for (size_t k = 0; k < c->p; k++) {
-        double h = FD_STEP;
+        if ((int)k == c->k_onset) { /* exact: the samples slide along theta (run_at) */
+            double dpdu = dp_du(c, k, to_p(c, k, gsl_vector_get(u, k)));
+            for (size_t i = 0; i < n; i++)
+                gsl_matrix_set(J, i, k, -c->dth_last[i] * dpdu);
+            continue;
+        }
+        double h = c->fd_step;
         gsl_vector_memcpy(uu, u);
         gsl_vector_set(uu, k, gsl_vector_get(u, k) + h);
-        if (residuals_u(c, uu, f1->data)) {
-            h = -FD_STEP; /* backward where the forward point fails */
+        if (residuals_u(c, uu, f1->data, NULL)) {
+            h = -h; /* backward where the forward point fails */
             gsl_vector_set(uu, k, gsl_vector_get(u, k) + h);
-            if (residuals_u(c, uu, f1->data))
+            if (residuals_u(c, uu, f1->data, NULL))
                 goto out;
         }
         for (size_t i = 0; i < n; i++)
-            gsl_matrix_set(J, i, k, (f1->data[i] - f0->data[i]) / h);
+            gsl_matrix_set(J, i, k, (f1->data[i] - f0[i]) / h);
     }
     rc = GSL_SUCCESS;
 out:
-    gsl_vector_free(f0);
     gsl_vector_free(f1);
     gsl_vector_free(uu);
     return rc;
-}
-
-/* The run's end: the last sample, or the end of the pulse with the free
- * settings at pv[] (their upper bounds: every pulse a fit may try), two
- * grid steps more so that every sample has a grid row after it. */
-static double run_end(const fit_opts *o, int model, const fit_data *d, const double *pv)
-{
-    double on = current_value(&o->base, model, "input.pulse_onset"),
-           wd = current_value(&o->base, model, "input.pulse_width");
-    for (size_t k = 0; k < o->nfree; k++) {
-        if (!strcmp(o->free[k].key, "input.pulse_onset"))
-            on = pv[k];
-        if (!strcmp(o->free[k].key, "input.pulse_width"))
-            wd = pv[k];
-    }
-    return fmax(d->t[d->n - 1], on + wd) + 2 * FIT_DT;
 }
 
 /* Default bounds of a free setting (fit.h); 0, or FIT_EARG with why. */
@@ -392,6 +432,54 @@ static void set_status(fit_result *r, int status, const char *fmt, ...)
     va_end(ap);
 }
 
+static double max_time(const double *t, size_t n)
+{
+    double m = 0.0;
+    for (size_t i = 0; i < n; i++)
+        m = fmax(m, t[i]);
+    return m;
+}
+
+/* The search's runs (fit.h, "Tolerances", "Jacobian"): 10 times the
+ * model's tolerances, at most FIT_SEARCH_RTOL and FIT_SEARCH_ATOL, never
+ * tighter than the model's; the difference step sqrt(10 rtol); and which
+ * column is the onset's. */
+static void search_setup(fit_ctx *c, const double *t, size_t n)
+{
+    const sim_config *b = &c->o->base;
+    c->rtol = fmax(b->rtol, fmin(10 * b->rtol, FIT_SEARCH_RTOL));
+    c->atol = fmax(b->atol, fmin(10 * b->atol, FIT_SEARCH_ATOL));
+    c->fd_step = sqrt(10 * c->rtol);
+    c->t_max = max_time(t, n);
+    c->k_onset = -1;
+    for (size_t k = 0; k < c->p; k++)
+        if (!strcmp(c->o->free[k].key, "input.pulse_onset"))
+            c->k_onset = (int)k;
+}
+
+/* GSL's trust-region iteration (gsl_multifit_nlinear_driver's loop) with
+ * a test of the fit's own (fit.h, "Convergence").  Returns GSL_SUCCESS
+ * (converged, or no step lowers the cost any more: the minimum at the
+ * solver's noise floor), GSL_EMAXITER, or GSL's failure. */
+static int iterate(gsl_multifit_nlinear_workspace *w, int max_iter, size_t n, size_t p)
+{
+    for (int iter = 0; iter < max_iter; iter++) {
+        double ss0 = gsl_blas_dnrm2(w->f);
+        int rc = gsl_multifit_nlinear_iterate(w);
+        if (rc == GSL_ENOPROG) /* 15 rejected steps in a row */
+            return iter ? GSL_SUCCESS : GSL_EMAXITER; /* as GSL's driver */
+        if (rc != GSL_SUCCESS)
+            return rc;
+        int info;
+        if (gsl_multifit_nlinear_test(1e-6, 1e-8, 0.0, &info, w) == GSL_SUCCESS)
+            return GSL_SUCCESS;
+        double ss = gsl_blas_dnrm2(w->f);
+        if (ss0 * ss0 - ss * ss <= FIT_CHI2_STEP * ss * ss / (double)(n - p))
+            return GSL_SUCCESS;
+    }
+    return GSL_EMAXITER;
+}
+
 int fit_one(const fit_opts *o, int model, const fit_data *d, fit_result *res)
 {
     memset(res, 0, sizeof *res);
@@ -427,10 +515,11 @@ int fit_one(const fit_opts *o, int model, const fit_data *d, fit_result *res)
         rc = res->status;
         goto out;
     }
-    c.t_end = run_end(o, model, d, c.hi);
+    search_setup(&c, d->t, n);
 
-    if (!(c.traj = trj_new((size_t)(c.t_end / FIT_DT) + 4)) || !(c.u_last = gsl_vector_alloc(p)) ||
-        !(c.f_last = gsl_vector_alloc(n)) || !(u0 = gsl_vector_alloc(p)) ||
+    if (!(c.traj = trj_new((size_t)((c.t_max + 0.2) / FIT_DT) + 4)) ||
+        !(c.u_last = gsl_vector_alloc(p)) || !(c.f_last = gsl_vector_alloc(n)) ||
+        !(c.dth_last = malloc(n * sizeof *c.dth_last)) || !(u0 = gsl_vector_alloc(p)) ||
         !(cov = gsl_matrix_alloc(p, p)))
         goto out;
     for (size_t k = 0; k < p; k++)
@@ -443,28 +532,26 @@ int fit_one(const fit_opts *o, int model, const fit_data *d, fit_result *res)
     if (!(w = gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &fp, n, p)))
         goto out;
     gsl_multifit_nlinear_fdf fdf = {gsl_f, gsl_df, NULL, n, p, &c, 0, 0, 0};
-    /* the start point must run: a failure there is the fit's */
-    if (residuals_u(&c, u0, c.f_last->data)) {
+    /* the start point must run: a failure there is the fit's (and GSL's
+     * first evaluation reuses it) */
+    if (eval_keep(&c, u0, c.f_last)) {
         set_status(res, FIT_S_SOLVER, "the model fails at the start point: %s", c.why);
         rc = res->status;
         goto out;
     }
-    int info = 0, st = gsl_multifit_nlinear_init(u0, &fdf, w);
+    int st = gsl_multifit_nlinear_init(u0, &fdf, w);
     if (st == GSL_SUCCESS)
-        st = gsl_multifit_nlinear_driver((size_t)o->max_iter, 1e-6, 1e-8, 0.0, NULL, NULL,
-                                         &info, w);
+        st = iterate(w, o->max_iter, n, p);
     res->iterations = (long)gsl_multifit_nlinear_niter(w);
     const gsl_vector *u = gsl_multifit_nlinear_position(w);
     for (size_t k = 0; k < p; k++)
         fitted[k] = to_p(&c, k, gsl_vector_get(u, k));
     if (st == GSL_EMAXITER)
         set_status(res, FIT_S_NOCONV, "no convergence in %d iterations", o->max_iter);
-    else if (st != GSL_SUCCESS && st != GSL_ENOPROG)
+    else if (st != GSL_SUCCESS)
         set_status(res, FIT_S_SOLVER, "gsl_multifit_nlinear: %s%s%s", gsl_strerror(st),
                    c.why[0] ? ": " : "", c.why);
     else {
-        /* GSL_ENOPROG: no step improves the cost any more, which at the
-         * solver's noise floor is the minimum */
         res->status = FIT_S_OK;
         for (size_t k = 0; k < p; k++) {
             double tol = 1e-3 * (c.hi[k] - c.lo[k]);
@@ -478,9 +565,12 @@ int fit_one(const fit_opts *o, int model, const fit_data *d, fit_result *res)
     for (size_t k = 0; k < p; k++)
         res->value[k] = fitted[k];
 
-    /* the residuals and metrics of the solution, from one more run */
+    /* the residuals and metrics of the solution, from one more run at the
+     * model's tolerance (fit.h) */
     double *f = c.f_last->data;
-    if (res->status != FIT_S_SOLVER && residuals_u(&c, u, f) == 0) {
+    c.rtol = o->base.rtol;
+    c.atol = o->base.atol;
+    if (res->status != FIT_S_SOLVER && residuals_u(&c, u, f, NULL) == 0) {
         double ss = 0, mx = 0;
         for (size_t i = 0; i < n; i++) {
             ss += f[i] * f[i];
@@ -507,6 +597,7 @@ out:
     gsl_matrix_free(cov);
     gsl_vector_free(c.u_last);
     gsl_vector_free(c.f_last);
+    free(c.dth_last);
     trj_free(c.traj);
     gsl_set_error_handler(old);
     if (rc == FIT_ENOMEM)
@@ -545,10 +636,53 @@ int fit_model_eval(const fit_opts *o, int model, const fit_data *d, const double
     dd.t = t;
     dd.n = n;
     c.d = &dd;
-    c.t_end = run_end(o, model, &dd, values);
-    if (!(c.traj = trj_new((size_t)(c.t_end / FIT_DT) + 4)))
+    c.rtol = o->base.rtol;
+    c.atol = o->base.atol;
+    c.t_max = max_time(t, n);
+    if (!(c.traj = trj_new((size_t)((c.t_max + 0.2) / FIT_DT) + 4)))
         return FIT_ENOMEM;
-    int rc = run_at(&c, values, t, n, theta);
+    int rc = run_at(&c, values, t, n, theta, NULL);
+    trj_free(c.traj);
+    return rc;
+}
+
+int fit_jacobian(const fit_opts *o, int model, const fit_data *d, const double *values,
+                 double *J)
+{
+    size_t p = o->nfree, n = d->n;
+    fit_ctx c = {.o = o, .model = model, .d = d, .p = p};
+    char why[160];
+    int rc = FIT_ENOMEM;
+    gsl_vector *u = NULL;
+    for (size_t k = 0; k < p; k++) {
+        c.lo[k] = o->free[k].lo;
+        c.hi[k] = o->free[k].hi;
+        if (isnan(c.lo[k]) &&
+            default_bounds(o, model, d, o->free[k].key, &c.lo[k], &c.hi[k], why, sizeof why))
+            return FIT_EARG;
+        c.above1[k] = !strcmp(o->free[k].key, "input.pulse_ag") && c.hi[k] > 1.0;
+    }
+    search_setup(&c, d->t, n);
+    gsl_matrix_view Jv = gsl_matrix_view_array(J, n, p);
+    if (!(c.traj = trj_new((size_t)((c.t_max + 0.2) / FIT_DT) + 4)) ||
+        !(c.u_last = gsl_vector_alloc(p)) || !(c.f_last = gsl_vector_alloc(n)) ||
+        !(c.dth_last = malloc(n * sizeof *c.dth_last)) || !(u = gsl_vector_alloc(p)))
+        goto out;
+    for (size_t k = 0; k < p; k++)
+        gsl_vector_set(u, k, to_u(&c, k, values[k]));
+    rc = 1;
+    if (gsl_df(u, &c, &Jv.matrix) != GSL_SUCCESS)
+        goto out;
+    for (size_t k = 0; k < p; k++) { /* d/du to d/dp at the point u stands for */
+        gsl_vector_view col = gsl_matrix_column(&Jv.matrix, k);
+        gsl_vector_scale(&col.vector, 1.0 / dp_du(&c, k, to_p(&c, k, gsl_vector_get(u, k))));
+    }
+    rc = 0;
+out:
+    gsl_vector_free(u);
+    gsl_vector_free(c.u_last);
+    gsl_vector_free(c.f_last);
+    free(c.dth_last);
     trj_free(c.traj);
     return rc;
 }

@@ -20,21 +20,49 @@
  * bound has status "bound": the data ask for more than the bounds allow
  * (a finding, not a failure).
  *
- * Jacobian.  Forward differences in u with step 1e-4 (each column one
- * simulation; the residuals at u come from the evaluation the solver just
- * made), backward where the forward point fails.  The step against the
- * solver's noise: a fit's simulations run at solver.rtol 1e-8, atol 1e-9
- * (FIT_RTOL, FIT_ATOL; unless the caller set tighter ones), where theta is
- * repeatable to about 1e-7 deg as the parameters move, and a step of 1e-4
- * in u moves theta by 1e-4 to 1e-2 deg: the Jacobian's noise is below
- * 1e-3 relative (tests/unit_fit.c checks it against central differences).
+ * Tolerances.  The reported model (rms, max_error, peak velocity and
+ * duration of the solution; fit_model_at() and fit_model_eval()) runs at
+ * o->base's solver.rtol and atol: FIT_RTOL 1e-8 and FIT_ATOL 1e-9 by
+ * default (studies take the tighter of theirs and these).  The search (the
+ * iterations and their Jacobians) runs at 10 times those, at most
+ * FIT_SEARCH_RTOL 1e-7 and FIT_SEARCH_ATOL 1e-8, never tighter than the
+ * reported model's.  Measured on 12-28 deg saccades of both models, theta
+ * at rtol 1e-7 is within 3e-6 deg of a run at rtol 1e-11 (a bias that
+ * moves a fit at 0.02 deg noise, 150 samples, by at most 3e-6 sqrt(150) /
+ * 0.02 = 2e-3 of its standard errors), and a run costs about 0.8 of one
+ * at 1e-8.
+ *
+ * Jacobian.  Forward differences in u with step h = sqrt(10 rtol) of the
+ * search (1e-3 at 1e-7), where the difference's truncation (~ h) and the
+ * solver's noise (~ 10 rtol / h: the global error runs about 10 times
+ * rtol) balance; each column one simulation, the residuals at u from the
+ * evaluation the solver just made; backward where the forward point
+ * fails.  Against central differences at rtol 1e-11 the columns are
+ * within 3e-3 relative (2-norm) on 3-28 deg saccades of both models
+ * (tests/unit_fit.c; 1.2e-2 with h = sqrt(rtol), near a bound where a
+ * step in u moves theta least).  The onset's column needs no simulation:
+ * the eye rests until the pulse, so a run starts at the pulse onset and
+ * the onset only slides the samples along its trajectory (theta(t) =
+ * theta_run(t - onset), the rest position before it); the column is
+ * -dtheta/dt at the samples, exact for the interpolant below.  A Jacobian
+ * of the four default settings costs 3 simulations.
+ *
+ * Convergence.  GSL's trust-region iteration, ended by GSL's own test
+ * (x_tol 1e-6, g_tol 1e-8), by an accepted step that lowered chi^2 =
+ * SSR / s^2 (s^2 = SSR / (n - p) after the step) by at most FIT_CHI2_STEP
+ * 1e-4, or when no step lowers the cost any more (GSL_ENOPROG: 15
+ * rejected steps in a row, the minimum at the solver's noise floor).
+ * GSL's test alone asks for steps of 1e-6 relative, which the iterations
+ * reach only at the noise floor, after rejected steps; a chi^2 1e-4 above
+ * the minimum is a few hundredths of a standard error from it.
  *
  * Model output at the sample times.  The engine samples theta and dtheta on
  * its grid t_k = k dt from the solver's own interpolant (integrate.h), with
  * dt = FIT_DT = 0.25 ms here, and theta at t_i is the cubic Hermite
  * interpolant of the two grid points around it (value and slope at both):
  * the error is at most h^4/384 max|theta''''|, under 1e-7 deg for a 30 deg
- * saccade at h = 0.25 ms, far below the solver's own error.
+ * saccade at h = 0.25 ms, far below the solver's own error.  A run ends two
+ * grid steps after the last sample, or after the pulse when that is later.
  *
  * Uncertainty.  At the solution, cov(u) = s^2 (J^T J)^-1 with s^2 =
  * SSR / (n - p) (J the Jacobian in u, n samples, p free settings), and the
@@ -43,7 +71,7 @@
  * (the logistic's slope vanishes there): read it with the status.
  *
  * Status:
- *   ok             converged (GSL: small step or gradient), inside the bounds
+ *   ok             converged ("Convergence" above), inside the bounds
  *   bound          converged with a setting at a bound
  *   no-convergence the iteration limit was reached
  *   solver-failed  the model could not be simulated at the start point or
@@ -63,6 +91,9 @@
 #define FIT_RTOL 1e-8
 #define FIT_ATOL 1e-9
 #define FIT_DT 2.5e-4
+#define FIT_SEARCH_RTOL 1e-7
+#define FIT_SEARCH_ATOL 1e-8
+#define FIT_CHI2_STEP 1e-4
 
 enum {
     FIT_S_OK,
@@ -87,7 +118,8 @@ typedef struct fit_opts {
     int max_iter;    /* of the solver; default 100 */
 } fit_opts;
 
-/* base: sim_config_defaults() with solver.rtol FIT_RTOL, atol FIT_ATOL;
+/* base: sim_config_defaults() with solver.rtol FIT_RTOL, atol FIT_ATOL (the
+ * reported model's; the search's follow from them, "Tolerances" above);
  * free: input.pulse_ag, input.pulse_width, input.amplitude,
  * input.pulse_onset with their default bounds. */
 void fit_opts_defaults(fit_opts *o);
@@ -160,12 +192,21 @@ int fit_model_eval(const fit_opts *o, int model, const fit_data *d, const double
 int fit_param_start(const fit_opts *o, int model, const fit_data *d, size_t k, double *lo,
                     double *hi, double *init, char *why, size_t whylen);
 
+/* The search's Jacobian at the settings values[] (fit_one()'s, "Jacobian"
+ * above, at its tolerances), in the settings themselves: J[i * p + k] =
+ * d theta(t_i) / d value_k for the data's samples, p = o->nfree, bounds as
+ * fit_one() takes them.  For tests.  0, > 0 when a run fails, FIT_EARG (a
+ * key without default bounds), FIT_ENOMEM. */
+int fit_jacobian(const fit_opts *o, int model, const fit_data *d, const double *values,
+                 double *J);
+
 /* The bounded transform of fit_one() (the logistic above). */
 double fit_u_to_p(double lo, double hi, double u);
 double fit_p_to_u(double lo, double hi, double p);
 double fit_dp_du(double lo, double hi, double p);
 
-/* The forward-difference step in u and the residual of a trial point the
+/* The forward-difference step in u for runs at FIT_RTOL (sqrt(FIT_RTOL):
+ * the subject fit's, fit_subject.h) and the residual of a trial point the
  * model cannot run (deg), shared by every fitter. */
 #define FIT_FD_STEP 1e-4
 #define FIT_FAIL_RESID 1e3

@@ -6,7 +6,8 @@
  * pulse height and width, the amplitude, the onset).  One least-squares
  * problem over all of them, minimize sum_s sum_i (theta_s(t_i; g, p_s) -
  * x_si)^2, with gsl_multifit_nlinear (trust region LM, as fit.h, the same
- * bounded logistic transform, tolerances and forward-difference step).
+ * bounded logistic transform; every run at the reported model's tolerances,
+ * forward-difference step FIT_FD_STEP, GSL's own convergence test).
  *
  * The Jacobian is block-sparse: the rows of saccade s depend on g and on
  * p_s only, so its block is computed with 1 + |g| + |p_s| simulations of
