@@ -60,9 +60,11 @@
  * its grid t_k = k dt from the solver's own interpolant (integrate.h), with
  * dt = FIT_DT = 0.25 ms here, and theta at t_i is the cubic Hermite
  * interpolant of the two grid points around it (value and slope at both):
- * the error is at most h^4/384 max|theta''''|, under 1e-7 deg for a 30 deg
- * saccade at h = 0.25 ms, far below the solver's own error.  A run ends two
- * grid steps after the last sample, or after the pulse when that is later.
+ * the error is at most h^4/384 max|theta''''|: measured at h = 0.25 ms on
+ * 3-30 deg saccades, under 5e-8 deg for the complete model and 1.2e-6 deg
+ * for the reduced one (its rates have corners where a muscle changes
+ * branch); 16 times that at 0.5 ms.  A run ends two grid steps after the
+ * last sample, or after the pulse when that is later.
  *
  * Uncertainty.  At the solution, cov(u) = s^2 (J^T J)^-1 with s^2 =
  * SSR / (n - p) (J the Jacobian in u, n samples, p free settings), and the
