@@ -232,14 +232,14 @@ int rnd_gl_new(int w, int h, rnd_gl **out, char *errmsg, size_t errlen)
     if (rc)
         return rc;
 
-    /* llvmpipe reads LP_NUM_THREADS when its screen is created, i.e. with
-     * the first context: set it before.  The study forks one worker per
-     * core, so one rasteriser thread each; the user's value wins. */
-    if (setenv("LP_NUM_THREADS", "1", 0) != 0) {
-        if (errmsg && errlen)
-            snprintf(errmsg, errlen, "setenv(LP_NUM_THREADS) failed");
-        return RND_ENOMEM;
-    }
+    /* LP_NUM_THREADS is left to the user and to llvmpipe (its default is
+     * one rasteriser thread per online core).  It used to be forced to 1 on
+     * the grounds that a study's workers hold every core, but the figures
+     * are drawn by the parent after the workers are done, when the cores
+     * are free: measured with bench_eye3d under load 3.5, fig 2.1 at
+     * 1280x960 with 4 samples took 82 ms on one thread and 52 ms on two.
+     * The pixels do not depend on the thread count (llvmpipe's tiles are
+     * rasterised independently; tests/cli_eye3d.sh compares). */
 
     for (size_t i = first; i < first + n; i++) {
         rnd_gl *g = NULL;

@@ -45,10 +45,10 @@
  * kind of target is its own framebuffer object kept (and grown) inside the
  * context, so 2-D and 3-D figures can alternate in one context.
  *
- * Threads: llvmpipe's rasteriser thread count comes from LP_NUM_THREADS.
- * rnd_gl_new sets it to 1 unless the environment already has a value (the
- * user's value wins), because the study's worker processes already occupy
- * every core.  Use the context from one thread.
+ * Threads: llvmpipe's rasteriser thread count comes from LP_NUM_THREADS,
+ * which rnd_gl_new leaves alone (llvmpipe's default: one thread per online
+ * core; figures are drawn after a study's workers are done).  Use the
+ * context from one thread.
  *
  * Row order: the target's GL window row y IS canvas row y (rnd_gl_read
  * copies GL row 0 into the canvas's top row).  So drawing code that maps a

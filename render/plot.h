@@ -120,7 +120,7 @@ typedef enum rnd_legend_pos {
 
 typedef struct rnd_ctx rnd_ctx;
 
-/* A GL context (gl.h; LP_NUM_THREADS defaults to 1), the DejaVu fonts, the
+/* A GL context (gl.h; LP_NUM_THREADS as llvmpipe defaults), the DejaVu fonts, the
  * shader and reusable buffers: make one per process and pass it to every
  * render (creating it costs several figures' time, and so does the first
  * render, while llvmpipe compiles; bench_render measures both).  Owner:

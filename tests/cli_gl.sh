@@ -5,7 +5,8 @@
 # build, and with two the
 # pixels compared (identical: one llvmpipe; tests/unit_gl.c says why); the
 # renderer's goldens (unit_render) checked with each backend; the backend
-# named in study.json ("gl_backend") and in every PNG (tEXt "Renderer"); a wrong
+# named in study.json ("gl_backend") and in every PNG (tEXt "Renderer"); the
+# same bytes on 1 and 3 rasteriser threads (LP_NUM_THREADS); a wrong
 # SACCADE_GL refused with a message naming it and the accepted values,
 # no figure written.
 S=${SACCADE:-build/saccade}
@@ -68,6 +69,20 @@ if [ $# = 2 ]; then
     cmp -s "$tmp/$1/eyegl/figures/anim.webp" "$tmp/$2/eyegl/figures/anim.webp" && ok ||
         ko "anim.webp differs between $1 and $2"
 fi
+# llvmpipe's rasteriser thread count (gl.c leaves LP_NUM_THREADS to the
+# user and llvmpipe's default of one per core): the eye figures and a
+# thesis study drawn on 1 and on 3 threads are the same bytes
+for t in 1 3; do
+    LP_NUM_THREADS=$t "$S" run "$tmp/eye.yaml" --out "$tmp/lp$t" --quiet >/dev/null 2>"$tmp/lp$t.err" &&
+        LP_NUM_THREADS=$t "$S" run studies/saccades.yaml --out "$tmp/lp$t" --quiet >/dev/null 2>>"$tmp/lp$t.err" &&
+        ok || ko "LP_NUM_THREADS=$t: $(cat "$tmp/lp$t.err")"
+done
+n=0
+for f in "$tmp"/lp1/*/figures/*.png "$tmp"/lp1/*/figures/*.webp "$tmp"/lp1/eyegl/figures/anim-frames/*.png; do
+    n=$((n + 1))
+    cmp -s "$f" "$tmp/lp3/${f#"$tmp/lp1/"}" && ok || ko "LP_NUM_THREADS 1 vs 3: ${f#"$tmp/lp1/"} differs"
+done
+[ "$n" -ge 10 ] && ok || ko "LP_NUM_THREADS 1 vs 3: only $n files compared"
 # a wrong backend name: exit 2, the variable and the accepted values named
 for bad in bogus OSMESA; do
     SACCADE_GL=$bad "$S" run studies/activation.yaml --out "$tmp/bad-$bad" --quiet >/dev/null 2>"$tmp/bad.err"; rc=$?
