@@ -743,6 +743,40 @@ static void test_model_table(void)
     CHECK(c.models == SIM_ALL_MODELS, "every model runs by default");
 }
 
+/* The reduced model's Newton matrix is factored by integrate.c's own dense
+ * LU, the library's elimination compiled here: it must change the time,
+ * not one bit of a result (runs with itg_opts.dense_lin take SUNDIALS's
+ * SUNLinSol_Dense).  A default run, a tight tolerance and the tendon knee. */
+static void test_dae_dense_lu(void)
+{
+    struct { double amp, width, t_end, rtol, atol; } cs[] = {
+        {10, 0.022, 0.2, 1e-5, 1e-7}, {1, 2e-4, 0.3, 1e-8, 1e-10}, {19, 0.0155, 0.3, 1e-5, 1e-7}};
+    for (size_t i = 0; i < sizeof cs / sizeof cs[0]; i++) {
+        sim_result r[2];
+        trj_traj *t[2] = {trj_new(4096), trj_new(4096)};
+        for (int dense = 0; dense < 2; dense++) {
+            sim_config c = defaults();
+            c.input.amplitude = cs[i].amp, c.input.pulse_width = cs[i].width;
+            c.t_end = cs[i].t_end, c.rtol = cs[i].rtol, c.atol = cs[i].atol;
+            c.dense_lin = dense;
+            CHECK(sim_run(&c, SIM_REDUCED, &r[dense], t[dense]) == SIM_OK, "reduced %g deg: %s",
+                  cs[i].amp, r[dense].message);
+        }
+        r[0].m.cpu_seconds = r[1].m.cpu_seconds = 0;
+        CHECK(memcmp(&r[0].m, &r[1].m, sizeof r[0].m) == 0,
+              "reduced %g deg, rtol %g: metrics with our LU and the library's identical "
+              "(peak %.17g vs %.17g, steps %ld vs %ld)",
+              cs[i].amp, cs[i].rtol, r[0].m.peak_velocity, r[1].m.peak_velocity, r[0].m.steps,
+              r[1].m.steps);
+        CHECK(t[0]->n == t[1]->n && t[0]->n > 0 &&
+                  memcmp(trj_row(t[0], 0), trj_row(t[1], 0),
+                         t[0]->n * TRJ_NCOL * sizeof(double)) == 0,
+              "reduced %g deg: trajectories identical", cs[i].amp);
+        trj_free(t[0]);
+        trj_free(t[1]);
+    }
+}
+
 int main(void)
 {
     test_model_table();
@@ -751,6 +785,7 @@ int main(void)
     test_convergence();
     test_against_rk4();
     test_structured_solve();
+    test_dae_dense_lu();
     test_fast_paths_run();
     test_mass_limit();
     test_plausibility();

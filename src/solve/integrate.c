@@ -27,7 +27,8 @@ struct itg_work {
     void *ida;
     N_Vector ida_y, ida_yp, ida_tmp, ida_id, ida_atol, ida_ip, ida_ipd;
     SUNMatrix ida_A;
-    SUNLinearSolver ida_LS;
+    SUNLinearSolver ida_LS, ida_dLS; /* dense LU: ours (dense_lu below); the library's */
+    int ida_dense;                   /* which is attached (itg_opts.dense_lin) */
     int ida_n;
     int ida_plain;
 };
@@ -96,6 +97,8 @@ static void free_ida(itg_work *w)
         IDAFree(&w->ida);
     if (w->ida_LS)
         SUNLinSolFree(w->ida_LS);
+    if (w->ida_dLS)
+        SUNLinSolFree(w->ida_dLS);
     if (w->ida_A)
         SUNMatDestroy(w->ida_A);
     N_Vector *v[] = {&w->ida_y, &w->ida_yp, &w->ida_tmp, &w->ida_id, &w->ida_atol, &w->ida_ip,
@@ -105,7 +108,7 @@ static void free_ida(itg_work *w)
             N_VDestroy(*v[i]);
             *v[i] = NULL;
         }
-    w->ida = NULL, w->ida_LS = NULL, w->ida_A = NULL;
+    w->ida = NULL, w->ida_LS = NULL, w->ida_dLS = NULL, w->ida_A = NULL;
     w->ida_n = 0;
 }
 
@@ -212,23 +215,108 @@ static int lin_ls_solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, 
     return 0;
 }
 
-static int lin_ls_free(SUNLinearSolver S)
+/* Frees the content too (NULL for lin_ls: the matrix holds its data). */
+static int custom_ls_free(SUNLinearSolver S)
 {
+    free(S->content);
+    S->content = NULL;
     SUNLinSolFreeEmpty(S);
     return 0;
 }
 
-static SUNLinearSolver lin_ls_new(SUNContext sun)
+/* A direct linear solver of the given setup and solve, with content_size
+ * zeroed bytes of content (none for 0); NULL when out of memory. */
+static SUNLinearSolver custom_ls_new(SUNContext sun, size_t content_size,
+                                     int (*setup)(SUNLinearSolver, SUNMatrix),
+                                     int (*solve)(SUNLinearSolver, SUNMatrix, N_Vector, N_Vector,
+                                                  double))
 {
     SUNLinearSolver S = SUNLinSolNewEmpty(sun);
     if (!S)
         return NULL;
+    if (content_size && !(S->content = calloc(1, content_size))) {
+        SUNLinSolFreeEmpty(S);
+        return NULL;
+    }
     S->ops->gettype = lin_ls_type;
     S->ops->getid = lin_ls_id;
-    S->ops->setup = lin_ls_setup;
-    S->ops->solve = lin_ls_solve;
-    S->ops->free = lin_ls_free;
+    S->ops->setup = setup;
+    S->ops->solve = solve;
+    S->ops->free = custom_ls_free;
     return S;
+}
+
+/* IDA's Newton matrix is solved by dense LU with partial pivoting, here
+ * rather than by SUNDIALS's SUNLinSol_Dense: the library is built without
+ * optimization (vec.h), and its triangular solves were the largest single
+ * cost of a reduced-model run (18 % under perf, about 1300 solves of an
+ * 8 x 8 system per run).  The elimination is the same as the library's,
+ * operation for operation (pivot = first largest |entry|, multipliers
+ * scaled by the pivot's reciprocal, column-oriented updates, the same
+ * substitution order), so the results are bit-identical to it
+ * (tests/same_outputs.sh); the matrix stays a SUNDIALS dense matrix, which
+ * IDA's difference-quotient Jacobian fills. */
+typedef struct dense_lu {
+    sunindextype piv[MDL_MAXN];
+} dense_lu;
+
+static int dense_lu_setup(SUNLinearSolver S, SUNMatrix A)
+{
+    dense_lu *c = S->content;
+    double **a = SUNDenseMatrix_Cols(A);
+    int n = (int)SUNDenseMatrix_Columns(A);
+    for (int k = 0; k < n; k++) {
+        double *ck = a[k];
+        int l = k;
+        for (int i = k + 1; i < n; i++)
+            if (fabs(ck[i]) > fabs(ck[l]))
+                l = i;
+        c->piv[k] = l;
+        if (ck[l] == 0.0)
+            return SUNLS_LUFACT_FAIL; /* recoverable: IDA retries with a smaller step */
+        if (l != k)
+            for (int j = 0; j < n; j++) {
+                double t = a[j][l];
+                a[j][l] = a[j][k];
+                a[j][k] = t;
+            }
+        double mult = 1.0 / ck[k];
+        for (int i = k + 1; i < n; i++)
+            ck[i] *= mult;
+        for (int j = k + 1; j < n; j++) {
+            double *cj = a[j], akj = cj[k];
+            if (akj != 0.0)
+                for (int i = k + 1; i < n; i++)
+                    cj[i] -= akj * ck[i];
+        }
+    }
+    return 0;
+}
+
+static int dense_lu_solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, double tol)
+{
+    (void)tol;
+    const dense_lu *c = S->content;
+    double **a = SUNDenseMatrix_Cols(A), *v = N_VGetArrayPointer(x);
+    int n = (int)SUNDenseMatrix_Columns(A);
+    if (x != b)
+        memcpy(v, N_VGetArrayPointer(b), (size_t)n * sizeof(double));
+    for (int k = 0; k < n; k++)
+        if (c->piv[k] != k) {
+            double t = v[k];
+            v[k] = v[c->piv[k]];
+            v[c->piv[k]] = t;
+        }
+    for (int k = 0; k < n - 1; k++)
+        for (int i = k + 1; i < n; i++)
+            v[i] -= a[k][i] * v[k];
+    for (int k = n - 1; k > 0; k--) {
+        v[k] /= a[k][k];
+        for (int i = 0; i < k; i++)
+            v[i] -= a[k][i] * v[k];
+    }
+    v[0] /= a[0][0];
+    return 0;
 }
 
 /* Output bookkeeping shared by both drivers: the grid (kmax < 0 when none
@@ -334,7 +422,7 @@ static int run_cvode(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double
         w->cv_A = SUNDenseMatrix(n, n, w->sun);
         w->cv_LS = SUNLinSol_Dense(w->cv_y, w->cv_A, w->sun);
         w->cv_sA = lin_mat_new(w->sun);
-        w->cv_sLS = lin_ls_new(w->sun);
+        w->cv_sLS = custom_ls_new(w->sun, 0, lin_ls_setup, lin_ls_solve);
         if (!w->cvode || !w->cv_A || !w->cv_LS || !w->cv_sA || !w->cv_sLS)
             return ITG_ENOMEM;
         memcpy(N_VGetArrayPointer(w->cv_y), y0, (size_t)n * sizeof(double));
@@ -477,13 +565,14 @@ static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *
         }
         w->ida = IDACreate(w->sun);
         w->ida_A = SUNDenseMatrix(n, n, w->sun);
-        w->ida_LS = SUNLinSol_Dense(w->ida_y, w->ida_A, w->sun);
-        if (!w->ida || !w->ida_A || !w->ida_LS)
+        w->ida_LS = custom_ls_new(w->sun, sizeof(dense_lu), dense_lu_setup, dense_lu_solve);
+        w->ida_dLS = SUNLinSol_Dense(w->ida_y, w->ida_A, w->sun);
+        if (!w->ida || !w->ida_A || !w->ida_LS || !w->ida_dLS)
             return ITG_ENOMEM;
         N_VConst(0.0, w->ida_y);
         N_VConst(0.0, w->ida_yp);
         TRY(IDAInit(w->ida, m->res, 0.0, w->ida_y, w->ida_yp));
-        TRY(IDASetLinearSolver(w->ida, w->ida_LS, w->ida_A));
+        w->ida_dense = -1;
         TRY(IDASetErrHandlerFn(w->ida, quiet_errors, NULL));
         TRY(IDARootInit(w->ida, m->nroots, m->roots));
         double *id = N_VGetArrayPointer(w->ida_id);
@@ -502,6 +591,12 @@ static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *
         w->ida_plain = o->plain_vec;
     }
     void *ida = w->ida;
+    /* as for CVODE: attaching allocates IDA's interface memory anew */
+    if (w->ida_dense != o->dense_lin) {
+        w->ida_dense = -1;
+        TRY(IDASetLinearSolver(ida, o->dense_lin ? w->ida_dLS : w->ida_LS, w->ida_A));
+        w->ida_dense = o->dense_lin;
+    }
     double *y = N_VGetArrayPointer(w->ida_y), *yp = N_VGetArrayPointer(w->ida_yp);
     double *tmp = N_VGetArrayPointer(w->ida_tmp), *atol = N_VGetArrayPointer(w->ida_atol);
     memcpy(y, y0, (size_t)n * sizeof(double));

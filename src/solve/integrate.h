@@ -4,8 +4,8 @@
  * the model's analytic Jacobian; the Newton matrix I - gamma J is solved by
  * the model's structured elimination (model.h lin_*) through a SUNDIALS
  * custom matrix and linear solver, or by SUNDIALS's dense LU for a model
- * without one.  The reduced model (a DAE) goes to IDA with the dense LU and
- * a difference-quotient Jacobian.  Both solvers' vectors carry the kernels
+ * without one.  The reduced model (a DAE) goes to IDA with a dense LU (the
+ * library's elimination, compiled here) and a difference-quotient Jacobian.  Both solvers' vectors carry the kernels
  * of vec.h.  The neural input is discontinuous at t1 and t2: each piece
  * between edges is a separate initial-value problem (the solver stops at the
  * edge and is re-initialized there).  For the DAE, the model's branch roots
@@ -40,7 +40,9 @@ typedef struct itg_opts {
     double rtol, atol;
     long max_steps; /* for the whole run, all pieces; 0: default 50000 */
     int dense_lin;  /* 1: SUNDIALS's dense LU even where the model has a
-                     * structured Newton solve (tests and bench compare them) */
+                     * structured Newton solve, and for a DAE in place of
+                     * integrate.c's own (bit-identical) dense LU (tests and
+                     * bench compare them) */
     int plain_vec;  /* 1: the library's own serial vector kernels, not vec.h's
                      * (bit-identical results; tests and bench compare them) */
 } itg_opts;
