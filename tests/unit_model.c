@@ -777,6 +777,97 @@ static void test_dae_dense_lu(void)
     }
 }
 
+/* The reduced model's analytic Newton matrix (res_jac) against central
+ * differences of res(): column j of dF/dy + cj dF/dy' is the difference of
+ * the residuals at (y +/- h e_j, y' +/- cj h e_j) over 2h.  On every branch
+ * of both muscles (active or passive, tendon linear or not, the three
+ * passive regions: 12 x 12 combinations; a branch is evaluated wherever the
+ * state is, as IDA does within a piece), at five states from rest to mid
+ * saccade (one tendon above Ftc, one force below zero), two values of cj,
+ * before and after the pulse's end (tau).  Tolerance: 1e-6 of the entry
+ * plus 1e-8 of the row's largest (central differences with h = 1e-6
+ * relative: truncation about 1e-12, rounding about 1e-10 of the row). */
+static void test_reduced_jacobian(void)
+{
+    sim_config c = defaults();
+    const prm_values *p = &c.prm[SIM_REDUCED];
+    inp_pulse u = {.t1 = 0, .t2 = 0.022, .a0 = p->a0, .pulse_ag = 1, .pulse_ant = 0,
+                   .step_ag = 0.3, .step_ant = 0.05, .tau_act = p->tau_act,
+                   .tau_deact = p->tau_deact};
+    mdl_ctx ctx;
+    SUNContext sun;
+    if (mdl_ctx_init(&ctx, &mdl_reduced, p, &u) != 0 || SUNContext_Create(NULL, &sun) != 0) {
+        CHECK(0, "reduced model context");
+        return;
+    }
+    N_Vector yv = N_VNew_Serial(8, sun), ypv = N_VNew_Serial(8, sun);
+    N_Vector rp = N_VNew_Serial(8, sun), rm = N_VNew_Serial(8, sun);
+    SUNMatrix J = SUNDenseMatrix(8, 8, sun);
+    double *y = N_VGetArrayPointer(yv), *yp = N_VGetArrayPointer(ypv);
+    static const double states[][8] = {
+        {0, 0, 20, 20, 0.17, 0.17, 0.1, -0.1},
+        {5, 400, 55, 8, 0.8, 0.05, -0.2, 0.09},
+        {10, -30, 35, 2, 0.3, 0.008, 0.02, -0.005},
+        {-3, 100, 25, 45, 0.5, 0.5, -0.6, 0.4},
+        {2, 10, -0.5, 10, 0.2, 0.2, 0.05, 0.05},
+    };
+    static const double yps[8] = {300, -2e4, 1e3, -500, 10, -3, 0.5, -0.2};
+    mdl_reduced_state *b = ctx.state;
+    double worst = 0.0;
+    long bad = 0, entries = 0;
+    for (size_t k = 0; k < sizeof states / sizeof states[0]; k++)
+        for (int combo = 0; combo < 144; combo++)
+            for (int q = 0; q < 4; q++) {
+                double cj = q & 1 ? 1e5 : 1e3;
+                ctx.tin = q & 2 ? 0.03 : 0.01;
+                for (int m = 0; m < 2; m++) {
+                    int v = m ? combo / 12 : combo % 12;
+                    b->active[m] = v & 1, b->tlin[m] = (v >> 1) & 1, b->preg[m] = v / 4;
+                }
+                memcpy(y, states[k], sizeof states[k]);
+                memcpy(yp, yps, sizeof yps);
+                mdl_reduced.res_jac(0.0, cj, yv, ypv, NULL, J, &ctx, NULL, NULL, NULL);
+                double fd[8][8];
+                int ok = 1;
+                for (int j = 0; j < 8; j++) {
+                    double h = 1e-6 * fmax(1.0, fabs(states[k][j]));
+                    y[j] = states[k][j] + h, yp[j] = yps[j] + cj * h;
+                    ok &= mdl_reduced.res(0.0, yv, ypv, rp, &ctx) == 0;
+                    y[j] = states[k][j] - h, yp[j] = yps[j] - cj * h;
+                    ok &= mdl_reduced.res(0.0, yv, ypv, rm, &ctx) == 0;
+                    y[j] = states[k][j], yp[j] = yps[j];
+                    for (int i = 0; i < 8; i++)
+                        fd[i][j] = (NV_Ith_S(rp, i) - NV_Ith_S(rm, i)) / (2 * h);
+                }
+                if (!ok) {
+                    bad++;
+                    continue;
+                }
+                for (int i = 0; i < 8; i++) {
+                    double rowmax = 0.0;
+                    for (int j = 0; j < 8; j++)
+                        rowmax = fmax(rowmax, fabs(SM_ELEMENT_D(J, i, j)));
+                    for (int j = 0; j < 8; j++) {
+                        double an = SM_ELEMENT_D(J, i, j);
+                        double e = fabs(an - fd[i][j]) / (1e-6 * fabs(an) + 1e-8 * rowmax);
+                        entries++;
+                        if (e > worst)
+                            worst = e;
+                        if (e > 1.0 && bad++ < 5)
+                            CHECK(0, "state %zu, branches %d, cj %g, tin %g: J[%d][%d] %.10g, "
+                                  "differences %.10g", k, combo, cj, ctx.tin, i, j, an, fd[i][j]);
+                    }
+                }
+            }
+    CHECK(bad == 0 && entries == 5L * 144 * 4 * 64,
+          "analytic Jacobian within tolerance of central differences: %ld entries, %ld bad, "
+          "worst %.3g of the tolerance", entries, bad, worst);
+    SUNMatDestroy(J);
+    N_VDestroy(yv), N_VDestroy(ypv), N_VDestroy(rp), N_VDestroy(rm);
+    SUNContext_Free(&sun);
+    mdl_ctx_release(&ctx, &mdl_reduced);
+}
+
 int main(void)
 {
     test_model_table();
@@ -786,6 +877,7 @@ int main(void)
     test_against_rk4();
     test_structured_solve();
     test_dae_dense_lu();
+    test_reduced_jacobian();
     test_fast_paths_run();
     test_mass_limit();
     test_plausibility();

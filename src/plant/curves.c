@@ -121,3 +121,13 @@ double crv_dfpe_branch(const prm_values *p, double lm, int region)
     default: return p->G * p->kpm;
     }
 }
+
+double crv_dkt_branch(const prm_values *p, double ft, int linear)
+{
+    return !linear && ft > 0.0 ? p->kte : 0.0;
+}
+
+double crv_ddfpe_branch(const prm_values *p, double lm, int region)
+{
+    return region == 1 ? p->kme * p->G * crv_dfpe_branch(p, lm, 1) : 0.0;
+}

@@ -50,5 +50,11 @@ double crv_lt_branch(const prm_values *p, double ft, int linear);
 double crv_kt_branch(const prm_values *p, double ft, int linear);
 double crv_fpe_branch(const prm_values *p, double lm, int region);
 double crv_dfpe_branch(const prm_values *p, double lm, int region);
+/* Derivatives on a given branch, for the reduced model's Jacobian:
+ * dKt/dFt (1/deg) and d2Fpe/dlm2 (gt/cm^2).  dlt/dFt on a branch is
+ * 1 / (G crv_kt_branch()) on every branch, the slack extension below zero
+ * force included. */
+double crv_dkt_branch(const prm_values *p, double ft, int linear);
+double crv_ddfpe_branch(const prm_values *p, double lm, int region);
 
 #endif

@@ -74,6 +74,12 @@ typedef struct mdl_model {
     /* DAE form: residual, consistent y' (and algebraic part of y) for a
      * given differential state, and the branch roots. */
     int (*res)(double t, N_Vector y, N_Vector yp, N_Vector r, void *user_data);
+    /* Optional (DAE): the Newton matrix dF/dy + cj dF/dy' of res() at
+     * (y, yp), analytic, in IDA's IDALsJacFn shape (J dense n x n, every
+     * entry set; r, t1-t3 unused); without it IDA forms it by difference
+     * quotients, n extra residuals each time. */
+    int (*res_jac)(double t, double cj, N_Vector y, N_Vector yp, N_Vector r, SUNMatrix J,
+                   void *user_data, N_Vector t1, N_Vector t2, N_Vector t3);
     int (*consistent)(const mdl_ctx *ctx, double t, double *y, double *yp);
     /* Optional (DAE): explicit substeps where IDA's Newton iteration cannot
      * work.  slowest() is the smallest |u| of an active muscle; a piece whose

@@ -50,6 +50,7 @@
 
 #include <math.h>
 #include <stdlib.h>
+#include <sunmatrix/sunmatrix_dense.h>
 
 enum { TH, W, F1, F2, A1, A2, U1, U2 };
 
@@ -223,6 +224,65 @@ static int res(double t, N_Vector yv, N_Vector ypv, N_Vector rv, void *user_data
     return 0;
 }
 
+/* The Newton matrix of res(): dF/dy + cj dF/dy', exact on the branches
+ * of the context.  Rows as res()'s; with s = -1 for the agonist (m = 0)
+ * and +1 for the antagonist, lm = ltmp + s theta/G - lt(Ft), so
+ * dlm/dtheta = s/G and dlm/dFt = -1/(G Kt) (crv_lt_branch's slope, the
+ * slack extension included).  The tendon rows are Ft' = Kt(Ft) (s dtheta -
+ * Vmax u); the constraint rows differentiate res()'s two forms.  Checked
+ * against central differences of res() on every branch in
+ * tests/unit_model.c.  Replacing IDA's difference quotients (8 residuals a
+ * Jacobian, 37 % of a default run's residuals) it also gives IDA the exact
+ * matrix where u is small and the quotient's increment is not. */
+static int res_jac(double t, double cj, N_Vector yv, N_Vector ypv, N_Vector rv, SUNMatrix J,
+                   void *user_data, N_Vector t1, N_Vector t2, N_Vector t3)
+{
+    (void)t, (void)ypv, (void)rv, (void)t1, (void)t2, (void)t3;
+    const mdl_ctx *ctx = user_data;
+    const prm_values *p = ctx->p;
+    const double *y = N_VGetArrayPointer(yv);
+    double **col = SUNDenseMatrix_Cols(J);
+    for (int j = 0; j < 8; j++)
+        for (int i = 0; i < 8; i++)
+            col[j][i] = 0.0;
+#define JE(i, j) col[j][i]
+    JE(TH, TH) = cj;
+    JE(TH, W) = -1.0;
+    JE(W, W) = cj + p->Bg_red_eff / p->Jg;
+    JE(W, TH) = p->Kg / p->Jg;
+    JE(W, F1) = -1.0 / p->Jg;
+    JE(W, F2) = 1.0 / p->Jg;
+    double tau = inp_tau(ctx->u, ctx->tin);
+    for (int m = 0; m < 2; m++) {
+        int f = F1 + m, a = A1 + m, u = U1 + m, tl = BR(ctx)->tlin[m], pr = BR(ctx)->preg[m];
+        double s = m == 0 ? -1.0 : 1.0, ft = y[f], um = y[u], w = y[W];
+        double kt = crv_kt_branch(p, ft, tl), dkt = crv_dkt_branch(p, ft, tl);
+        JE(f, f) = cj - dkt * (s * w - p->Vmax * um);
+        JE(f, W) = -s * kt;
+        JE(f, u) = kt * p->Vmax;
+        JE(a, a) = cj + 1.0 / tau;
+        double lm = muscle_length(ctx, m, y), dlm_th = s / p->G, dlm_ft = -1.0 / (p->G * kt);
+        double dfpe = crv_dfpe_branch(p, lm, pr);
+        if (BR(ctx)->active[m]) {
+            double fl = crv_fl(p, lm), fv = 1.0 + um * um * um;
+            double dr_lm = y[a] * p->Fmax * crv_dfl(p, lm) * fv + dfpe;
+            JE(u, TH) = dr_lm * dlm_th;
+            JE(u, f) = dr_lm * dlm_ft - 1.0;
+            JE(u, a) = p->Fmax * fl * fv;
+            JE(u, u) = 3.0 * y[a] * p->Fmax * fl * um * um;
+        } else {
+            /* res: (f(lm) + G Kt) (Vmax/G) u - s Kt dtheta */
+            double vg = p->Vmax / p->G, dr_lm = crv_ddfpe_branch(p, lm, pr) * vg * um;
+            JE(u, TH) = dr_lm * dlm_th;
+            JE(u, f) = dr_lm * dlm_ft + p->G * dkt * vg * um - s * dkt * w;
+            JE(u, W) = -s * kt;
+            JE(u, u) = (dfpe + p->G * kt) * vg;
+        }
+    }
+#undef JE
+    return 0;
+}
+
 /* Roots: a - c, Ft - Ftc, lm - lms, lm - lmc for each muscle, in that order
  * (index 4 m + k).
  *
@@ -344,6 +404,7 @@ const mdl_model mdl_reduced = {
     .ift = {F1, F2},
     .initial = initial,
     .res = res,
+    .res_jac = res_jac,
     .consistent = consistent,
     .slowest = slowest,
     .start_u = 1e-2,  /* |u| from which IDA's Newton iteration is safe */

@@ -29,6 +29,7 @@ struct itg_work {
     SUNMatrix ida_A;
     SUNLinearSolver ida_LS, ida_dLS; /* dense LU: ours (dense_lu below); the library's */
     int ida_dense;                   /* which is attached (itg_opts.dense_lin) */
+    const mdl_model *ida_model;      /* whose Jacobian is attached */
     int ida_n;
     int ida_plain;
 };
@@ -254,8 +255,8 @@ static SUNLinearSolver custom_ls_new(SUNContext sun, size_t content_size,
  * operation for operation (pivot = first largest |entry|, multipliers
  * scaled by the pivot's reciprocal, column-oriented updates, the same
  * substitution order), so the results are bit-identical to it
- * (tests/same_outputs.sh); the matrix stays a SUNDIALS dense matrix, which
- * IDA's difference-quotient Jacobian fills. */
+ * (tests/unit_model.c); the matrix stays a SUNDIALS dense matrix, which
+ * the model's Jacobian fills (or IDA's difference quotients). */
 typedef struct dense_lu {
     sunindextype piv[MDL_MAXN];
 } dense_lu;
@@ -572,7 +573,7 @@ static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *
         N_VConst(0.0, w->ida_y);
         N_VConst(0.0, w->ida_yp);
         TRY(IDAInit(w->ida, m->res, 0.0, w->ida_y, w->ida_yp));
-        w->ida_dense = -1;
+        w->ida_dense = -1, w->ida_model = NULL;
         TRY(IDASetErrHandlerFn(w->ida, quiet_errors, NULL));
         TRY(IDARootInit(w->ida, m->nroots, m->roots));
         double *id = N_VGetArrayPointer(w->ida_id);
@@ -592,10 +593,12 @@ static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *
     }
     void *ida = w->ida;
     /* as for CVODE: attaching allocates IDA's interface memory anew */
-    if (w->ida_dense != o->dense_lin) {
+    if (w->ida_dense != o->dense_lin || w->ida_model != m) {
         w->ida_dense = -1;
         TRY(IDASetLinearSolver(ida, o->dense_lin ? w->ida_dLS : w->ida_LS, w->ida_A));
+        TRY(IDASetJacFn(ida, m->res_jac)); /* NULL: difference quotients */
         w->ida_dense = o->dense_lin;
+        w->ida_model = m;
     }
     double *y = N_VGetArrayPointer(w->ida_y), *yp = N_VGetArrayPointer(w->ida_yp);
     double *tmp = N_VGetArrayPointer(w->ida_tmp), *atol = N_VGetArrayPointer(w->ida_atol);

@@ -5,10 +5,12 @@
  * the model's structured elimination (model.h lin_*) through a SUNDIALS
  * custom matrix and linear solver, or by SUNDIALS's dense LU for a model
  * without one.  The reduced model (a DAE) goes to IDA with a dense LU (the
- * library's elimination, compiled here) and a difference-quotient Jacobian.  Both solvers' vectors carry the kernels
- * of vec.h.  The neural input is discontinuous at t1 and t2: each piece
- * between edges is a separate initial-value problem (the solver stops at the
- * edge and is re-initialized there).  For the DAE, the model's branch roots
+ * library's elimination, compiled here) and the model's analytic Jacobian
+ * (model.h res_jac; difference quotients for a model without one).  Both
+ * solvers' vectors carry the kernels of vec.h.  The neural input is
+ * discontinuous at t1 and t2: each piece between edges is a separate
+ * initial-value problem (the solver stops at the edge and is re-initialized
+ * there).  For the DAE, the model's branch roots
  * (a = c, Ft = Ftc, lm = lms, lm = lmc) end a piece too, and a piece that
  * starts at rest begins with the model's explicit start (model.h).
  *
