@@ -868,6 +868,77 @@ static void test_reduced_jacobian(void)
     mdl_ctx_release(&ctx, &mdl_reduced);
 }
 
+/* A stall without a failure (integrate.c, HSTALL): job 5571 of the shipped
+ * Sobol study at rtol 1e-5.  The agonist's u1 crosses zero 7 us after the
+ * pulse's end; with IDA's difference-quotient Jacobian (as at 3149b25) IDA
+ * accepted ever shorter steps, down to 1e-19 s where t no longer moves,
+ * and spent the 50,000-step budget ("stalled at t = 0.0232999 s").  The
+ * analytic Jacobian happens to pass this crossing; the model without it
+ * (res_jac NULL) is run through itg_run to show the bridge carries it.
+ * Both agree with rtol 1e-9. */
+static void test_stall_without_failure(void)
+{
+    static const struct { const char *key; double v; } job[] = {
+        {"params.Jg", 4.866608758539183e-05}, {"params.M", 0.9234117184918207},
+        {"params.Bg", 0.014619336101217593}, {"params.Bpm", 0.05115538415140469},
+        {"params.Kg", 0.8264057890012355}, {"params.kpm", 0.8571932155161842},
+        {"params.kml", 0.10872019562045587}, {"params.kme", 0.0458605772462883},
+        {"params.Fmax", 85.0890163798965}, {"params.Vmax", 5494.628394524691},
+        {"params.w", 0.6056631063693058}, {"params.ks", 1.9778016424191651},
+        {"params.tau_act", 0.010371431607321737}, {"params.tau_deact", 0.004576506354872587},
+        {"input.width_error", 0.0012929687499999998}};
+    sim_result r[2];
+    for (int k = 0; k < 2; k++) {
+        sim_config c;
+        char err[256];
+        sim_config_defaults(&c);
+        for (size_t i = 0; i < sizeof job / sizeof job[0]; i++)
+            CHECK(sim_set_number(&c, job[i].key, job[i].v, err, sizeof err) == SIM_OK, "%s", err);
+        c.rtol = k ? 1e-9 : 1e-5, c.atol = k ? 1e-11 : 1e-7;
+        CHECK(sim_config_finalize(&c, err, sizeof err) == SIM_OK, "%s", err);
+        CHECK(sim_run(&c, SIM_REDUCED, &r[k], NULL) == SIM_OK, "Sobol job 5571, rtol %g: %s",
+              c.rtol, r[k].message);
+    }
+    CHECK(r[0].m.steps < 1000, "job 5571 at rtol 1e-5 in %ld steps", r[0].m.steps);
+    CHECK(fabs(r[0].m.peak_velocity - r[1].m.peak_velocity) < 2e-5 * r[1].m.peak_velocity,
+          "job 5571 peak velocity, rtol 1e-5 vs 1e-9: %.9g vs %.9g", r[0].m.peak_velocity,
+          r[1].m.peak_velocity);
+    CHECK_NEAR(r[0].m.final_position, r[1].m.final_position, 1e-5,
+               "job 5571 final position, rtol 1e-5 vs 1e-9");
+    CHECK_NEAR(r[0].m.duration, r[1].m.duration, 1e-6, "job 5571 duration, rtol 1e-5 vs 1e-9");
+
+    sim_config c;
+    char err[256];
+    sim_config_defaults(&c);
+    for (size_t i = 0; i < sizeof job / sizeof job[0]; i++)
+        sim_set_number(&c, job[i].key, job[i].v, err, sizeof err);
+    sim_config_finalize(&c, err, sizeof err);
+    const prm_values *p = &c.prm[SIM_REDUCED];
+    inp_pulse u = {.t1 = 0, .t2 = r[0].m.pulse_width, .a0 = p->a0, .pulse_ag = 1, .pulse_ant = 0,
+                   .step_ag = r[0].step_ag, .step_ant = r[0].step_ant, .tau_act = p->tau_act,
+                   .tau_deact = p->tau_deact};
+    mdl_model dq = mdl_reduced;
+    dq.res_jac = NULL;
+    mdl_ctx ctx;
+    itg_work *w = itg_work_new();
+    if (!w || mdl_ctx_init(&ctx, &dq, p, &u) != 0) {
+        CHECK(0, "integrator and context");
+        itg_work_free(w);
+        return;
+    }
+    double y0[MDL_MAXN];
+    dq.initial(&ctx, NULL, y0);
+    itg_opts o = {0.2, 1e-4, 1e-5, 1e-7, 0, 0, 0};
+    itg_output out = {NULL, NULL, NULL};
+    itg_stats st;
+    int rc = itg_run(w, &dq, &ctx, y0, &o, &out, &st, err, sizeof err);
+    CHECK(rc == ITG_OK && st.steps < 1000,
+          "job 5571, difference-quotient Jacobian, rtol 1e-5: rc %d in %ld steps: %s", rc,
+          st.steps, err);
+    mdl_ctx_release(&ctx, &dq);
+    itg_work_free(w);
+}
+
 int main(void)
 {
     test_model_table();
@@ -884,6 +955,7 @@ int main(void)
     test_robustness();
     test_start_from_rest();
     test_tight_tolerances();
+    test_stall_without_failure();
     test_fix_branches();
     return check_done("model");
 }

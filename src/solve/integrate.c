@@ -547,6 +547,24 @@ static int drifted(const mdl_model *m, const mdl_ctx *ctx, double t, const doubl
     return 0;
 }
 
+/* Below this an accepted IDA step that needed a failed try first is a stall
+ * (run_ida): 1e-3 of the explicit substep. */
+#define HSTALL 1e-10
+
+/* Whether IDA's last step was accepted after a convergence or error-test
+ * failure shrank it below HSTALL; *nfail carries the failure count from
+ * the previous call (0 at a piece's start). */
+static int stalled_step(void *ida, long *nfail)
+{
+    long ncf = 0, netf = 0;
+    double h = 0.0;
+    IDAGetNumNonlinSolvConvFails(ida, &ncf);
+    IDAGetNumErrTestFails(ida, &netf);
+    int failed = ncf + netf > *nfail;
+    *nfail = ncf + netf;
+    return failed && IDAGetLastStep(ida, &h) == IDA_SUCCESS && fabs(h) < HSTALL;
+}
+
 static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *y0,
                    const itg_opts *o, grid *g, budget_t *budget, itg_stats *st, char *err,
                      size_t errlen)
@@ -691,7 +709,8 @@ static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *
         TRY(IDASetUserData(ida, ctx));
         TRY(IDASetStopTime(ida, tb));
         double tcur = t0;
-        int flag, refix = 0;
+        int flag, refix = 0, stalled = 0;
+        long nfail = 0;
         for (;;) {
             flag = IDASolve(ida, tb, &tcur, w->ida_y, w->ida_yp, IDA_ONE_STEP);
             if (++budget->used > budget->max) {
@@ -742,6 +761,22 @@ static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *
                 goto fail;
             if (flag == IDA_ROOT_RETURN || flag == IDA_TSTOP_RETURN || tcur >= tb)
                 break;
+            /* The same crossing can stall IDA without a failure: each try
+             * fails, the step shrinks, and with it the tendon's part of the
+             * Newton matrix's u column (Kt Vmax / cj) while the
+             * constraint's own (3 a Fmax Fl u^2) vanishes; IDA accepts
+             * steps ever shorter, down to 1e-19 s, where t no longer
+             * moves, until the step budget is spent (measured: one run of
+             * the Sobol study at rtol 1e-5, the agonist's u1 crossing zero
+             * 7 us after the pulse's end).  An accepted step that a failure
+             * shrank below HSTALL, with an active |u| below bridge_u, is
+             * bridged like a failure. */
+            if (m->slowest && bridges < 1000 && stalled_step(ida, &nfail) &&
+                m->slowest(ctx, y) < m->bridge_u) {
+                bridges++;
+                bridge = stalled = 1;
+                break;
+            }
             if (m->fix_branches && m->fix_branches(ctx, y) > 0) {
                 refix = 1; /* a crossing no root reported (model_reduced.c) */
                 break;
@@ -763,8 +798,8 @@ static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *
             t0 = tcur; /* restart the same piece from the root */
             continue;
         }
-        if (flag < 0 || refix) {
-            if (flag < 0) /* IDA got less than 2 us past the last bridge */
+        if (flag < 0 || refix || stalled) {
+            if (flag < 0 || stalled) /* IDA got less than 2 us past the last bridge */
                 streak = tcur - t0 < 2e-6 ? (streak < 5 ? streak + 1 : 5) : 0;
             t0 = tcur; /* bridge the crossing, or restart on the right branch */
             continue;
