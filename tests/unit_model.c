@@ -416,7 +416,8 @@ static void test_structured_solve(void)
 }
 
 /* The engine's fast paths are the ones that run: the integrator calls the
- * complete model's structured solve (and not with dense_lin), and the
+ * complete model's structured solve (and not with dense_lin), runs the
+ * reduced model by Newton's method proper (not with dense_lin), and the
  * solvers' own vectors, the ones they pass to the model, carry the kernels
  * of vec.h (and not with plain_vec).  Through copies of the models whose
  * callbacks count. */
@@ -478,6 +479,11 @@ static void test_fast_paths_run(void)
                 CHECK(variant ? lin_solves == 0 : lin_solves > st.steps,
                       "%s solve: %ld structured solves in %ld steps", variant ? "dense" : "structured",
                       lin_solves, st.steps);
+            else /* Newton proper forms a matrix per iteration; modified Newton keeps one */
+                CHECK(variant ? st.jac_evals < st.steps / 2 : st.jac_evals > st.steps,
+                      "reduced, %s: %ld Newton matrices in %ld steps",
+                      variant ? "library LU, modified Newton" : "Newton proper", st.jac_evals,
+                      st.steps);
             CHECK(variant ? tuned_calls == 0 && plain_calls > 0 : plain_calls == 0 && tuned_calls > 0,
                   "%s, %s kernels: the solver's vectors had tuned ops %ld times, library ops %ld",
                   model->name, variant ? "library" : "tuned", tuned_calls, plain_calls);
@@ -743,38 +749,71 @@ static void test_model_table(void)
     CHECK(c.models == SIM_ALL_MODELS, "every model runs by default");
 }
 
-/* The reduced model's Newton matrix is factored by integrate.c's own dense
- * LU, the library's elimination compiled here: it must change the time,
- * not one bit of a result (runs with itg_opts.dense_lin take SUNDIALS's
- * SUNLinSol_Dense).  A default run, a tight tolerance and the tendon knee. */
+/* IDA's Newton matrix is factored by integrate.c's own dense LU, the
+ * library's elimination compiled here: it must change the time, not one
+ * bit of a result.  With the model's Jacobian the driver runs Newton's
+ * method proper, which the library's solver (dense_lin) does not; so the
+ * model runs here without it (res_jac NULL: IDA's modified Newton and
+ * difference quotients, both ways), through itg_run, every grid row
+ * compared.  A default run, a tight tolerance and the tendon knee. */
+typedef struct grid_rows {
+    double y[4096][8];
+    long n;
+} grid_rows;
+
+static int keep_row(void *data, double t, const double *y)
+{
+    (void)t;
+    grid_rows *g = data;
+    if (g->n >= 4096)
+        return 1;
+    memcpy(g->y[g->n++], y, sizeof g->y[0]);
+    return 0;
+}
+
 static void test_dae_dense_lu(void)
 {
     struct { double amp, width, t_end, rtol, atol; } cs[] = {
         {10, 0.022, 0.2, 1e-5, 1e-7}, {1, 2e-4, 0.3, 1e-8, 1e-10}, {19, 0.0155, 0.3, 1e-5, 1e-7}};
-    for (size_t i = 0; i < sizeof cs / sizeof cs[0]; i++) {
-        sim_result r[2];
-        trj_traj *t[2] = {trj_new(4096), trj_new(4096)};
+    static grid_rows g[2];
+    mdl_model dq = mdl_reduced;
+    dq.res_jac = NULL;
+    itg_work *w = itg_work_new();
+    for (size_t i = 0; w && i < sizeof cs / sizeof cs[0]; i++) {
+        sim_config c = defaults();
+        c.input.amplitude = cs[i].amp, c.input.pulse_width = cs[i].width;
+        sim_result r;
+        sim_run(&c, SIM_REDUCED, &r, NULL); /* for the step levels */
+        const prm_values *p = &c.prm[SIM_REDUCED];
+        inp_pulse u = {.t1 = 0, .t2 = cs[i].width, .a0 = p->a0, .pulse_ag = 1, .pulse_ant = 0,
+                       .step_ag = r.step_ag, .step_ant = r.step_ant, .tau_act = p->tau_act,
+                       .tau_deact = p->tau_deact};
+        itg_stats st[2];
         for (int dense = 0; dense < 2; dense++) {
-            sim_config c = defaults();
-            c.input.amplitude = cs[i].amp, c.input.pulse_width = cs[i].width;
-            c.t_end = cs[i].t_end, c.rtol = cs[i].rtol, c.atol = cs[i].atol;
-            c.dense_lin = dense;
-            CHECK(sim_run(&c, SIM_REDUCED, &r[dense], t[dense]) == SIM_OK, "reduced %g deg: %s",
-                  cs[i].amp, r[dense].message);
+            mdl_ctx ctx;
+            char err[160];
+            if (mdl_ctx_init(&ctx, &dq, p, &u) != 0) {
+                CHECK(0, "context");
+                break;
+            }
+            double y0[MDL_MAXN];
+            dq.initial(&ctx, NULL, y0);
+            itg_opts o = {cs[i].t_end, 1e-4, cs[i].rtol, cs[i].atol, 0, dense, 0};
+            itg_output out = {keep_row, NULL, &g[dense]};
+            g[dense].n = 0;
+            CHECK(itg_run(w, &dq, &ctx, y0, &o, &out, &st[dense], err, sizeof err) == ITG_OK,
+                  "reduced %g deg, %s LU: %s", cs[i].amp, dense ? "library" : "our", err);
+            mdl_ctx_release(&ctx, &dq);
         }
-        r[0].m.cpu_seconds = r[1].m.cpu_seconds = 0;
-        CHECK(memcmp(&r[0].m, &r[1].m, sizeof r[0].m) == 0,
-              "reduced %g deg, rtol %g: metrics with our LU and the library's identical "
-              "(peak %.17g vs %.17g, steps %ld vs %ld)",
-              cs[i].amp, cs[i].rtol, r[0].m.peak_velocity, r[1].m.peak_velocity, r[0].m.steps,
-              r[1].m.steps);
-        CHECK(t[0]->n == t[1]->n && t[0]->n > 0 &&
-                  memcmp(trj_row(t[0], 0), trj_row(t[1], 0),
-                         t[0]->n * TRJ_NCOL * sizeof(double)) == 0,
-              "reduced %g deg: trajectories identical", cs[i].amp);
-        trj_free(t[0]);
-        trj_free(t[1]);
+        CHECK(st[0].steps == st[1].steps && st[0].rhs_calls == st[1].rhs_calls &&
+                  st[0].jac_evals == st[1].jac_evals,
+              "reduced %g deg, rtol %g: our LU and the library's, steps %ld vs %ld", cs[i].amp,
+              cs[i].rtol, st[0].steps, st[1].steps);
+        CHECK(g[0].n == g[1].n && g[0].n > 1000 &&
+                  memcmp(g[0].y, g[1].y, (size_t)g[0].n * sizeof g[0].y[0]) == 0,
+              "reduced %g deg: %ld grid rows identical", cs[i].amp, g[0].n);
     }
+    itg_work_free(w);
 }
 
 /* The reduced model's analytic Newton matrix (res_jac) against central

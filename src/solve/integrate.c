@@ -28,6 +28,7 @@ struct itg_work {
     N_Vector ida_y, ida_yp, ida_tmp, ida_id, ida_atol, ida_ip, ida_ipd;
     SUNMatrix ida_A;
     SUNLinearSolver ida_LS, ida_dLS; /* dense LU: ours (dense_lu below); the library's */
+    SUNLinearSolver ida_nLS;         /* Newton's method proper (newton_ls below) */
     int ida_dense;                   /* which is attached (itg_opts.dense_lin) */
     const mdl_model *ida_model;      /* whose Jacobian is attached */
     int ida_n;
@@ -100,6 +101,8 @@ static void free_ida(itg_work *w)
         SUNLinSolFree(w->ida_LS);
     if (w->ida_dLS)
         SUNLinSolFree(w->ida_dLS);
+    if (w->ida_nLS)
+        SUNLinSolFree(w->ida_nLS);
     if (w->ida_A)
         SUNMatDestroy(w->ida_A);
     N_Vector *v[] = {&w->ida_y, &w->ida_yp, &w->ida_tmp, &w->ida_id, &w->ida_atol, &w->ida_ip,
@@ -109,7 +112,7 @@ static void free_ida(itg_work *w)
             N_VDestroy(*v[i]);
             *v[i] = NULL;
         }
-    w->ida = NULL, w->ida_LS = NULL, w->ida_dLS = NULL, w->ida_A = NULL;
+    w->ida = NULL, w->ida_LS = NULL, w->ida_dLS = NULL, w->ida_nLS = NULL, w->ida_A = NULL;
     w->ida_n = 0;
 }
 
@@ -317,6 +320,60 @@ static int dense_lu_solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b
             v[i] -= a[k][i] * v[k];
     }
     v[0] /= a[0][0];
+    return 0;
+}
+
+/* Newton's method proper for IDA, where the model has an analytic
+ * Jacobian: the linear solver forms the Newton matrix at the current
+ * iterate (IDAGetCurrentY/Yp/Cj) and factors it for every solve, instead of
+ * IDA's modified Newton, which keeps a matrix until cj has moved by 25 %
+ * or the iteration fails.  The reduced model's constraint has the slope
+ * 3 a Fmax Fl u^2 in u, which changes by orders of magnitude while u heads
+ * for zero: a kept matrix makes every correction fall short (integrate.c's
+ * drifted() below) and the iteration crawls.  Measured, default 10 deg:
+ * 1248 Newton iterations and 17 convergence failures in 377 steps with the
+ * kept matrix, 596 and 4 in 364 steps; at rtol 1e-8, 4110 in 1317 steps
+ * against 1332 in 947.  An 8 x 8 analytic matrix and its LU cost less than
+ * the iteration they save.  IDA's own setup calls then form nothing
+ * (jac_in_solve), and its rescaling of the solution for a cj that has
+ * moved since the factorization is off (the factorization is at the
+ * current cj).  The content starts with a dense_lu, so that
+ * dense_lu_setup/solve work on it. */
+typedef struct newton_ls {
+    dense_lu lu;
+    void *ida;
+    const mdl_model *m;
+    void *ud;  /* the model's context, as IDA's user data */
+    long njac; /* matrices formed, for itg_stats */
+} newton_ls;
+
+static int newton_solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, double tol)
+{
+    newton_ls *c = S->content;
+    double t, cj;
+    N_Vector y, yp;
+    if (IDAGetCurrentTime(c->ida, &t) < 0 || IDAGetCurrentCj(c->ida, &cj) < 0 ||
+        IDAGetCurrentY(c->ida, &y) < 0 || IDAGetCurrentYp(c->ida, &yp) < 0)
+        return SUNLS_MEM_NULL;
+    if (c->m->res_jac(t, cj, y, yp, NULL, A, c->ud, NULL, NULL, NULL) != 0)
+        return SUNLS_PACKAGE_FAIL_REC;
+    c->njac++;
+    int rc = dense_lu_setup(S, A);
+    return rc != 0 ? rc : dense_lu_solve(S, A, x, b, tol);
+}
+
+static int newton_setup(SUNLinearSolver S, SUNMatrix A)
+{
+    (void)S, (void)A; /* newton_solve() factors */
+    return 0;
+}
+
+/* IDA's Jacobian callback with newton_ls attached: the solve forms it. */
+static int jac_in_solve(double t, double cj, N_Vector y, N_Vector yp, N_Vector r, SUNMatrix J,
+                        void *user_data, N_Vector t1, N_Vector t2, N_Vector t3)
+{
+    (void)t, (void)cj, (void)y, (void)yp, (void)r, (void)J, (void)user_data, (void)t1, (void)t2,
+        (void)t3;
     return 0;
 }
 
@@ -586,8 +643,10 @@ static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *
         w->ida_A = SUNDenseMatrix(n, n, w->sun);
         w->ida_LS = custom_ls_new(w->sun, sizeof(dense_lu), dense_lu_setup, dense_lu_solve);
         w->ida_dLS = SUNLinSol_Dense(w->ida_y, w->ida_A, w->sun);
-        if (!w->ida || !w->ida_A || !w->ida_LS || !w->ida_dLS)
+        w->ida_nLS = custom_ls_new(w->sun, sizeof(newton_ls), newton_setup, newton_solve);
+        if (!w->ida || !w->ida_A || !w->ida_LS || !w->ida_dLS || !w->ida_nLS)
             return ITG_ENOMEM;
+        ((newton_ls *)w->ida_nLS->content)->ida = w->ida;
         N_VConst(0.0, w->ida_y);
         N_VConst(0.0, w->ida_yp);
         TRY(IDAInit(w->ida, m->res, 0.0, w->ida_y, w->ida_yp));
@@ -611,13 +670,26 @@ static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *
     }
     void *ida = w->ida;
     /* as for CVODE: attaching allocates IDA's interface memory anew */
+    /* Newton proper where the model has a Jacobian; with dense_lin, or
+     * without one, IDA's modified Newton */
+    int newton = m->res_jac && !o->dense_lin;
+    newton_ls *nls = w->ida_nLS->content;
     if (w->ida_dense != o->dense_lin || w->ida_model != m) {
         w->ida_dense = -1;
-        TRY(IDASetLinearSolver(ida, o->dense_lin ? w->ida_dLS : w->ida_LS, w->ida_A));
-        TRY(IDASetJacFn(ida, m->res_jac)); /* NULL: difference quotients */
+        if (newton) {
+            nls->m = m;
+            TRY(IDASetLinearSolver(ida, w->ida_nLS, w->ida_A));
+            TRY(IDASetJacFn(ida, jac_in_solve));
+            TRY(IDASetLinearSolutionScaling(ida, SUNFALSE));
+        } else {
+            TRY(IDASetLinearSolver(ida, o->dense_lin ? w->ida_dLS : w->ida_LS, w->ida_A));
+            TRY(IDASetJacFn(ida, m->res_jac)); /* NULL: difference quotients */
+        }
         w->ida_dense = o->dense_lin;
         w->ida_model = m;
     }
+    nls->ud = ctx;
+    nls->njac = 0;
     double *y = N_VGetArrayPointer(w->ida_y), *yp = N_VGetArrayPointer(w->ida_yp);
     double *tmp = N_VGetArrayPointer(w->ida_tmp), *atol = N_VGetArrayPointer(w->ida_atol);
     memcpy(y, y0, (size_t)n * sizeof(double));
@@ -789,7 +861,8 @@ static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *
         IDAGetNumLinResEvals(ida, &nreLS);
         st->steps += nst;
         st->rhs_calls += nre + nreLS;
-        st->jac_evals += nje;
+        st->jac_evals += newton ? nls->njac : nje;
+        nls->njac = 0;
         st->pieces++;
         if (flag == IDA_ROOT_RETURN) {
             int found[MDL_MAXROOTS] = {0};
