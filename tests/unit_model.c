@@ -852,8 +852,8 @@ static void test_reduced_jacobian(void)
     };
     static const double yps[8] = {300, -2e4, 1e3, -500, 10, -3, 0.5, -0.2};
     mdl_reduced_state *b = ctx.state;
-    double worst = 0.0;
-    long bad = 0, entries = 0;
+    double worst = 0.0, worst_solve = 0.0;
+    long bad = 0, entries = 0, refused = 0;
     for (size_t k = 0; k < sizeof states / sizeof states[0]; k++)
         for (int combo = 0; combo < 144; combo++)
             for (int q = 0; q < 4; q++) {
@@ -866,6 +866,24 @@ static void test_reduced_jacobian(void)
                 memcpy(y, states[k], sizeof states[k]);
                 memcpy(yp, yps, sizeof yps);
                 mdl_reduced.res_jac(0.0, cj, yv, ypv, NULL, J, &ctx, NULL, NULL, NULL);
+                /* the structured solve (dae_factor/dae_solve) of J x = b:
+                 * the residual against the matrix, relative to |J| |x| + |b| */
+                double f[MDL_MAXLIN], x[8], rhs[8];
+                for (int i = 0; i < 8; i++)
+                    rhs[i] = x[i] = sin(1.0 + i + combo + k);
+                if (mdl_reduced.dae_factor(&ctx, cj, y, f) != 0) {
+                    refused++;
+                } else {
+                    mdl_reduced.dae_solve(f, x);
+                    for (int i = 0; i < 8; i++) {
+                        double r = -rhs[i], size = fabs(rhs[i]);
+                        for (int j = 0; j < 8; j++) {
+                            r += SM_ELEMENT_D(J, i, j) * x[j];
+                            size += fabs(SM_ELEMENT_D(J, i, j) * x[j]);
+                        }
+                        worst_solve = fmax(worst_solve, fabs(r) / size);
+                    }
+                }
                 double fd[8][8];
                 int ok = 1;
                 for (int j = 0; j < 8; j++) {
@@ -901,6 +919,54 @@ static void test_reduced_jacobian(void)
     CHECK(bad == 0 && entries == 5L * 144 * 4 * 64,
           "analytic Jacobian within tolerance of central differences: %ld entries, %ld bad, "
           "worst %.3g of the tolerance", entries, bad, worst);
+    CHECK(refused == 0 && worst_solve < 1e-13,
+          "structured Newton solve: %ld of %ld refused, worst residual %.3g of |J| |x| + |b|",
+          refused, 5L * 144 * 4, worst_solve);
+
+    /* A strongly active agonist far on the descending limb (lm about 5.97
+     * at theta = -100 deg, a = 1, lengthening at u = 1.5): the
+     * constraint's dFt coefficient -1 + |dFact/dlm + dFpe/dlm| / (G Kt) is
+     * positive, and at one cj the Newton matrix's own term cancels it.
+     * That pivot is refused (the integrator then solves with pivoting); a
+     * cj 10 % away is accepted. */
+    b->active[0] = 1, b->tlin[0] = 1, b->preg[0] = 2;
+    b->active[1] = 0, b->tlin[1] = 0, b->preg[1] = 1;
+    double ys[8] = {-100, 0, 40, 5, 1.0, 0.05, 1.5, 0.0};
+    memcpy(y, ys, sizeof ys);
+    double f[MDL_MAXLIN], lo = 1e-3, hi = 1e9;
+    /* the cj where that coefficient, J(U1,F1) - J(U1,U1) J(F1,F1) / J(F1,U1)
+     * (u1 eliminated by the tendon row), changes sign: by bisection */
+    double cu = NAN;
+    {
+        double pm[2];
+        for (int e = 0; e < 2; e++) {
+            double cj = e ? hi : lo;
+            mdl_reduced.res_jac(0.0, cj, yv, ypv, NULL, J, &ctx, NULL, NULL, NULL);
+            pm[e] = SM_ELEMENT_D(J, 6, 2) -
+                    SM_ELEMENT_D(J, 6, 6) / SM_ELEMENT_D(J, 2, 6) * SM_ELEMENT_D(J, 2, 2);
+        }
+        if (pm[0] * pm[1] < 0) {
+            for (int it = 0; it < 200; it++) {
+                double mid = sqrt(lo * hi);
+                mdl_reduced.res_jac(0.0, mid, yv, ypv, NULL, J, &ctx, NULL, NULL, NULL);
+                double pmid = SM_ELEMENT_D(J, 6, 2) -
+                              SM_ELEMENT_D(J, 6, 6) / SM_ELEMENT_D(J, 2, 6) * SM_ELEMENT_D(J, 2, 2);
+                if (pmid * pm[0] > 0)
+                    lo = mid, pm[0] = pmid;
+                else
+                    hi = mid;
+            }
+            cu = lo;
+        }
+    }
+    CHECK(isfinite(cu), "descending limb: the agonist's pivot changes sign at some cj");
+    if (isfinite(cu)) {
+        CHECK(mdl_reduced.dae_factor(&ctx, cu, y, f) > 0,
+              "a cancelling pivot (cj %.6g) is refused", cu);
+        CHECK(mdl_reduced.dae_factor(&ctx, 1.1 * cu, y, f) == 0 &&
+                  mdl_reduced.dae_factor(&ctx, 0.9 * cu, y, f) == 0,
+              "10 %% either side of it, accepted");
+    }
     SUNMatDestroy(J);
     N_VDestroy(yv), N_VDestroy(ypv), N_VDestroy(rp), N_VDestroy(rm);
     SUNContext_Free(&sun);
@@ -978,6 +1044,55 @@ static void test_stall_without_failure(void)
     itg_work_free(w);
 }
 
+/* The integrator's fallback where the structured solve refuses a pivot:
+ * a copy of the model whose dae_factor always refuses runs on the dense
+ * LU of res_jac's matrix, and agrees with the structured runs to well
+ * within the tolerance (the two eliminations differ by rounding only). */
+static int refuse_factor(const mdl_ctx *ctx, double cj, const double *y, double *f)
+{
+    (void)ctx, (void)cj, (void)y, (void)f;
+    return 1;
+}
+
+static void test_newton_fallback(void)
+{
+    sim_config c = defaults();
+    sim_result r;
+    sim_run(&c, SIM_REDUCED, &r, NULL);
+    const prm_values *p = &c.prm[SIM_REDUCED];
+    inp_pulse u = {.t1 = 0, .t2 = 0.022, .a0 = p->a0, .pulse_ag = 1, .pulse_ant = 0,
+                   .step_ag = r.step_ag, .step_ant = r.step_ant, .tau_act = p->tau_act,
+                   .tau_deact = p->tau_deact};
+    mdl_model fb = mdl_reduced;
+    fb.dae_factor = refuse_factor;
+    static grid_rows g[2];
+    itg_work *w = itg_work_new();
+    for (int k = 0; w && k < 2; k++) {
+        const mdl_model *m = k ? &fb : &mdl_reduced;
+        mdl_ctx ctx;
+        char err[160];
+        itg_stats st;
+        if (mdl_ctx_init(&ctx, m, p, &u) != 0) {
+            CHECK(0, "context");
+            break;
+        }
+        double y0[MDL_MAXN];
+        m->initial(&ctx, NULL, y0);
+        itg_opts o = {0.2, 1e-4, c.rtol, c.atol, 0, 0, 0};
+        itg_output out = {keep_row, NULL, &g[k]};
+        g[k].n = 0;
+        CHECK(itg_run(w, m, &ctx, y0, &o, &out, &st, err, sizeof err) == ITG_OK,
+              "reduced, %s solve: %s", k ? "dense fallback" : "structured", err);
+        mdl_ctx_release(&ctx, m);
+    }
+    double worst = 0.0;
+    for (long i = 0; i < g[0].n && g[0].n == g[1].n; i++)
+        worst = fmax(worst, fabs(g[0].y[i][0] - g[1].y[i][0]));
+    CHECK(g[0].n == 2001 && g[1].n == 2001 && worst < 1e-6,
+          "structured and dense-fallback runs: theta within %.3g deg over %ld rows", worst, g[0].n);
+    itg_work_free(w);
+}
+
 int main(void)
 {
     test_model_table();
@@ -988,6 +1103,7 @@ int main(void)
     test_structured_solve();
     test_dae_dense_lu();
     test_reduced_jacobian();
+    test_newton_fallback();
     test_fast_paths_run();
     test_mass_limit();
     test_plausibility();

@@ -80,6 +80,13 @@ typedef struct mdl_model {
      * quotients, n extra residuals each time. */
     int (*res_jac)(double t, double cj, N_Vector y, N_Vector yp, N_Vector r, SUNMatrix J,
                    void *user_data, N_Vector t1, N_Vector t2, N_Vector t3);
+    /* Optional (DAE, with res_jac): that matrix at y eliminated along the
+     * model's structure.  dae_factor() stores what dae_solve() needs in f
+     * (MDL_MAXLIN doubles; > 0: a pivot too small to trust, and the
+     * integrator factors res_jac()'s matrix with pivoting instead);
+     * dae_solve() overwrites b with the solution x of J x = b. */
+    int (*dae_factor)(const mdl_ctx *ctx, double cj, const double *y, double *f);
+    void (*dae_solve)(const double *f, double *b);
     int (*consistent)(const mdl_ctx *ctx, double t, double *y, double *yp);
     /* Optional (DAE): explicit substeps where IDA's Newton iteration cannot
      * work.  slowest() is the smallest |u| of an active muscle; a piece whose

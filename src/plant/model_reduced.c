@@ -233,7 +233,49 @@ static int res(double t, N_Vector yv, N_Vector ypv, N_Vector rv, void *user_data
  * against central differences of res() on every branch in
  * tests/unit_model.c.  Replacing IDA's difference quotients (8 residuals a
  * Jacobian, 37 % of a default run's residuals) it also gives IDA the exact
- * matrix where u is small and the quotient's increment is not. */
+ * matrix where u is small and the quotient's increment is not.
+ *
+ * The nonzeros of muscle m's rows (its tendon row f, activation row a and
+ * constraint row u), which res_jac() and dae_factor() both read; the
+ * globe's rows are the constants cj, -1 and cj + Bg_reduced/Jg, Kg/Jg,
+ * -/+ 1/Jg. */
+typedef struct muscle_jac {
+    double ff, fw, fu; /* tendon row: dFt, ddtheta, du */
+    double aa;         /* activation row */
+    double uth, uw, uf, ua, uu; /* constraint row: dtheta, ddtheta, dFt, da, du */
+} muscle_jac;
+
+static void muscle_rows(const mdl_ctx *ctx, int m, double cj, const double *y, muscle_jac *j)
+{
+    const prm_values *p = ctx->p;
+    int tl = BR(ctx)->tlin[m], pr = BR(ctx)->preg[m];
+    double s = m == 0 ? -1.0 : 1.0, ft = y[F1 + m], um = y[U1 + m], w = y[W];
+    double kt = crv_kt_branch(p, ft, tl), dkt = crv_dkt_branch(p, ft, tl);
+    j->ff = cj - dkt * (s * w - p->Vmax * um);
+    j->fw = -s * kt;
+    j->fu = kt * p->Vmax;
+    j->aa = cj + 1.0 / inp_tau(ctx->u, ctx->tin);
+    double lm = muscle_length(ctx, m, y), dlm_th = s / p->G, dlm_ft = -1.0 / (p->G * kt);
+    double dfpe = crv_dfpe_branch(p, lm, pr);
+    if (BR(ctx)->active[m]) {
+        double fl = crv_fl(p, lm), fv = 1.0 + um * um * um;
+        double dr_lm = y[A1 + m] * p->Fmax * crv_dfl(p, lm) * fv + dfpe;
+        j->uth = dr_lm * dlm_th;
+        j->uw = 0.0;
+        j->uf = dr_lm * dlm_ft - 1.0;
+        j->ua = p->Fmax * fl * fv;
+        j->uu = 3.0 * y[A1 + m] * p->Fmax * fl * um * um;
+    } else {
+        /* res: (f(lm) + G Kt) (Vmax/G) u - s Kt dtheta */
+        double vg = p->Vmax / p->G, dr_lm = crv_ddfpe_branch(p, lm, pr) * vg * um;
+        j->uth = dr_lm * dlm_th;
+        j->uw = -s * kt;
+        j->uf = dr_lm * dlm_ft + p->G * dkt * vg * um - s * dkt * w;
+        j->ua = 0.0;
+        j->uu = (dfpe + p->G * kt) * vg;
+    }
+}
+
 static int res_jac(double t, double cj, N_Vector yv, N_Vector ypv, N_Vector rv, SUNMatrix J,
                    void *user_data, N_Vector t1, N_Vector t2, N_Vector t3)
 {
@@ -252,35 +294,103 @@ static int res_jac(double t, double cj, N_Vector yv, N_Vector ypv, N_Vector rv, 
     JE(W, TH) = p->Kg / p->Jg;
     JE(W, F1) = -1.0 / p->Jg;
     JE(W, F2) = 1.0 / p->Jg;
-    double tau = inp_tau(ctx->u, ctx->tin);
     for (int m = 0; m < 2; m++) {
-        int f = F1 + m, a = A1 + m, u = U1 + m, tl = BR(ctx)->tlin[m], pr = BR(ctx)->preg[m];
-        double s = m == 0 ? -1.0 : 1.0, ft = y[f], um = y[u], w = y[W];
-        double kt = crv_kt_branch(p, ft, tl), dkt = crv_dkt_branch(p, ft, tl);
-        JE(f, f) = cj - dkt * (s * w - p->Vmax * um);
-        JE(f, W) = -s * kt;
-        JE(f, u) = kt * p->Vmax;
-        JE(a, a) = cj + 1.0 / tau;
-        double lm = muscle_length(ctx, m, y), dlm_th = s / p->G, dlm_ft = -1.0 / (p->G * kt);
-        double dfpe = crv_dfpe_branch(p, lm, pr);
-        if (BR(ctx)->active[m]) {
-            double fl = crv_fl(p, lm), fv = 1.0 + um * um * um;
-            double dr_lm = y[a] * p->Fmax * crv_dfl(p, lm) * fv + dfpe;
-            JE(u, TH) = dr_lm * dlm_th;
-            JE(u, f) = dr_lm * dlm_ft - 1.0;
-            JE(u, a) = p->Fmax * fl * fv;
-            JE(u, u) = 3.0 * y[a] * p->Fmax * fl * um * um;
-        } else {
-            /* res: (f(lm) + G Kt) (Vmax/G) u - s Kt dtheta */
-            double vg = p->Vmax / p->G, dr_lm = crv_ddfpe_branch(p, lm, pr) * vg * um;
-            JE(u, TH) = dr_lm * dlm_th;
-            JE(u, f) = dr_lm * dlm_ft + p->G * dkt * vg * um - s * dkt * w;
-            JE(u, W) = -s * kt;
-            JE(u, u) = (dfpe + p->G * kt) * vg;
-        }
+        int f = F1 + m, a = A1 + m, u = U1 + m;
+        muscle_jac mj;
+        muscle_rows(ctx, m, cj, y, &mj);
+        JE(f, f) = mj.ff, JE(f, W) = mj.fw, JE(f, u) = mj.fu;
+        JE(a, a) = mj.aa;
+        JE(u, TH) = mj.uth, JE(u, W) = mj.uw, JE(u, f) = mj.uf, JE(u, a) = mj.ua, JE(u, u) = mj.uu;
     }
 #undef JE
     return 0;
+}
+
+/* The same matrix, eliminated along the plant (model.h dae_factor): each
+ * activation row stands alone; a muscle's tendon row gives du in terms of
+ * dFt and ddtheta (its u coefficient Kt Vmax >= ktl Vmax never vanishes,
+ * where the constraint's own 3 a Fmax Fl u^2 does at u = 0), its
+ * constraint row then dFt in terms of dtheta and ddtheta, and the globe's
+ * two rows are left, solved by substitution.  About 70 flops to factor and
+ * 40 to solve, where the dense LU of the 8 x 8 matrix took 14 % and 8 % of
+ * a run's instructions (callgrind) with Newton's method proper.  Without
+ * pivoting, so the two kinds of pivot are checked (pivot_ok): the
+ * constraint's dFt coefficient -1 - dFpe'/(G Kt) ... - (3 a Fmax Fl u^2 /
+ * (Kt Vmax)) cj can cancel only where a strongly active muscle sits far
+ * on the descending limb of Fl; the globe's cj^2 + (Bg/Jg) cj + Kg/Jg +
+ * the muscles' terms has none of the sort.  A refused pivot hands the
+ * solve to the dense LU with pivoting (integrate.c). */
+enum { NF_CJ, NF_P, NF_Q, NF_ID, NF_IJG, NF_M }; /* then per muscle, NF_PER each: */
+enum { NF_IAA, NF_UA, NF_G, NF_FW, NF_FF, NF_IFU, NF_ETH, NF_EW, NF_IEF, NF_PER };
+
+/* A pivot d = sum of terms is refused when they cancel to below 1e-8 of
+ * their size (as the complete model's lin_factor). */
+static int pivot_ok(double d, double size) { return isfinite(d) && fabs(d) > 1e-8 * size; }
+
+static int dae_factor(const mdl_ctx *ctx, double cj, const double *y, double *f)
+{
+    const prm_values *p = ctx->p;
+    double ijg = 1.0 / p->Jg;
+    /* globe rows: cj dth - dW = b0; (Kg/Jg) dth + (cj + B/Jg) dW - dF1/Jg + dF2/Jg = b1 */
+    double P = p->Kg * ijg, Q = cj + p->Bg_red_eff * ijg, psize = fabs(P), qsize = fabs(Q);
+    f[NF_CJ] = cj;
+    f[NF_IJG] = ijg;
+    for (int m = 0; m < 2; m++) {
+        double *q = f + NF_M + m * NF_PER;
+        muscle_jac j;
+        muscle_rows(ctx, m, cj, y, &j);
+        /* du = (bF - fw dW - ff dF) / fu into the constraint row:
+         * uth dth + e_w dW + e_f dF = bU - ua da - g bF */
+        double g = j.uu / j.fu, e_w = j.uw - g * j.fw, e_f = j.uf - g * j.ff;
+        if (!pivot_ok(j.fu, j.fu) || !pivot_ok(e_f, fabs(j.uf) + fabs(g * j.ff)))
+            return 1;
+        q[NF_IAA] = 1.0 / j.aa;
+        q[NF_UA] = j.ua;
+        q[NF_G] = g;
+        q[NF_FW] = j.fw;
+        q[NF_FF] = j.ff;
+        q[NF_IFU] = 1.0 / j.fu;
+        q[NF_ETH] = j.uth;
+        q[NF_EW] = e_w;
+        q[NF_IEF] = 1.0 / e_f;
+        /* dF = (e_b - uth dth - e_w dW) / e_f into the globe's second row,
+         * where dF1 enters with -1/Jg and dF2 with +1/Jg */
+        double sg = m == 0 ? ijg : -ijg;
+        P += sg * j.uth / e_f;
+        Q += sg * e_w / e_f;
+        psize += fabs(sg * j.uth / e_f);
+        qsize += fabs(sg * e_w / e_f);
+    }
+    /* [cj -1; P Q] [dth dW] = [b0 b1'] by Cramer's rule (substituting
+     * dW = cj dth - b0 lost 2-3 digits in the globe row at large cj) */
+    double d = P + Q * cj;
+    if (!pivot_ok(d, psize + qsize * cj))
+        return 1;
+    f[NF_P] = P;
+    f[NF_Q] = Q;
+    f[NF_ID] = 1.0 / d;
+    return 0;
+}
+
+static void dae_solve(const double *f, double *b)
+{
+    double eb[2], b1 = b[W];
+    for (int m = 0; m < 2; m++) {
+        const double *q = f + NF_M + m * NF_PER;
+        b[A1 + m] *= q[NF_IAA];
+        eb[m] = b[U1 + m] - q[NF_UA] * b[A1 + m] - q[NF_G] * b[F1 + m];
+        b1 += (m == 0 ? f[NF_IJG] : -f[NF_IJG]) * eb[m] * q[NF_IEF];
+    }
+    double dth = (f[NF_Q] * b[TH] + b1) * f[NF_ID];
+    double dw = (f[NF_CJ] * b1 - f[NF_P] * b[TH]) * f[NF_ID];
+    for (int m = 0; m < 2; m++) {
+        const double *q = f + NF_M + m * NF_PER;
+        double df = (eb[m] - q[NF_ETH] * dth - q[NF_EW] * dw) * q[NF_IEF];
+        b[U1 + m] = (b[F1 + m] - q[NF_FW] * dw - q[NF_FF] * df) * q[NF_IFU];
+        b[F1 + m] = df;
+    }
+    b[TH] = dth;
+    b[W] = dw;
 }
 
 /* Roots: a - c, Ft - Ftc, lm - lms, lm - lmc for each muscle, in that order
@@ -405,6 +515,8 @@ const mdl_model mdl_reduced = {
     .initial = initial,
     .res = res,
     .res_jac = res_jac,
+    .dae_factor = dae_factor,
+    .dae_solve = dae_solve,
     .consistent = consistent,
     .slowest = slowest,
     .start_u = 1e-2,  /* |u| from which IDA's Newton iteration is safe */

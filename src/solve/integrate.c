@@ -345,6 +345,7 @@ typedef struct newton_ls {
     const mdl_model *m;
     void *ud;  /* the model's context, as IDA's user data */
     long njac; /* matrices formed, for itg_stats */
+    double f[MDL_MAXLIN]; /* the model's structured factorization (dae_factor) */
 } newton_ls;
 
 static int newton_solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, double tol)
@@ -355,9 +356,16 @@ static int newton_solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, 
     if (IDAGetCurrentTime(c->ida, &t) < 0 || IDAGetCurrentCj(c->ida, &cj) < 0 ||
         IDAGetCurrentY(c->ida, &y) < 0 || IDAGetCurrentYp(c->ida, &yp) < 0)
         return SUNLS_MEM_NULL;
+    c->njac++;
+    if (c->m->dae_factor && c->m->dae_factor(c->ud, cj, N_VGetArrayPointer(y), c->f) == 0) {
+        if (x != b)
+            N_VScale(1.0, b, x);
+        c->m->dae_solve(c->f, N_VGetArrayPointer(x));
+        return 0;
+    }
+    /* no structured solve, or a pivot it refused: dense LU with pivoting */
     if (c->m->res_jac(t, cj, y, yp, NULL, A, c->ud, NULL, NULL, NULL) != 0)
         return SUNLS_PACKAGE_FAIL_REC;
-    c->njac++;
     int rc = dense_lu_setup(S, A);
     return rc != 0 ? rc : dense_lu_solve(S, A, x, b, tol);
 }
