@@ -7,10 +7,12 @@ description: >
   (Campolongo 2007), 800 jobs.  mu* (mean absolute elementary effect, with
   a 95 % bootstrap interval) ranks the parameters; sigma large against mu*
   flags nonlinearity or interactions.  Elementary effects are in output units
-  per unit of a parameter's (log) range.
+  per unit of a parameter's (log) range.  solver.rtol 1e-5, the default:
+  every run ok, and against rtol 1e-9 mu* moves by at most 0.36 of its 95 %
+  half-interval (0.29 at 1e-6).
 models: [complete, reduced]
 time: {end: 0.2}
-solver: {rtol: 1e-6}
+solver: {rtol: 1e-5}
 input: {amplitude: 10, pulse_width: 0.022}
 sweep:
   morris:

@@ -11,8 +11,12 @@ description: >
   their table values: the tendon's exponential constants (ktl, kte, lts, ltc,
   Ftc: tied by the derived relations of spec section 2, varied one by one
   they make lt(Ft) jump at Ftc and the reduced model stalls there), the
-  geometry (r, lmp, lopt, lms, lmc), Fmc, a0, Ft0 and c.  solver.rtol 1e-6:
-  at 1e-5 one of the 17,408 runs of the reduced model stalls.  The reduced model
+  geometry (r, lmp, lopt, lms, lmc), Fmc, a0, Ft0 and c.  solver.rtol 1e-5,
+  the default: every run of both models is ok (one of the 17,408 runs of
+  the reduced model used to stall there, so the study ran at 1e-6), and against
+  rtol 1e-9 the indices move by at most a third of their 95 % half-intervals
+  (the complete model's, through one run whose duration ends 18 ms late at
+  the end threshold), none at two decimals.  The reduced model
   has no muscle mass (M leaves it unchanged: its indices are exactly 0) and
   sees Bpm through its globe viscosity Bg_reduced = Bg + 2 Bpm (convention 4).
 notes: |
@@ -24,7 +28,7 @@ notes: |
 models: [complete, reduced]
 max_jobs: 12000
 time: {end: 0.2}
-solver: {rtol: 1e-6}
+solver: {rtol: 1e-5}
 input: {amplitude: 10, pulse_width: 0.022}
 sweep:
   sobol:
