@@ -416,7 +416,8 @@ static void test_structured_solve(void)
 }
 
 /* The engine's fast paths are the ones that run: the integrator calls the
- * complete model's structured solve (and not with dense_lin), and the
+ * complete model's structured solve (and not with dense_lin), runs the
+ * reduced model by Newton's method proper (not with dense_lin), and the
  * solvers' own vectors, the ones they pass to the model, carry the kernels
  * of vec.h (and not with plain_vec).  Through copies of the models whose
  * callbacks count. */
@@ -478,6 +479,11 @@ static void test_fast_paths_run(void)
                 CHECK(variant ? lin_solves == 0 : lin_solves > st.steps,
                       "%s solve: %ld structured solves in %ld steps", variant ? "dense" : "structured",
                       lin_solves, st.steps);
+            else /* Newton proper forms a matrix per iteration; modified Newton keeps one */
+                CHECK(variant ? st.jac_evals < st.steps / 2 : st.jac_evals > st.steps,
+                      "reduced, %s: %ld Newton matrices in %ld steps",
+                      variant ? "library LU, modified Newton" : "Newton proper", st.jac_evals,
+                      st.steps);
             CHECK(variant ? tuned_calls == 0 && plain_calls > 0 : plain_calls == 0 && tuned_calls > 0,
                   "%s, %s kernels: the solver's vectors had tuned ops %ld times, library ops %ld",
                   model->name, variant ? "library" : "tuned", tuned_calls, plain_calls);
@@ -743,6 +749,350 @@ static void test_model_table(void)
     CHECK(c.models == SIM_ALL_MODELS, "every model runs by default");
 }
 
+/* IDA's Newton matrix is factored by integrate.c's own dense LU, the
+ * library's elimination compiled here: it must change the time, not one
+ * bit of a result.  With the model's Jacobian the driver runs Newton's
+ * method proper, which the library's solver (dense_lin) does not; so the
+ * model runs here without it (res_jac NULL: IDA's modified Newton and
+ * difference quotients, both ways), through itg_run, every grid row
+ * compared.  A default run, a tight tolerance and the tendon knee. */
+typedef struct grid_rows {
+    double y[4096][8];
+    long n;
+} grid_rows;
+
+static int keep_row(void *data, double t, const double *y)
+{
+    (void)t;
+    grid_rows *g = data;
+    if (g->n >= 4096)
+        return 1;
+    memcpy(g->y[g->n++], y, sizeof g->y[0]);
+    return 0;
+}
+
+static void test_dae_dense_lu(void)
+{
+    struct { double amp, width, t_end, rtol, atol; } cs[] = {
+        {10, 0.022, 0.2, 1e-5, 1e-7}, {1, 2e-4, 0.3, 1e-8, 1e-10}, {19, 0.0155, 0.3, 1e-5, 1e-7}};
+    static grid_rows g[2];
+    mdl_model dq = mdl_reduced;
+    dq.res_jac = NULL;
+    itg_work *w = itg_work_new();
+    for (size_t i = 0; w && i < sizeof cs / sizeof cs[0]; i++) {
+        sim_config c = defaults();
+        c.input.amplitude = cs[i].amp, c.input.pulse_width = cs[i].width;
+        sim_result r;
+        sim_run(&c, SIM_REDUCED, &r, NULL); /* for the step levels */
+        const prm_values *p = &c.prm[SIM_REDUCED];
+        inp_pulse u = {.t1 = 0, .t2 = cs[i].width, .a0 = p->a0, .pulse_ag = 1, .pulse_ant = 0,
+                       .step_ag = r.step_ag, .step_ant = r.step_ant, .tau_act = p->tau_act,
+                       .tau_deact = p->tau_deact};
+        itg_stats st[2];
+        for (int dense = 0; dense < 2; dense++) {
+            mdl_ctx ctx;
+            char err[160];
+            if (mdl_ctx_init(&ctx, &dq, p, &u) != 0) {
+                CHECK(0, "context");
+                break;
+            }
+            double y0[MDL_MAXN];
+            dq.initial(&ctx, NULL, y0);
+            itg_opts o = {cs[i].t_end, 1e-4, cs[i].rtol, cs[i].atol, 0, dense, 0};
+            itg_output out = {keep_row, NULL, &g[dense]};
+            g[dense].n = 0;
+            CHECK(itg_run(w, &dq, &ctx, y0, &o, &out, &st[dense], err, sizeof err) == ITG_OK,
+                  "reduced %g deg, %s LU: %s", cs[i].amp, dense ? "library" : "our", err);
+            mdl_ctx_release(&ctx, &dq);
+        }
+        CHECK(st[0].steps == st[1].steps && st[0].rhs_calls == st[1].rhs_calls &&
+                  st[0].jac_evals == st[1].jac_evals,
+              "reduced %g deg, rtol %g: our LU and the library's, steps %ld vs %ld", cs[i].amp,
+              cs[i].rtol, st[0].steps, st[1].steps);
+        CHECK(g[0].n == g[1].n && g[0].n > 1000 &&
+                  memcmp(g[0].y, g[1].y, (size_t)g[0].n * sizeof g[0].y[0]) == 0,
+              "reduced %g deg: %ld grid rows identical", cs[i].amp, g[0].n);
+    }
+    itg_work_free(w);
+}
+
+/* The reduced model's analytic Newton matrix (res_jac) against central
+ * differences of res(): column j of dF/dy + cj dF/dy' is the difference of
+ * the residuals at (y +/- h e_j, y' +/- cj h e_j) over 2h.  On every branch
+ * of both muscles (active or passive, tendon linear or not, the three
+ * passive regions: 12 x 12 combinations; a branch is evaluated wherever the
+ * state is, as IDA does within a piece), at five states from rest to mid
+ * saccade (one tendon above Ftc, one force below zero), two values of cj,
+ * before and after the pulse's end (tau).  Tolerance: 1e-6 of the entry
+ * plus 1e-8 of the row's largest (central differences with h = 1e-6
+ * relative: truncation about 1e-12, rounding about 1e-10 of the row). */
+static void test_reduced_jacobian(void)
+{
+    sim_config c = defaults();
+    const prm_values *p = &c.prm[SIM_REDUCED];
+    inp_pulse u = {.t1 = 0, .t2 = 0.022, .a0 = p->a0, .pulse_ag = 1, .pulse_ant = 0,
+                   .step_ag = 0.3, .step_ant = 0.05, .tau_act = p->tau_act,
+                   .tau_deact = p->tau_deact};
+    mdl_ctx ctx;
+    SUNContext sun;
+    if (mdl_ctx_init(&ctx, &mdl_reduced, p, &u) != 0 || SUNContext_Create(NULL, &sun) != 0) {
+        CHECK(0, "reduced model context");
+        return;
+    }
+    N_Vector yv = N_VNew_Serial(8, sun), ypv = N_VNew_Serial(8, sun);
+    N_Vector rp = N_VNew_Serial(8, sun), rm = N_VNew_Serial(8, sun);
+    SUNMatrix J = SUNDenseMatrix(8, 8, sun);
+    double *y = N_VGetArrayPointer(yv), *yp = N_VGetArrayPointer(ypv);
+    static const double states[][8] = {
+        {0, 0, 20, 20, 0.17, 0.17, 0.1, -0.1},
+        {5, 400, 55, 8, 0.8, 0.05, -0.2, 0.09},
+        {10, -30, 35, 2, 0.3, 0.008, 0.02, -0.005},
+        {-3, 100, 25, 45, 0.5, 0.5, -0.6, 0.4},
+        {2, 10, -0.5, 10, 0.2, 0.2, 0.05, 0.05},
+    };
+    static const double yps[8] = {300, -2e4, 1e3, -500, 10, -3, 0.5, -0.2};
+    mdl_reduced_state *b = ctx.state;
+    double worst = 0.0, worst_solve = 0.0;
+    long bad = 0, entries = 0, refused = 0;
+    for (size_t k = 0; k < sizeof states / sizeof states[0]; k++)
+        for (int combo = 0; combo < 144; combo++)
+            for (int q = 0; q < 4; q++) {
+                double cj = q & 1 ? 1e5 : 1e3;
+                ctx.tin = q & 2 ? 0.03 : 0.01;
+                for (int m = 0; m < 2; m++) {
+                    int v = m ? combo / 12 : combo % 12;
+                    b->active[m] = v & 1, b->tlin[m] = (v >> 1) & 1, b->preg[m] = v / 4;
+                }
+                memcpy(y, states[k], sizeof states[k]);
+                memcpy(yp, yps, sizeof yps);
+                mdl_reduced.res_jac(0.0, cj, yv, ypv, NULL, J, &ctx, NULL, NULL, NULL);
+                /* the structured solve (dae_factor/dae_solve) of J x = b:
+                 * the residual against the matrix, relative to |J| |x| + |b| */
+                double f[MDL_MAXLIN], x[8], rhs[8];
+                for (int i = 0; i < 8; i++)
+                    rhs[i] = x[i] = sin(1.0 + i + combo + k);
+                if (mdl_reduced.dae_factor(&ctx, cj, y, f) != 0) {
+                    refused++;
+                } else {
+                    mdl_reduced.dae_solve(f, x);
+                    for (int i = 0; i < 8; i++) {
+                        double r = -rhs[i], size = fabs(rhs[i]);
+                        for (int j = 0; j < 8; j++) {
+                            r += SM_ELEMENT_D(J, i, j) * x[j];
+                            size += fabs(SM_ELEMENT_D(J, i, j) * x[j]);
+                        }
+                        worst_solve = fmax(worst_solve, fabs(r) / size);
+                    }
+                }
+                double fd[8][8];
+                int ok = 1;
+                for (int j = 0; j < 8; j++) {
+                    double h = 1e-6 * fmax(1.0, fabs(states[k][j]));
+                    y[j] = states[k][j] + h, yp[j] = yps[j] + cj * h;
+                    ok &= mdl_reduced.res(0.0, yv, ypv, rp, &ctx) == 0;
+                    y[j] = states[k][j] - h, yp[j] = yps[j] - cj * h;
+                    ok &= mdl_reduced.res(0.0, yv, ypv, rm, &ctx) == 0;
+                    y[j] = states[k][j], yp[j] = yps[j];
+                    for (int i = 0; i < 8; i++)
+                        fd[i][j] = (NV_Ith_S(rp, i) - NV_Ith_S(rm, i)) / (2 * h);
+                }
+                if (!ok) {
+                    bad++;
+                    continue;
+                }
+                for (int i = 0; i < 8; i++) {
+                    double rowmax = 0.0;
+                    for (int j = 0; j < 8; j++)
+                        rowmax = fmax(rowmax, fabs(SM_ELEMENT_D(J, i, j)));
+                    for (int j = 0; j < 8; j++) {
+                        double an = SM_ELEMENT_D(J, i, j);
+                        double e = fabs(an - fd[i][j]) / (1e-6 * fabs(an) + 1e-8 * rowmax);
+                        entries++;
+                        if (e > worst)
+                            worst = e;
+                        if (e > 1.0 && bad++ < 5)
+                            CHECK(0, "state %zu, branches %d, cj %g, tin %g: J[%d][%d] %.10g, "
+                                  "differences %.10g", k, combo, cj, ctx.tin, i, j, an, fd[i][j]);
+                    }
+                }
+            }
+    CHECK(bad == 0 && entries == 5L * 144 * 4 * 64,
+          "analytic Jacobian within tolerance of central differences: %ld entries, %ld bad, "
+          "worst %.3g of the tolerance", entries, bad, worst);
+    CHECK(refused == 0 && worst_solve < 1e-13,
+          "structured Newton solve: %ld of %ld refused, worst residual %.3g of |J| |x| + |b|",
+          refused, 5L * 144 * 4, worst_solve);
+
+    /* A strongly active agonist far on the descending limb (lm about 5.97
+     * at theta = -100 deg, a = 1, lengthening at u = 1.5): the
+     * constraint's dFt coefficient -1 + |dFact/dlm + dFpe/dlm| / (G Kt) is
+     * positive, and at one cj the Newton matrix's own term cancels it.
+     * That pivot is refused (the integrator then solves with pivoting); a
+     * cj 10 % away is accepted. */
+    b->active[0] = 1, b->tlin[0] = 1, b->preg[0] = 2;
+    b->active[1] = 0, b->tlin[1] = 0, b->preg[1] = 1;
+    double ys[8] = {-100, 0, 40, 5, 1.0, 0.05, 1.5, 0.0};
+    memcpy(y, ys, sizeof ys);
+    double f[MDL_MAXLIN], lo = 1e-3, hi = 1e9;
+    /* the cj where that coefficient, J(U1,F1) - J(U1,U1) J(F1,F1) / J(F1,U1)
+     * (u1 eliminated by the tendon row), changes sign: by bisection */
+    double cu = NAN;
+    {
+        double pm[2];
+        for (int e = 0; e < 2; e++) {
+            double cj = e ? hi : lo;
+            mdl_reduced.res_jac(0.0, cj, yv, ypv, NULL, J, &ctx, NULL, NULL, NULL);
+            pm[e] = SM_ELEMENT_D(J, 6, 2) -
+                    SM_ELEMENT_D(J, 6, 6) / SM_ELEMENT_D(J, 2, 6) * SM_ELEMENT_D(J, 2, 2);
+        }
+        if (pm[0] * pm[1] < 0) {
+            for (int it = 0; it < 200; it++) {
+                double mid = sqrt(lo * hi);
+                mdl_reduced.res_jac(0.0, mid, yv, ypv, NULL, J, &ctx, NULL, NULL, NULL);
+                double pmid = SM_ELEMENT_D(J, 6, 2) -
+                              SM_ELEMENT_D(J, 6, 6) / SM_ELEMENT_D(J, 2, 6) * SM_ELEMENT_D(J, 2, 2);
+                if (pmid * pm[0] > 0)
+                    lo = mid, pm[0] = pmid;
+                else
+                    hi = mid;
+            }
+            cu = lo;
+        }
+    }
+    CHECK(isfinite(cu), "descending limb: the agonist's pivot changes sign at some cj");
+    if (isfinite(cu)) {
+        CHECK(mdl_reduced.dae_factor(&ctx, cu, y, f) > 0,
+              "a cancelling pivot (cj %.6g) is refused", cu);
+        CHECK(mdl_reduced.dae_factor(&ctx, 1.1 * cu, y, f) == 0 &&
+                  mdl_reduced.dae_factor(&ctx, 0.9 * cu, y, f) == 0,
+              "10 %% either side of it, accepted");
+    }
+    SUNMatDestroy(J);
+    N_VDestroy(yv), N_VDestroy(ypv), N_VDestroy(rp), N_VDestroy(rm);
+    SUNContext_Free(&sun);
+    mdl_ctx_release(&ctx, &mdl_reduced);
+}
+
+/* A stall without a failure (integrate.c, HSTALL): job 5571 of the shipped
+ * Sobol study at rtol 1e-5.  The agonist's u1 crosses zero 7 us after the
+ * pulse's end; with IDA's difference-quotient Jacobian (as at 3149b25) IDA
+ * accepted ever shorter steps, down to 1e-19 s where t no longer moves,
+ * and spent the 50,000-step budget ("stalled at t = 0.0232999 s").  The
+ * analytic Jacobian happens to pass this crossing; the model without it
+ * (res_jac NULL) is run through itg_run to show the bridge carries it.
+ * Both agree with rtol 1e-9. */
+static void test_stall_without_failure(void)
+{
+    static const struct { const char *key; double v; } job[] = {
+        {"params.Jg", 4.866608758539183e-05}, {"params.M", 0.9234117184918207},
+        {"params.Bg", 0.014619336101217593}, {"params.Bpm", 0.05115538415140469},
+        {"params.Kg", 0.8264057890012355}, {"params.kpm", 0.8571932155161842},
+        {"params.kml", 0.10872019562045587}, {"params.kme", 0.0458605772462883},
+        {"params.Fmax", 85.0890163798965}, {"params.Vmax", 5494.628394524691},
+        {"params.w", 0.6056631063693058}, {"params.ks", 1.9778016424191651},
+        {"params.tau_act", 0.010371431607321737}, {"params.tau_deact", 0.004576506354872587},
+        {"input.width_error", 0.0012929687499999998}};
+    sim_result r[2];
+    for (int k = 0; k < 2; k++) {
+        sim_config c;
+        char err[256];
+        sim_config_defaults(&c);
+        for (size_t i = 0; i < sizeof job / sizeof job[0]; i++)
+            CHECK(sim_set_number(&c, job[i].key, job[i].v, err, sizeof err) == SIM_OK, "%s", err);
+        c.rtol = k ? 1e-9 : 1e-5, c.atol = k ? 1e-11 : 1e-7;
+        CHECK(sim_config_finalize(&c, err, sizeof err) == SIM_OK, "%s", err);
+        CHECK(sim_run(&c, SIM_REDUCED, &r[k], NULL) == SIM_OK, "Sobol job 5571, rtol %g: %s",
+              c.rtol, r[k].message);
+    }
+    CHECK(r[0].m.steps < 1000, "job 5571 at rtol 1e-5 in %ld steps", r[0].m.steps);
+    CHECK(fabs(r[0].m.peak_velocity - r[1].m.peak_velocity) < 2e-5 * r[1].m.peak_velocity,
+          "job 5571 peak velocity, rtol 1e-5 vs 1e-9: %.9g vs %.9g", r[0].m.peak_velocity,
+          r[1].m.peak_velocity);
+    CHECK_NEAR(r[0].m.final_position, r[1].m.final_position, 1e-5,
+               "job 5571 final position, rtol 1e-5 vs 1e-9");
+    CHECK_NEAR(r[0].m.duration, r[1].m.duration, 1e-6, "job 5571 duration, rtol 1e-5 vs 1e-9");
+
+    sim_config c;
+    char err[256];
+    sim_config_defaults(&c);
+    for (size_t i = 0; i < sizeof job / sizeof job[0]; i++)
+        sim_set_number(&c, job[i].key, job[i].v, err, sizeof err);
+    sim_config_finalize(&c, err, sizeof err);
+    const prm_values *p = &c.prm[SIM_REDUCED];
+    inp_pulse u = {.t1 = 0, .t2 = r[0].m.pulse_width, .a0 = p->a0, .pulse_ag = 1, .pulse_ant = 0,
+                   .step_ag = r[0].step_ag, .step_ant = r[0].step_ant, .tau_act = p->tau_act,
+                   .tau_deact = p->tau_deact};
+    mdl_model dq = mdl_reduced;
+    dq.res_jac = NULL;
+    mdl_ctx ctx;
+    itg_work *w = itg_work_new();
+    if (!w || mdl_ctx_init(&ctx, &dq, p, &u) != 0) {
+        CHECK(0, "integrator and context");
+        itg_work_free(w);
+        return;
+    }
+    double y0[MDL_MAXN];
+    dq.initial(&ctx, NULL, y0);
+    itg_opts o = {0.2, 1e-4, 1e-5, 1e-7, 0, 0, 0};
+    itg_output out = {NULL, NULL, NULL};
+    itg_stats st;
+    int rc = itg_run(w, &dq, &ctx, y0, &o, &out, &st, err, sizeof err);
+    CHECK(rc == ITG_OK && st.steps < 1000,
+          "job 5571, difference-quotient Jacobian, rtol 1e-5: rc %d in %ld steps: %s", rc,
+          st.steps, err);
+    mdl_ctx_release(&ctx, &dq);
+    itg_work_free(w);
+}
+
+/* The integrator's fallback where the structured solve refuses a pivot:
+ * a copy of the model whose dae_factor always refuses runs on the dense
+ * LU of res_jac's matrix, and agrees with the structured runs to well
+ * within the tolerance (the two eliminations differ by rounding only). */
+static int refuse_factor(const mdl_ctx *ctx, double cj, const double *y, double *f)
+{
+    (void)ctx, (void)cj, (void)y, (void)f;
+    return 1;
+}
+
+static void test_newton_fallback(void)
+{
+    sim_config c = defaults();
+    sim_result r;
+    sim_run(&c, SIM_REDUCED, &r, NULL);
+    const prm_values *p = &c.prm[SIM_REDUCED];
+    inp_pulse u = {.t1 = 0, .t2 = 0.022, .a0 = p->a0, .pulse_ag = 1, .pulse_ant = 0,
+                   .step_ag = r.step_ag, .step_ant = r.step_ant, .tau_act = p->tau_act,
+                   .tau_deact = p->tau_deact};
+    mdl_model fb = mdl_reduced;
+    fb.dae_factor = refuse_factor;
+    static grid_rows g[2];
+    itg_work *w = itg_work_new();
+    for (int k = 0; w && k < 2; k++) {
+        const mdl_model *m = k ? &fb : &mdl_reduced;
+        mdl_ctx ctx;
+        char err[160];
+        itg_stats st;
+        if (mdl_ctx_init(&ctx, m, p, &u) != 0) {
+            CHECK(0, "context");
+            break;
+        }
+        double y0[MDL_MAXN];
+        m->initial(&ctx, NULL, y0);
+        itg_opts o = {0.2, 1e-4, c.rtol, c.atol, 0, 0, 0};
+        itg_output out = {keep_row, NULL, &g[k]};
+        g[k].n = 0;
+        CHECK(itg_run(w, m, &ctx, y0, &o, &out, &st, err, sizeof err) == ITG_OK,
+              "reduced, %s solve: %s", k ? "dense fallback" : "structured", err);
+        mdl_ctx_release(&ctx, m);
+    }
+    double worst = 0.0;
+    for (long i = 0; i < g[0].n && g[0].n == g[1].n; i++)
+        worst = fmax(worst, fabs(g[0].y[i][0] - g[1].y[i][0]));
+    CHECK(g[0].n == 2001 && g[1].n == 2001 && worst < 1e-6,
+          "structured and dense-fallback runs: theta within %.3g deg over %ld rows", worst, g[0].n);
+    itg_work_free(w);
+}
+
 int main(void)
 {
     test_model_table();
@@ -751,12 +1101,16 @@ int main(void)
     test_convergence();
     test_against_rk4();
     test_structured_solve();
+    test_dae_dense_lu();
+    test_reduced_jacobian();
+    test_newton_fallback();
     test_fast_paths_run();
     test_mass_limit();
     test_plausibility();
     test_robustness();
     test_start_from_rest();
     test_tight_tolerances();
+    test_stall_without_failure();
     test_fix_branches();
     return check_done("model");
 }

@@ -27,7 +27,10 @@ struct itg_work {
     void *ida;
     N_Vector ida_y, ida_yp, ida_tmp, ida_id, ida_atol, ida_ip, ida_ipd;
     SUNMatrix ida_A;
-    SUNLinearSolver ida_LS;
+    SUNLinearSolver ida_LS, ida_dLS; /* dense LU: ours (dense_lu below); the library's */
+    SUNLinearSolver ida_nLS;         /* Newton's method proper (newton_ls below) */
+    int ida_dense;                   /* which is attached (itg_opts.dense_lin) */
+    const mdl_model *ida_model;      /* whose Jacobian is attached */
     int ida_n;
     int ida_plain;
 };
@@ -96,6 +99,10 @@ static void free_ida(itg_work *w)
         IDAFree(&w->ida);
     if (w->ida_LS)
         SUNLinSolFree(w->ida_LS);
+    if (w->ida_dLS)
+        SUNLinSolFree(w->ida_dLS);
+    if (w->ida_nLS)
+        SUNLinSolFree(w->ida_nLS);
     if (w->ida_A)
         SUNMatDestroy(w->ida_A);
     N_Vector *v[] = {&w->ida_y, &w->ida_yp, &w->ida_tmp, &w->ida_id, &w->ida_atol, &w->ida_ip,
@@ -105,7 +112,7 @@ static void free_ida(itg_work *w)
             N_VDestroy(*v[i]);
             *v[i] = NULL;
         }
-    w->ida = NULL, w->ida_LS = NULL, w->ida_A = NULL;
+    w->ida = NULL, w->ida_LS = NULL, w->ida_dLS = NULL, w->ida_nLS = NULL, w->ida_A = NULL;
     w->ida_n = 0;
 }
 
@@ -212,23 +219,170 @@ static int lin_ls_solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, 
     return 0;
 }
 
-static int lin_ls_free(SUNLinearSolver S)
+/* Frees the content too (NULL for lin_ls: the matrix holds its data). */
+static int custom_ls_free(SUNLinearSolver S)
 {
+    free(S->content);
+    S->content = NULL;
     SUNLinSolFreeEmpty(S);
     return 0;
 }
 
-static SUNLinearSolver lin_ls_new(SUNContext sun)
+/* A direct linear solver of the given setup and solve, with content_size
+ * zeroed bytes of content (none for 0); NULL when out of memory. */
+static SUNLinearSolver custom_ls_new(SUNContext sun, size_t content_size,
+                                     int (*setup)(SUNLinearSolver, SUNMatrix),
+                                     int (*solve)(SUNLinearSolver, SUNMatrix, N_Vector, N_Vector,
+                                                  double))
 {
     SUNLinearSolver S = SUNLinSolNewEmpty(sun);
     if (!S)
         return NULL;
+    if (content_size && !(S->content = calloc(1, content_size))) {
+        SUNLinSolFreeEmpty(S);
+        return NULL;
+    }
     S->ops->gettype = lin_ls_type;
     S->ops->getid = lin_ls_id;
-    S->ops->setup = lin_ls_setup;
-    S->ops->solve = lin_ls_solve;
-    S->ops->free = lin_ls_free;
+    S->ops->setup = setup;
+    S->ops->solve = solve;
+    S->ops->free = custom_ls_free;
     return S;
+}
+
+/* IDA's Newton matrix is solved by dense LU with partial pivoting, here
+ * rather than by SUNDIALS's SUNLinSol_Dense: the library is built without
+ * optimization (vec.h), and its triangular solves were the largest single
+ * cost of a reduced-model run (18 % under perf, about 1300 solves of an
+ * 8 x 8 system per run).  The elimination is the same as the library's,
+ * operation for operation (pivot = first largest |entry|, multipliers
+ * scaled by the pivot's reciprocal, column-oriented updates, the same
+ * substitution order), so the results are bit-identical to it
+ * (tests/unit_model.c); the matrix stays a SUNDIALS dense matrix, which
+ * the model's Jacobian fills (or IDA's difference quotients). */
+typedef struct dense_lu {
+    sunindextype piv[MDL_MAXN];
+} dense_lu;
+
+static int dense_lu_setup(SUNLinearSolver S, SUNMatrix A)
+{
+    dense_lu *c = S->content;
+    double **a = SUNDenseMatrix_Cols(A);
+    int n = (int)SUNDenseMatrix_Columns(A);
+    for (int k = 0; k < n; k++) {
+        double *ck = a[k];
+        int l = k;
+        for (int i = k + 1; i < n; i++)
+            if (fabs(ck[i]) > fabs(ck[l]))
+                l = i;
+        c->piv[k] = l;
+        if (ck[l] == 0.0)
+            return SUNLS_LUFACT_FAIL; /* recoverable: IDA retries with a smaller step */
+        if (l != k)
+            for (int j = 0; j < n; j++) {
+                double t = a[j][l];
+                a[j][l] = a[j][k];
+                a[j][k] = t;
+            }
+        double mult = 1.0 / ck[k];
+        for (int i = k + 1; i < n; i++)
+            ck[i] *= mult;
+        for (int j = k + 1; j < n; j++) {
+            double *cj = a[j], akj = cj[k];
+            if (akj != 0.0)
+                for (int i = k + 1; i < n; i++)
+                    cj[i] -= akj * ck[i];
+        }
+    }
+    return 0;
+}
+
+static int dense_lu_solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, double tol)
+{
+    (void)tol;
+    const dense_lu *c = S->content;
+    double **a = SUNDenseMatrix_Cols(A), *v = N_VGetArrayPointer(x);
+    int n = (int)SUNDenseMatrix_Columns(A);
+    if (x != b)
+        memcpy(v, N_VGetArrayPointer(b), (size_t)n * sizeof(double));
+    for (int k = 0; k < n; k++)
+        if (c->piv[k] != k) {
+            double t = v[k];
+            v[k] = v[c->piv[k]];
+            v[c->piv[k]] = t;
+        }
+    for (int k = 0; k < n - 1; k++)
+        for (int i = k + 1; i < n; i++)
+            v[i] -= a[k][i] * v[k];
+    for (int k = n - 1; k > 0; k--) {
+        v[k] /= a[k][k];
+        for (int i = 0; i < k; i++)
+            v[i] -= a[k][i] * v[k];
+    }
+    v[0] /= a[0][0];
+    return 0;
+}
+
+/* Newton's method proper for IDA, where the model has an analytic
+ * Jacobian: the linear solver forms the Newton matrix at the current
+ * iterate (IDAGetCurrentY/Yp/Cj) and factors it for every solve, instead of
+ * IDA's modified Newton, which keeps a matrix until cj has moved by 25 %
+ * or the iteration fails.  The reduced model's constraint has the slope
+ * 3 a Fmax Fl u^2 in u, which changes by orders of magnitude while u heads
+ * for zero: a kept matrix makes every correction fall short (integrate.c's
+ * drifted() below) and the iteration crawls.  Measured, default 10 deg:
+ * 1248 Newton iterations and 17 convergence failures in 377 steps with the
+ * kept matrix, 596 and 4 in 364 steps; at rtol 1e-8, 4110 in 1317 steps
+ * against 1332 in 947.  An 8 x 8 analytic matrix and its LU cost less than
+ * the iteration they save.  IDA's own setup calls then form nothing
+ * (jac_in_solve), and its rescaling of the solution for a cj that has
+ * moved since the factorization is off (the factorization is at the
+ * current cj).  The content starts with a dense_lu, so that
+ * dense_lu_setup/solve work on it. */
+typedef struct newton_ls {
+    dense_lu lu;
+    void *ida;
+    const mdl_model *m;
+    void *ud;  /* the model's context, as IDA's user data */
+    long njac; /* matrices formed, for itg_stats */
+    double f[MDL_MAXLIN]; /* the model's structured factorization (dae_factor) */
+} newton_ls;
+
+static int newton_solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b, double tol)
+{
+    newton_ls *c = S->content;
+    double t, cj;
+    N_Vector y, yp;
+    if (IDAGetCurrentTime(c->ida, &t) < 0 || IDAGetCurrentCj(c->ida, &cj) < 0 ||
+        IDAGetCurrentY(c->ida, &y) < 0 || IDAGetCurrentYp(c->ida, &yp) < 0)
+        return SUNLS_MEM_NULL;
+    c->njac++;
+    if (c->m->dae_factor && c->m->dae_factor(c->ud, cj, N_VGetArrayPointer(y), c->f) == 0) {
+        if (x != b)
+            N_VScale(1.0, b, x);
+        c->m->dae_solve(c->f, N_VGetArrayPointer(x));
+        return 0;
+    }
+    /* no structured solve, or a pivot it refused: dense LU with pivoting */
+    if (c->m->res_jac(t, cj, y, yp, NULL, A, c->ud, NULL, NULL, NULL) != 0)
+        return SUNLS_PACKAGE_FAIL_REC;
+    int rc = dense_lu_setup(S, A);
+    return rc != 0 ? rc : dense_lu_solve(S, A, x, b, tol);
+}
+
+static int newton_setup(SUNLinearSolver S, SUNMatrix A)
+{
+    (void)S, (void)A; /* newton_solve() factors */
+    return 0;
+}
+
+/* IDA's Jacobian callback with newton_ls attached: the solve forms it. */
+static int jac_in_solve(double t, double cj, N_Vector y, N_Vector yp, N_Vector r, SUNMatrix J,
+                        void *user_data, N_Vector t1, N_Vector t2, N_Vector t3)
+{
+    (void)t, (void)cj, (void)y, (void)yp, (void)r, (void)J, (void)user_data, (void)t1, (void)t2,
+        (void)t3;
+    return 0;
 }
 
 /* Output bookkeeping shared by both drivers: the grid (kmax < 0 when none
@@ -334,7 +488,7 @@ static int run_cvode(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double
         w->cv_A = SUNDenseMatrix(n, n, w->sun);
         w->cv_LS = SUNLinSol_Dense(w->cv_y, w->cv_A, w->sun);
         w->cv_sA = lin_mat_new(w->sun);
-        w->cv_sLS = lin_ls_new(w->sun);
+        w->cv_sLS = custom_ls_new(w->sun, 0, lin_ls_setup, lin_ls_solve);
         if (!w->cvode || !w->cv_A || !w->cv_LS || !w->cv_sA || !w->cv_sLS)
             return ITG_ENOMEM;
         memcpy(N_VGetArrayPointer(w->cv_y), y0, (size_t)n * sizeof(double));
@@ -458,6 +612,24 @@ static int drifted(const mdl_model *m, const mdl_ctx *ctx, double t, const doubl
     return 0;
 }
 
+/* Below this an accepted IDA step that needed a failed try first is a stall
+ * (run_ida): 1e-3 of the explicit substep. */
+#define HSTALL 1e-10
+
+/* Whether IDA's last step was accepted after a convergence or error-test
+ * failure shrank it below HSTALL; *nfail carries the failure count from
+ * the previous call (0 at a piece's start). */
+static int stalled_step(void *ida, long *nfail)
+{
+    long ncf = 0, netf = 0;
+    double h = 0.0;
+    IDAGetNumNonlinSolvConvFails(ida, &ncf);
+    IDAGetNumErrTestFails(ida, &netf);
+    int failed = ncf + netf > *nfail;
+    *nfail = ncf + netf;
+    return failed && IDAGetLastStep(ida, &h) == IDA_SUCCESS && fabs(h) < HSTALL;
+}
+
 static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *y0,
                    const itg_opts *o, grid *g, budget_t *budget, itg_stats *st, char *err,
                      size_t errlen)
@@ -477,13 +649,16 @@ static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *
         }
         w->ida = IDACreate(w->sun);
         w->ida_A = SUNDenseMatrix(n, n, w->sun);
-        w->ida_LS = SUNLinSol_Dense(w->ida_y, w->ida_A, w->sun);
-        if (!w->ida || !w->ida_A || !w->ida_LS)
+        w->ida_LS = custom_ls_new(w->sun, sizeof(dense_lu), dense_lu_setup, dense_lu_solve);
+        w->ida_dLS = SUNLinSol_Dense(w->ida_y, w->ida_A, w->sun);
+        w->ida_nLS = custom_ls_new(w->sun, sizeof(newton_ls), newton_setup, newton_solve);
+        if (!w->ida || !w->ida_A || !w->ida_LS || !w->ida_dLS || !w->ida_nLS)
             return ITG_ENOMEM;
+        ((newton_ls *)w->ida_nLS->content)->ida = w->ida;
         N_VConst(0.0, w->ida_y);
         N_VConst(0.0, w->ida_yp);
         TRY(IDAInit(w->ida, m->res, 0.0, w->ida_y, w->ida_yp));
-        TRY(IDASetLinearSolver(w->ida, w->ida_LS, w->ida_A));
+        w->ida_dense = -1, w->ida_model = NULL;
         TRY(IDASetErrHandlerFn(w->ida, quiet_errors, NULL));
         TRY(IDARootInit(w->ida, m->nroots, m->roots));
         double *id = N_VGetArrayPointer(w->ida_id);
@@ -502,6 +677,27 @@ static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *
         w->ida_plain = o->plain_vec;
     }
     void *ida = w->ida;
+    /* as for CVODE: attaching allocates IDA's interface memory anew */
+    /* Newton proper where the model has a Jacobian; with dense_lin, or
+     * without one, IDA's modified Newton */
+    int newton = m->res_jac && !o->dense_lin;
+    newton_ls *nls = w->ida_nLS->content;
+    if (w->ida_dense != o->dense_lin || w->ida_model != m) {
+        w->ida_dense = -1;
+        if (newton) {
+            nls->m = m;
+            TRY(IDASetLinearSolver(ida, w->ida_nLS, w->ida_A));
+            TRY(IDASetJacFn(ida, jac_in_solve));
+            TRY(IDASetLinearSolutionScaling(ida, SUNFALSE));
+        } else {
+            TRY(IDASetLinearSolver(ida, o->dense_lin ? w->ida_dLS : w->ida_LS, w->ida_A));
+            TRY(IDASetJacFn(ida, m->res_jac)); /* NULL: difference quotients */
+        }
+        w->ida_dense = o->dense_lin;
+        w->ida_model = m;
+    }
+    nls->ud = ctx;
+    nls->njac = 0;
     double *y = N_VGetArrayPointer(w->ida_y), *yp = N_VGetArrayPointer(w->ida_yp);
     double *tmp = N_VGetArrayPointer(w->ida_tmp), *atol = N_VGetArrayPointer(w->ida_atol);
     memcpy(y, y0, (size_t)n * sizeof(double));
@@ -593,7 +789,8 @@ static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *
         TRY(IDASetUserData(ida, ctx));
         TRY(IDASetStopTime(ida, tb));
         double tcur = t0;
-        int flag, refix = 0;
+        int flag, refix = 0, stalled = 0;
+        long nfail = 0;
         for (;;) {
             flag = IDASolve(ida, tb, &tcur, w->ida_y, w->ida_yp, IDA_ONE_STEP);
             if (++budget->used > budget->max) {
@@ -644,6 +841,22 @@ static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *
                 goto fail;
             if (flag == IDA_ROOT_RETURN || flag == IDA_TSTOP_RETURN || tcur >= tb)
                 break;
+            /* The same crossing can stall IDA without a failure: each try
+             * fails, the step shrinks, and with it the tendon's part of the
+             * Newton matrix's u column (Kt Vmax / cj) while the
+             * constraint's own (3 a Fmax Fl u^2) vanishes; IDA accepts
+             * steps ever shorter, down to 1e-19 s, where t no longer
+             * moves, until the step budget is spent (measured: one run of
+             * the Sobol study at rtol 1e-5, the agonist's u1 crossing zero
+             * 7 us after the pulse's end).  An accepted step that a failure
+             * shrank below HSTALL, with an active |u| below bridge_u, is
+             * bridged like a failure. */
+            if (m->slowest && bridges < 1000 && stalled_step(ida, &nfail) &&
+                m->slowest(ctx, y) < m->bridge_u) {
+                bridges++;
+                bridge = stalled = 1;
+                break;
+            }
             if (m->fix_branches && m->fix_branches(ctx, y) > 0) {
                 refix = 1; /* a crossing no root reported (model_reduced.c) */
                 break;
@@ -656,7 +869,8 @@ static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *
         IDAGetNumLinResEvals(ida, &nreLS);
         st->steps += nst;
         st->rhs_calls += nre + nreLS;
-        st->jac_evals += nje;
+        st->jac_evals += newton ? nls->njac : nje;
+        nls->njac = 0;
         st->pieces++;
         if (flag == IDA_ROOT_RETURN) {
             int found[MDL_MAXROOTS] = {0};
@@ -665,8 +879,8 @@ static int run_ida(itg_work *w, const mdl_model *m, mdl_ctx *ctx, const double *
             t0 = tcur; /* restart the same piece from the root */
             continue;
         }
-        if (flag < 0 || refix) {
-            if (flag < 0) /* IDA got less than 2 us past the last bridge */
+        if (flag < 0 || refix || stalled) {
+            if (flag < 0 || stalled) /* IDA got less than 2 us past the last bridge */
                 streak = tcur - t0 < 2e-6 ? (streak < 5 ? streak + 1 : 5) : 0;
             t0 = tcur; /* bridge the crossing, or restart on the right branch */
             continue;
