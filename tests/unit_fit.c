@@ -11,6 +11,9 @@
 #include "plant/equil.h"
 #include "plant/model.h"
 
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_linalg.h>
+#include <gsl/gsl_matrix.h>
 #include <gsl/gsl_randist.h>
 #include <gsl/gsl_rng.h>
 #include <math.h>
@@ -159,55 +162,176 @@ static size_t synth_fmax(int model, const double truth[4], double start, double 
     return n;
 }
 
+/* Column k of the model's Jacobian at truth by central differences (below). */
+static void central_column(const fit_opts *o, int model, const fit_data *d, const double *truth,
+                           int k, double H, double *b);
+
+/* The Cramer-Rao standard errors of the four controller settings for noise
+ * sd: sd sqrt(diag (J^T J)^-1), J the model's Jacobian at the truth by
+ * central differences at rtol 1e-11 (no fit involved), into se[]; and the
+ * correlation of pulse height and width (element 0, 1 of the same
+ * inverse) into *corr.  0, or 1 when J^T J is not positive definite. */
+static int cramer_rao(int model, const fit_data *d, const double truth[4], double sd,
+                      double se[4], double *corr)
+{
+    fit_opts ref;
+    fit_opts_defaults(&ref);
+    ref.base.rtol = 1e-11, ref.base.atol = 1e-13;
+    static double J[4][400];
+    for (int k = 0; k < 4; k++)
+        central_column(&ref, model, d, truth, k, 1e-4 * truth[k], J[k]);
+    gsl_matrix *A = gsl_matrix_alloc(4, 4);
+    for (int j = 0; j < 4; j++)
+        for (int k = 0; k < 4; k++) {
+            double a = 0;
+            for (size_t i = 0; i < d->n; i++)
+                a += J[j][i] * J[k][i];
+            gsl_matrix_set(A, j, k, a);
+        }
+    gsl_error_handler_t *old = gsl_set_error_handler_off();
+    int rc = gsl_linalg_cholesky_decomp1(A) || gsl_linalg_cholesky_invert(A);
+    gsl_set_error_handler(old);
+    for (int k = 0; k < 4; k++)
+        se[k] = sd * sqrt(gsl_matrix_get(A, k, k));
+    *corr = gsl_matrix_get(A, 0, 1) / sqrt(gsl_matrix_get(A, 0, 0) * gsl_matrix_get(A, 1, 1));
+    gsl_matrix_free(A);
+    return rc != 0;
+}
+
+/* [lo, hi]: the counts within 3 binomial sd of N p. */
+static void binomial_range(int N, double p, int *lo, int *hi)
+{
+    double m = N * p, s = sqrt(N * p * (1 - p));
+    *lo = (int)ceil(m - 3 * s);
+    *hi = (int)floor(m + 3 * s);
+}
+
+/* Recovery of the controller from the engine's own saccades, 1 kHz, noise
+ * 0.02 deg (issue 14, "How it is checked"), over amplitudes: each case a
+ * saccade of pulse height, width, amplitude and onset (the width the one
+ * that lands on the amplitude, sim.c's matched width, rounded) from a start
+ * position, fitted from the recorded amplitude 1.025 A and onset 26 ms.
+ *
+ * The errors are the data's, not the fit's: at 1 kHz / 0.02 deg the
+ * spread of the fitted values over seeds is the Cramer-Rao standard error
+ * from the Jacobian at the truth (measured, 2-30 deg, both models: sd / CR
+ * SE 0.91-1.15 over 100 seeds, as an sd from 100 values spreads, and
+ * 0.96-1.06 over 400; noise-free fits back to within 2e-6 relative), and
+ * that SE grows fast below 10 deg: pulse height and width trade off
+ * (their correlation -0.993 at 5 deg, -0.998 at 2 deg: a short pulse
+ * through the activation's 9 ms time constant shows its area, not its
+ * shape), 0.86 % / 0.77 % at 5 deg, 3.9 % / 3.5 % at 2 deg (pulse 0.5).
+ * So the issue's 1 % holds where 3 SE are below it (from about 8 deg at
+ * pulse height 0.8), checked at 12 and 30 deg; below,
+ * every seed and setting is checked against max(1 %, 4 stated SE): the
+ * errors are normal with the stated SE (P(|z| > 4) = 6e-5 per value, 3e-2
+ * over the ~400 values here where 4 SE is above 1 %; the largest |z|
+ * measured in 400 seeds x 4 settings was 3.8).  In every case:
+ *   - the mean stated SE within 6 % of the CR SE (the stated one scales
+ *     with s, whose relative sd is 1/sqrt(2 (n - 4)) = 6 % per seed, 1.4 %
+ *     over 20 seeds: 3 sd is 4 %; plus up to 2 % measured at 2 deg, where
+ *     the Jacobian moves with the fitted values);
+ *   - the rms error over seeds (about the truth: a bias counts) within
+ *     3/sqrt(2 N) of the CR SE (the sd of a chi_N / sqrt(N)): the fit
+ *     reaches the information limit;
+ *   - +-1 SE covers the truth within 3 binomial sd of 68.3 % of the seeds,
+ *     +-1.96 SE at most 3 sd below 95 % (50 seeds: [25, 44] and >= 43;
+ *     20 seeds: [8, 19] and >= 17).
+ * And the residual's rms is the noise's.  The 12 deg case is the one this
+ * test had before (start -5 deg, 150 ms), its checks as they were. */
 static void test_recovery(void)
 {
-    /* 12 deg from -5 deg: pulse 0.8 high, 33 ms wide, 20 ms into the window */
-    const double truth[4] = {0.8, 0.033, 12.0, 0.020};
+    const struct {
+        int model;
+        double truth[4], start, dur;
+        int nseed, within1; /* the issue's 1 % applies (3 CR SE below it) */
+    } cases[] = {
+        {SIM_COMPLETE, {0.8, 0.033, 12.0, 0.020}, -5.0, 0.15, 50, 1},
+        {SIM_COMPLETE, {0.5, 0.00915, 2.0, 0.020}, -1.0, 0.126, 50, 0},
+        {SIM_COMPLETE, {0.8, 0.01355, 5.0, 0.020}, -2.5, 0.135, 50, 0},
+        {SIM_COMPLETE, {0.8, 0.0723, 30.0, 0.020}, -15.0, 0.21, 50, 1},
+        {SIM_REDUCED, {0.8, 0.01415, 5.0, 0.020}, -2.5, 0.135, 20, 0},
+        {SIM_REDUCED, {0.8, 0.0769, 30.0, 0.020}, -15.0, 0.21, 20, 1},
+    };
     const char *names[4] = {"pulse_ag", "pulse_width", "amplitude", "pulse_onset"};
-    double t[400], x[400];
+    static double t[400], x[400], x0[400];
     gsl_rng *rng = gsl_rng_alloc(gsl_rng_mt19937);
     fit_opts o;
     fit_opts_defaults(&o);
-    int in68[4] = {0}, in95[4] = {0}, ok = 0;
-    double worst[4] = {0}, rms_sum = 0;
-    const int nseed = 50;
-    for (int seed = 0; seed < nseed; seed++) {
-        gsl_rng_set(rng, (unsigned long)seed + 1);
-        size_t n = synth(SIM_COMPLETE, truth, -5.0, 1000.0, 0.15, 0.02, rng, t, x);
-        fit_data d = {t, x, n, -5.0, 12.3, 0.026};
-        fit_result r;
-        fit_one(&o, SIM_COMPLETE, &d, &r);
-        if (r.status != FIT_S_OK) {
-            CHECK(0, "seed %d: status %s (%s)", seed, fit_status_names[r.status], r.message);
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+        const double *truth = cases[c].truth, A = truth[2], start = cases[c].start;
+        const int m = cases[c].model, nseed = cases[c].nseed;
+        const char *mn = sim_model_names[m];
+        /* the noise-free recording once; each seed adds its noise as
+         * synth() would (the same draws in the same order) */
+        size_t n = synth(m, truth, start, 1000.0, cases[c].dur, 0.0, NULL, t, x0);
+        fit_data d = {t, x0, n, start, 1.025 * A, 0.026};
+        double cr[4] = {NAN, NAN, NAN, NAN}, corr = NAN;
+        CHECK(n > 0 && cramer_rao(m, &d, truth, 0.02, cr, &corr) == 0,
+              "%s %g deg: Cramer-Rao SE from the Jacobian at the truth", mn, A);
+        printf("recovery %s %g deg: CR SE %.3f %% height, %.3f %% width, correlation %.4f\n", mn,
+               A, 100 * cr[0] / truth[0], 100 * cr[1] / truth[1], corr);
+        int in68[4] = {0}, in95[4] = {0}, ok = 0, over[4] = {0};
+        double worst[4] = {0}, se_sum[4] = {0}, e2[4] = {0}, rms_sum = 0;
+        for (int seed = 0; seed < nseed; seed++) {
+            gsl_rng_set(rng, (unsigned long)seed + 1);
+            for (size_t i = 0; i < n; i++)
+                x[i] = x0[i] + gsl_ran_gaussian(rng, 0.02);
+            d = (fit_data){t, x, n, start, 1.025 * A, 0.026};
+            fit_result r;
+            fit_one(&o, m, &d, &r);
+            if (r.status != FIT_S_OK) {
+                CHECK(0, "%s %g deg seed %d: status %s (%s)", mn, A, seed,
+                      fit_status_names[r.status], r.message);
+                continue;
+            }
+            ok++;
+            for (int k = 0; k < 4; k++) {
+                double e = fabs(r.value[k] - truth[k]);
+                worst[k] = fmax(worst[k], e / truth[k]);
+                in68[k] += e <= r.se[k];
+                in95[k] += e <= 1.96 * r.se[k];
+                over[k] += e > fmax(0.01 * truth[k], 4 * r.se[k]);
+                se_sum[k] += r.se[k];
+                e2[k] += e * e;
+            }
+            rms_sum += r.rms;
+        }
+        CHECK(ok == nseed, "%s %g deg: every seed fits: %d of %d", mn, A, ok, nseed);
+        if (!ok)
             continue;
-        }
-        ok++;
+        /* the residual is the noise: E rms ~ 0.02 sqrt((n - p) / n), the
+         * mean's sd over the seeds 0.02 / sqrt(2 n N) (1.6e-4 for 151
+         * samples, 50 seeds): within 3 sd, and 5e-4 where that is less */
+        double rms_tol = fmax(5e-4, 3 * 0.02 / sqrt(2.0 * (double)n * ok));
+        CHECK(fabs(rms_sum / ok - 0.02 * sqrt((n - 4.0) / n)) < rms_tol,
+              "%s %g deg: mean rms %.5g deg is the noise's", mn, A, rms_sum / ok);
+        int lo68, hi68, lo95, hi95;
+        binomial_range(ok, 0.683, &lo68, &hi68);
+        binomial_range(ok, 0.95, &lo95, &hi95);
         for (int k = 0; k < 4; k++) {
-            double e = fabs(r.value[k] - truth[k]);
-            worst[k] = fmax(worst[k], e / truth[k]);
-            in68[k] += e <= r.se[k];
-            in95[k] += e <= 1.96 * r.se[k];
+            double mse = se_sum[k] / ok, rmse = sqrt(e2[k] / ok);
+            printf("recovery %s %g deg %-11s worst error %.3f %%, mean SE %.3f %% (CR %.3f %%), "
+                   "rms error %.3f %%, coverage 68 %%: %d/%d, 95 %%: %d/%d\n", mn, A, names[k],
+                   100 * worst[k], 100 * mse / truth[k], 100 * cr[k] / truth[k],
+                   100 * rmse / truth[k], in68[k], ok, in95[k], ok);
+            if (cases[c].within1)
+                CHECK(worst[k] < 0.01, "%s %g deg: %s within 1 %% over %d seeds (worst %.3g %%)",
+                      mn, A, names[k], ok, 100 * worst[k]);
+            CHECK(over[k] == 0, "%s %g deg: %s within max(1 %%, 4 SE) in every seed (%d outside)",
+                  mn, A, names[k], over[k]);
+            CHECK(fabs(mse / cr[k] - 1) < 0.06,
+                  "%s %g deg: %s mean stated SE %.4g within 6 %% of the Cramer-Rao SE %.4g", mn,
+                  A, names[k], mse, cr[k]);
+            CHECK(fabs(rmse / cr[k] - 1) < 3 / sqrt(2.0 * ok),
+                  "%s %g deg: %s rms error %.4g is the Cramer-Rao SE %.4g within %.2f", mn, A,
+                  names[k], rmse, cr[k], 3 / sqrt(2.0 * ok));
+            CHECK(in68[k] >= lo68 && in68[k] <= hi68,
+                  "%s %g deg: %s: +-1 SE covers the truth %d of %d times ([%d, %d])", mn, A,
+                  names[k], in68[k], ok, lo68, hi68);
+            CHECK(in95[k] >= lo95, "%s %g deg: %s: +-1.96 SE covers the truth %d of %d times "
+                  "(>= %d)", mn, A, names[k], in95[k], ok, lo95);
         }
-        rms_sum += r.rms;
-    }
-    CHECK(ok == nseed, "every seed fits: %d of %d", ok, nseed);
-    /* the residual is the noise: E rms ~ 0.02 sqrt((n - p) / n) = 0.01973 deg
-     * for 151 samples, 4 settings; over 50 seeds its sd is 0.02 / sqrt(2 n 50)
-     * = 1.2e-4: within 5e-4 */
-    CHECK(fabs(rms_sum / ok - 0.02 * sqrt(147.0 / 151.0)) < 5e-4,
-          "mean rms %.5g deg is the noise's", rms_sum / ok);
-    /* Coverage over 50 seeds: the count inside +-1 SE is binomial(50, 0.683),
-     * 34.1 +- 3.3; inside +-1.96 SE binomial(50, 0.95), 47.5 +- 1.5.
-     * Accepted: within 3 binomial sd, [24, 44] and >= 43. */
-    for (int k = 0; k < 4; k++) {
-        printf("recovery %-11s worst error %.3f %%, coverage 68 %%: %d/%d, 95 %%: %d/%d\n",
-               names[k], 100 * worst[k], in68[k], ok, in95[k], ok);
-        CHECK(worst[k] < 0.01, "%s within 1 %% over %d seeds (worst %.3g %%)", names[k], ok,
-              100 * worst[k]);
-        CHECK(in68[k] >= 24 && in68[k] <= 44, "%s: +-1 SE covers the truth %d of %d times",
-              names[k], in68[k], ok);
-        CHECK(in95[k] >= 43, "%s: +-1.96 SE covers the truth %d of %d times", names[k], in95[k],
-              ok);
     }
     gsl_rng_free(rng);
 }
