@@ -93,6 +93,42 @@ check "reduced model, ltc 0.665: refused with the tendon relation named" \
     '[ $rc = 2 ] && grep -q "jumps by 0.133 cm at Ftc" "$tmp/e" && grep -q "ltc = lts + ln(kte Ftc/ktl + 1)/(kte G)" "$tmp/e"'
 "$S" simulate --model complete --set ltc=0.665 >/dev/null 2>"$tmp/e"; rc=$?
 check "complete model, ltc 0.665: runs" '[ $rc = 0 ]'
+# derive_tendon computes kte and ltc from ks, ktl, Ftc and lts: ktl varied
+# alone is then a continuous tendon, and the reduced model runs
+"$S" simulate --model reduced --set ktl=1.2 >/dev/null 2>"$tmp/e"; rc=$?
+check "reduced model, ktl 1.2 alone: refused as a jump" '[ $rc = 2 ] && grep -q "jumps by" "$tmp/e"'
+"$S" simulate --model reduced --set ktl=1.2 --set derive_tendon=true >"$tmp/d.csv" 2>"$tmp/e"; rc=$?
+check "reduced model, ktl 1.2 with derive_tendon=true: runs" '[ $rc = 0 ] && grep -q "^reduced,10," "$tmp/d.csv" && [ ! -s "$tmp/e" ]'
+"$S" simulate --set params.derive_tendon=true --set kte=0.03 >/dev/null 2>"$tmp/e"; rc=$?
+check "derive_tendon with kte set: exit 2, 'kte' named" '[ $rc = 2 ] && grep -q "parameter .kte. is set, but derive_tendon derives it" "$tmp/e"'
+"$S" simulate --set derive_tendon=yes >/dev/null 2>"$tmp/e"; rc=$?
+check "derive_tendon=yes: exit 2" '[ $rc = 2 ] && grep -q "true or false" "$tmp/e"'
+# with Table 4.1's values the switches move kte by its printed-digit
+# residual (0.0333 against 0.03333: 1.0e-3 relative, the largest relative
+# residual of the four relations) and ltc by 3.4e-4 cm (6.4e-4 relative):
+# every metric moves by less than twice that relative residual (measured:
+# glissade 1.3e-3 in the reduced model, the rest 3.3e-4 or less)
+"$S" simulate >"$tmp/d0.csv"
+"$S" simulate --set derive_tendon=true --set derive_passive=true >"$tmp/d1.csv"
+check "derive on, Table 4.1's values: every metric within 2e-3 relative of the default run" \
+    'paste -d, "$tmp/d0.csv" "$tmp/d1.csv" | awk -F, "NR > 1 { for (k = 4; k <= 14; k++) {
+        a = \$k; b = \$(k + 18); d = a - b; if (d < 0) d = -d; s = a < 0 ? -a : a;
+        if (d > 2e-3 * s) bad = 1 } n++ } END { exit bad || n != 2 }"'
+check "derive on, Table 4.1's values: not the same numbers (the switch acts)" \
+    '[ "$(cut -d, -f4 "$tmp/d0.csv")" != "$(cut -d, -f4 "$tmp/d1.csv")" ]'
+# a study that sets a derived constant beside its switch: exit 2 at the
+# constant's line and column, nothing written
+printf 'name: dk\ntitle: t\nparams:\n  derive_tendon: true\nsweep:\n  grid:\n    params.ktl: [1.2, 1.5]\n    params.reduced.ltc: [0.5, 0.6]\n' >"$tmp/dk.yaml"
+"$S" run "$tmp/dk.yaml" --out "$tmp/dkout" --quiet >/dev/null 2>"$tmp/e"; rc=$?
+check "study: params.reduced.ltc swept with derive_tendon: exit 2 at 8:26, the key named, nothing written" \
+    '[ $rc = 2 ] && grep -q "dk.yaml:8:26: key .sweep.grid.params.reduced.ltc\[0\].*parameter .ltc. is set, but derive_tendon" "$tmp/e" && [ ! -e "$tmp/dkout" ]'
+printf 'name: dk\ntitle: t\nparams:\n  complete: {derive_passive: true}\n  kme: 0.04\n' >"$tmp/dp.yaml"
+"$S" run "$tmp/dp.yaml" --out "$tmp/dpout" --quiet >/dev/null 2>"$tmp/e"; rc=$?
+check "study: kme with params.complete.derive_passive: exit 2 at 5:8, nothing written" \
+    '[ $rc = 2 ] && grep -q "dp.yaml:5:8: key .params.kme.: parameter .kme. is set, but derive_passive derives it.*(complete model)" "$tmp/e" && [ ! -e "$tmp/dpout" ]'
+printf 'name: dk\ntitle: t\nparams:\n  reduced: {derive_passive: true}\n  complete: {kme: 0.04}\n' >"$tmp/dq.yaml"
+"$S" validate "$tmp/dq.yaml" >/dev/null 2>"$tmp/e"; rc=$?
+check "study: params.complete.kme with params.reduced.derive_passive: valid" '[ $rc = 0 ]'
 # a tiny globe inertia is a stiff globe mode (tau = Jg/Bg_reduced = 0.7 ns):
 # the explicit substeps that start the reduced model from rest must stay
 # stable there (they gave a 1.2e8 deg/s spike reported as ok); the peak

@@ -738,12 +738,14 @@ static void test_model_table(void)
     CHECK(sim_model_find("nonsense") == -1 && sim_models_parse("nonsense") == 0, "unknown model");
     CHECK(!strcmp(sim_param_key("params.Kg", &which), "Kg") && which == -1, "params.Kg");
     CHECK(sim_param_key("input.amplitude", &which) == NULL, "not a parameter");
-    size_t n, np, nparam = 0;
+    size_t n, np, ns, nparam = 0;
     const char *const *paths = sim_paths(&n);
     prm_table(&np);
+    prm_switches(&ns); /* derive_tendon, derive_passive */
     for (size_t i = 0; i < n; i++)
         nparam += !strncmp(paths[i], "params.", 7);
-    CHECK(nparam == np * (1 + SIM_NMODELS), "%zu parameter paths for %zu keys", nparam, np);
+    CHECK(nparam == (np + ns) * (1 + SIM_NMODELS), "%zu parameter paths for %zu keys and %zu switches",
+          nparam, np, ns);
     sim_config c;
     sim_config_defaults(&c);
     CHECK(c.models == SIM_ALL_MODELS, "every model runs by default");
@@ -1093,6 +1095,106 @@ static void test_newton_fallback(void)
     itg_work_free(w);
 }
 
+/* derive_tendon / derive_passive: prm_finalize() computes kte, ltc (kme,
+ * lmc) by spec section 2's relations from the others, for any of them
+ * varied; an explicit derived constant is refused, naming it; with ktl
+ * varied the reduced model's continuity check no longer refuses; and a
+ * derived run is the run with the same values set by hand, bit for bit. */
+static void test_derive(void)
+{
+    prm_values p;
+    char err[256];
+    prm_defaults(&p);
+    prm_set(&p, "ktl", 1.2, err, sizeof err);
+    prm_set(&p, "Ftc", 35.0, err, sizeof err);
+    prm_set(&p, "ks", 2.8, err, sizeof err);
+    prm_set(&p, "lts", 0.22, err, sizeof err);
+    prm_set(&p, "kml", 0.1, err, sizeof err);
+    prm_set(&p, "Fmc", 24.0, err, sizeof err);
+    prm_set(&p, "kpm", 1.05, err, sizeof err);
+    CHECK(prm_set_switch(&p, "derive_tendon", 1, err, sizeof err) == PRM_OK, "derive_tendon on");
+    CHECK(prm_set_switch(&p, "derive_passive", 1, err, sizeof err) == PRM_OK, "derive_passive on");
+    CHECK(prm_finalize(&p, err, sizeof err) == PRM_OK, "finalize with derive: %s", err);
+    double G = 180.0 / (M_PI * 1.24);
+    CHECK_REL(p.kte, (2.8 - 1.2) / 35.0, 1e-12, "kte = (ks - ktl)/Ftc");
+    CHECK_REL(p.ltc, 0.22 + log(2.8 / 1.2) / (p.kte * G), 1e-12, "ltc = lts + ln(ks/ktl)/(kte G)");
+    CHECK_REL(p.kme, (1.05 - 0.1) / 24.0, 1e-12, "kme = (kpm - kml)/Fmc");
+    CHECK_REL(p.lmc, 3.7 + log(1.05 / 0.1) / (p.kme * G), 1e-12, "lmc = lms + ln(kpm/kml)/(kme G)");
+    prm_residual r[8];
+    int nr = prm_residuals(&p, r, 8);
+    for (int i = 0; i < 4 && i < nr; i++)
+        CHECK(fabs(r[i].residual) <= 1e-12 * fabs(r[i].printed), "residual of %s: %g", r[i].relation,
+              r[i].residual);
+    /* the curves are continuous at the knees to rounding */
+    CHECK_NEAR(crv_lt_branch(&p, p.Ftc, 1), crv_lt_branch(&p, p.Ftc, 0), 1e-14, "lt(Ftc) one value");
+    CHECK_NEAR(crv_fpe(&p, p.lmc * (1 - 1e-13)), crv_fpe(&p, p.lmc), 1e-9, "Fpe continuous at lmc");
+    prm_values again = p;
+    CHECK(prm_finalize(&again, err, sizeof err) == PRM_OK && again.kte == p.kte && again.ltc == p.ltc,
+          "a second finalize changes nothing");
+
+    /* an explicit derived constant: refused, named first */
+    static const char *const derived[] = {"kte", "ltc", "kme", "lmc"};
+    for (int i = 0; i < 4; i++) {
+        prm_values q;
+        prm_defaults(&q);
+        prm_set_switch(&q, i < 2 ? "derive_tendon" : "derive_passive", 1, err, sizeof err);
+        prm_set(&q, derived[i], i % 2 ? 0.6 + 4.0 * (i / 2) : 0.035, err, sizeof err);
+        err[0] = '\0';
+        int rc = prm_finalize(&q, err, sizeof err);
+        char want[32];
+        snprintf(want, sizeof want, "parameter '%s' is set", derived[i]);
+        CHECK(rc == PRM_ERANGE && !strncmp(err, want, strlen(want)), "%s set with its switch: %s",
+              derived[i], err);
+    }
+    prm_defaults(&p);
+    prm_set(&p, "ktl", 2.6, err, sizeof err);
+    prm_set_switch(&p, "derive_tendon", 1, err, sizeof err);
+    CHECK(prm_finalize(&p, err, sizeof err) == PRM_ERANGE && strstr(err, "needs 'ks' > 'ktl'"),
+          "ks < ktl refused with derive_tendon: %s", err);
+    CHECK(prm_set_switch(&p, "derive_tendn", 1, err, sizeof err) == PRM_EUNKNOWN, "unknown switch");
+
+    /* ktl varied: refused as a jump without the switch, runs with it */
+    sim_config c;
+    sim_config_defaults(&c);
+    CHECK(sim_set(&c, "params.ktl", "1.2", err, sizeof err) == SIM_OK, "ktl 1.2");
+    CHECK(sim_config_finalize(&c, err, sizeof err) == SIM_EVALUE && strstr(err, "jumps by"),
+          "ktl 1.2 alone: the jump refused");
+    sim_config_defaults(&c);
+    sim_set(&c, "params.ktl", "1.2", err, sizeof err);
+    CHECK(sim_set(&c, "params.derive_tendon", "true", err, sizeof err) == SIM_OK, "switch by path");
+    CHECK(sim_set(&c, "params.derive_tendon", "yes", err, sizeof err) == SIM_EVALUE,
+          "a switch is true or false: %s", err);
+    CHECK(sim_set_number(&c, "params.reduced.derive_tendon", 1.0, err, sizeof err) == SIM_EVALUE,
+          "a switch is not a number");
+    CHECK(sim_config_finalize(&c, err, sizeof err) == SIM_OK, "ktl 1.2 with derive_tendon: %s", err);
+    sim_config byhand;
+    sim_config_defaults(&byhand);
+    char text[40];
+    sim_set(&byhand, "params.ktl", "1.2", err, sizeof err);
+    snprintf(text, sizeof text, "%.17g", c.prm[0].kte);
+    sim_set(&byhand, "params.kte", text, err, sizeof err);
+    snprintf(text, sizeof text, "%.17g", c.prm[0].ltc);
+    sim_set(&byhand, "params.ltc", text, err, sizeof err);
+    CHECK(sim_config_finalize(&byhand, err, sizeof err) == SIM_OK, "by hand: %s", err);
+    for (int m = 0; m < SIM_NMODELS; m++) {
+        sim_result a, b;
+        sim_run(&c, m, &a, NULL);
+        sim_run(&byhand, m, &b, NULL);
+        CHECK(a.status == SIM_OK && b.status == SIM_OK &&
+                  a.m.peak_velocity == b.m.peak_velocity &&
+                  a.m.duration == b.m.duration && a.m.glissade == b.m.glissade,
+              "%s model: derived = set by hand, bit for bit (%.9g deg/s)", sim_model_names[m],
+              a.m.peak_velocity);
+    }
+    /* per-model scoping: the switch in one model only */
+    sim_config_defaults(&c);
+    sim_set(&c, "params.reduced.derive_tendon", "true", err, sizeof err);
+    sim_set(&c, "params.complete.kte", "0.03", err, sizeof err);
+    CHECK(sim_config_finalize(&c, err, sizeof err) == SIM_OK && c.prm[SIM_COMPLETE].kte == 0.03 &&
+              fabs(c.prm[SIM_REDUCED].kte - 1.0 / 30.0) < 1e-15,
+          "params.reduced.derive_tendon with params.complete.kte: %s", err);
+}
+
 int main(void)
 {
     test_model_table();
@@ -1112,5 +1214,6 @@ int main(void)
     test_tight_tolerances();
     test_stall_without_failure();
     test_fix_branches();
+    test_derive();
     return check_done("model");
 }

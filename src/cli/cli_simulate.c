@@ -90,7 +90,11 @@ static const char params_help[] =
     "residuals (printed value minus the value the relation gives).\n"
     "\n"
     "  --set KEY=VALUE   override a parameter (repeatable); unknown keys and\n"
-    "                    inadmissible values are rejected (exit status 2)\n";
+    "                    inadmissible values are rejected (exit status 2);\n"
+    "                    derive_tendon=true computes kte and ltc from ks, ktl,\n"
+    "                    Ftc and lts, derive_passive=true kme and lmc from kpm,\n"
+    "                    kml, Fmc and lms (spec section 2's relations; off by\n"
+    "                    default: Table 4.1 as printed)\n";
 
 int cli_params(int argc, char **argv)
 {
@@ -126,7 +130,12 @@ int cli_params(int argc, char **argv)
         double v = prm_get(p, &t[i]), v0 = prm_get(&table.prm[0], &t[i]);
         const char *note = "";
         char src[96];
-        if (v == v0 || (isnan(v) && isnan(v0)))
+        int tendon = !strcmp(t[i].key, "kte") || !strcmp(t[i].key, "ltc");
+        int passive = !strcmp(t[i].key, "kme") || !strcmp(t[i].key, "lmc");
+        if ((tendon && p->derive_tendon) || (passive && p->derive_passive)) {
+            snprintf(src, sizeof src, "derived (%s: %.6g)", t[i].source, v0);
+            note = tendon ? " [derive_tendon]" : " [derive_passive]";
+        } else if (v == v0 || (isnan(v) && isnan(v0)))
             snprintf(src, sizeof src, "%s", t[i].source);
         else
             snprintf(src, sizeof src, "set (%s: %.6g)", t[i].source, v0);
@@ -167,7 +176,13 @@ static const char simulate_help[] =
     "  --set KEY=VALUE    override a parameter of spec section 2 (repeatable;\n"
     "                     'saccade params' lists the keys); a dotted KEY is any\n"
     "                     setting of a study file: params.reduced.Bpm=0.1,\n"
-    "                     input.step_ag=1, input.width_error=0.002, ...\n"
+    "                     input.step_ag=1, input.width_error=0.002, ...;\n"
+    "                     derive_tendon=true (kte, ltc) and derive_passive=true\n"
+    "                     (kme, lmc) compute the tied constants from the others\n"
+    "                     by spec section 2's relations, so that varying ktl,\n"
+    "                     Ftc or ks keeps lt(Ft) continuous (default false:\n"
+    "                     Table 4.1 as printed); a derived constant cannot\n"
+    "                     also be set\n"
     "  --t-end S          end of the run in s (default 0.2)\n"
     "  --dt S             output grid in s (default 0.0001)\n"
     "  --initial I        thesis (eq 4.15/5.27, default) or equilibrium (rest)\n"

@@ -11,6 +11,9 @@
  *   params.KEY            both models        (KEY of spec section 2)
  *   params.complete.KEY   complete model only
  *   params.reduced.KEY    reduced model only
+ *   params[.MODEL].derive_tendon | derive_passive   true or false: derive the
+ *                         tied constants (kte, ltc | kme, lmc) in
+ *                         sim_config_finalize() (see plant/params.h)
  *   input.amplitude | input.pulse_width ("matched" allowed) | input.pulse_onset |
  *   input.pulse_ag | input.pulse_ant | input.step_ag | input.step_ant |
  *   input.initial ("thesis" | "equilibrium") | input.width_error (s) |

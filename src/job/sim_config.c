@@ -138,7 +138,8 @@ static const char *param_target(const char *path, unsigned *mask)
     return k;
 }
 
-/* Room for the parameter paths: params.KEY and params.MODEL.KEY per key. */
+/* Room for the parameter paths: params.KEY and params.MODEL.KEY per key
+ * (and per switch). */
 #define MAXKEYS 40
 #define PER_KEY (1 + SIM_NMODELS)
 
@@ -148,16 +149,18 @@ const char *const *sim_paths(size_t *n)
     static const char *paths[NSETTINGS + PER_KEY * MAXKEYS];
     static size_t count;
     if (!count) {
-        size_t np;
+        size_t np, ns;
         const prm_info *t = prm_table(&np);
+        const char *const *sw = prm_switches(&ns);
         static char names[PER_KEY * MAXKEYS][48];
         for (size_t i = 0; i < NSETTINGS; i++)
             paths[count++] = settings[i].path;
-        for (size_t i = 0; i < np && i < MAXKEYS; i++) {
+        for (size_t i = 0; i < np + ns && i < MAXKEYS; i++) {
             char(*row)[48] = &names[PER_KEY * i];
-            snprintf(row[0], 48, "params.%s", t[i].key);
+            const char *key = i < np ? t[i].key : sw[i - np];
+            snprintf(row[0], 48, "params.%s", key);
             for (int m = 0; m < SIM_NMODELS; m++)
-                snprintf(row[1 + m], 48, "params.%s.%s", sim_model_names[m], t[i].key);
+                snprintf(row[1 + m], 48, "params.%s.%s", sim_model_names[m], key);
             for (int k = 0; k < PER_KEY; k++)
                 paths[count++] = row[k];
         }
@@ -171,7 +174,7 @@ int sim_path_valid(const char *path)
     unsigned mask;
     const char *key = param_target(path, &mask);
     if (key)
-        return prm_find(key) != NULL;
+        return prm_find(key) != NULL || prm_switch_find(key) >= 0;
     for (size_t i = 0; i < NSETTINGS; i++)
         if (!strcmp(settings[i].path, path))
             return 1;
@@ -196,6 +199,10 @@ int sim_set_number(sim_config *c, const char *path, double v, char *err, size_t 
     unsigned mask;
     const char *key = param_target(path, &mask);
     if (key) {
+        if (prm_switch_find(key) >= 0) {
+            snprintf(err, errlen, "'%s' is true or false, got %g", path, v);
+            return SIM_EVALUE;
+        }
         if (!prm_find(key))
             return unknown_path(path, err, errlen);
         for (int m = 0; m < SIM_NMODELS; m++) {
@@ -258,6 +265,18 @@ int sim_set(sim_config *c, const char *path, const char *text, char *err, size_t
         }
         return SIM_OK;
     }
+    unsigned mask;
+    const char *key = param_target(path, &mask);
+    if (key && prm_switch_find(key) >= 0) {
+        if (strcmp(text, "true") && strcmp(text, "false")) {
+            snprintf(err, errlen, "'%s' is true or false, got '%s'", path, text);
+            return SIM_EVALUE;
+        }
+        for (int m = 0; m < SIM_NMODELS; m++)
+            if (mask & SIM_MASK(m))
+                prm_set_switch(&c->prm[m], key, !strcmp(text, "true"), err, errlen);
+        return SIM_OK;
+    }
     if (!strcmp(path, "input.pulse_width") && !strcmp(text, "matched")) {
         c->input.matched = 1;
         return SIM_OK;
@@ -286,7 +305,8 @@ int sim_config_finalize(sim_config *c, char *err, size_t errlen)
      * lts + ln(kte Ftc/ktl + 1)/(kte G) makes the curve continuous); Table
      * 4.1 as printed jumps by 8e-6 cm, one of them varied alone by 0.03 cm
      * and more.  Refused above 1e-3 cm, twice the rounding of ltc's printed
-     * digits.  (The complete model does not read ltc.) */
+     * digits.  (The complete model does not read ltc.)  With derive_tendon
+     * on, prm_finalize() has made it continuous to rounding. */
     if (c->models & SIM_MASK(SIM_REDUCED)) {
         const prm_values *p = &c->prm[SIM_REDUCED];
         double jump = crv_lt_branch(p, p->Ftc, 1) - crv_lt_branch(p, p->Ftc, 0);
@@ -294,8 +314,8 @@ int sim_config_finalize(sim_config *c, char *err, size_t errlen)
             snprintf(err, errlen,
                      "the tendon curve lt(Ft) jumps by %.3g cm at Ftc with these ktl, kte, lts, ltc, "
                      "Ftc (reduced model): they are tied by ltc = lts + ln(kte Ftc/ktl + 1)/(kte G) "
-                     "(spec section 2); the reduced model cannot integrate across a jump above "
-                     "1e-3 cm",
+                     "(spec section 2; params.derive_tendon: true computes kte and ltc from them); "
+                     "the reduced model cannot integrate across a jump above 1e-3 cm",
                      jump);
             return SIM_EVALUE;
         }

@@ -45,6 +45,11 @@ static const prm_info table[] = {
 #undef E
 
 #define NTABLE (sizeof table / sizeof table[0])
+/* prm_values.given has a bit per key */
+_Static_assert(NTABLE <= 64, "prm_values.given needs a bit per table key");
+
+static const char *const switches[] = {"derive_tendon", "derive_passive"};
+#define NSWITCHES (sizeof switches / sizeof switches[0])
 
 const prm_info *prm_table(size_t *n)
 {
@@ -131,8 +136,32 @@ int prm_set(prm_values *p, const char *key, double value, char *err, size_t errl
         return PRM_ERANGE;
     }
     *slot(p, info) = value;
+    p->given |= 1ull << (info - table);
     if (strcmp(key, "Bg_reduced") == 0)
         p->bg_reduced_set = 1;
+    return PRM_OK;
+}
+
+const char *const *prm_switches(size_t *n)
+{
+    *n = NSWITCHES;
+    return switches;
+}
+
+int prm_switch_find(const char *key)
+{
+    for (size_t i = 0; i < NSWITCHES; i++)
+        if (!strcmp(switches[i], key))
+            return (int)i;
+    return -1;
+}
+
+int prm_set_switch(prm_values *p, const char *key, int on, char *err, size_t errlen)
+{
+    int i = prm_switch_find(key);
+    if (i < 0)
+        return prm_set(p, key, 0.0, err, errlen); /* reports the unknown key */
+    *(i == 0 ? &p->derive_tendon : &p->derive_passive) = on != 0;
     return PRM_OK;
 }
 
@@ -146,6 +175,13 @@ int prm_set_assignment(prm_values *p, const char *assign, char *err, size_t errl
     }
     memcpy(key, assign, (size_t)(eq - assign));
     key[eq - assign] = '\0';
+    if (prm_switch_find(key) >= 0) {
+        if (strcmp(eq + 1, "true") && strcmp(eq + 1, "false")) {
+            snprintf(err, errlen, "'%s' is true or false, got '%s'", key, eq + 1);
+            return PRM_ENUMBER;
+        }
+        return prm_set_switch(p, key, !strcmp(eq + 1, "true"), err, errlen);
+    }
     if (!prm_find(key))
         return prm_set(p, key, 0.0, err, errlen); /* reports the unknown key */
     const char *s = eq + 1;
@@ -157,8 +193,45 @@ int prm_set_assignment(prm_values *p, const char *assign, char *err, size_t errl
     return prm_set(p, key, v, err, errlen);
 }
 
+/* A switch's two tied constants, computed from the others (spec section 2):
+ * k = (slope - low)/Fc, l = slack + ln(slope/low)/(k G).  Refused when one
+ * of them was set (the message names it first, for the study's line) or
+ * when slope <= low, where the exponential branch would not rise to the
+ * linear slope (k <= 0). */
+static int derive(prm_values *p, const char *name, const char *kkey, const char *lkey,
+                  const char *skey, const char *lowkey, double slope, double low, double fc,
+                  double slack, char *err, size_t errlen)
+{
+    const prm_info *ik = prm_find(kkey), *il = prm_find(lkey);
+    for (int i = 0; i < 2; i++) {
+        const prm_info *d = i ? il : ik;
+        if (p->given & (1ull << (d - table))) {
+            snprintf(err, errlen,
+                     "parameter '%s' is set, but %s derives it (spec section 2): set one of them",
+                     d->key, name);
+            return PRM_ERANGE;
+        }
+    }
+    double k = (slope - low) / fc;
+    if (!(k > 0.0)) {
+        snprintf(err, errlen, "%s needs '%s' > '%s' (got %g and %g): it would make %s = %g <= 0", name,
+                 skey, lowkey, slope, low, kkey, k);
+        return PRM_ERANGE;
+    }
+    *slot(p, ik) = k;
+    *slot(p, il) = slack + log(slope / low) / (k * p->G);
+    return PRM_OK;
+}
+
 int prm_finalize(prm_values *p, char *err, size_t errlen)
 {
+    p->G = 180.0 / (M_PI * p->r);
+    if (p->derive_tendon &&
+        derive(p, "derive_tendon", "kte", "ltc", "ks", "ktl", p->ks, p->ktl, p->Ftc, p->lts, err, errlen))
+        return PRM_ERANGE;
+    if (p->derive_passive &&
+        derive(p, "derive_passive", "kme", "lmc", "kpm", "kml", p->kpm, p->kml, p->Fmc, p->lms, err, errlen))
+        return PRM_ERANGE;
     if (!(p->lms < p->lmc)) {
         snprintf(err, errlen, "parameters 'lms' (%g) and 'lmc' (%g): need lms < lmc", p->lms, p->lmc);
         return PRM_ERANGE;
@@ -167,7 +240,6 @@ int prm_finalize(prm_values *p, char *err, size_t errlen)
         snprintf(err, errlen, "parameters 'lts' (%g) and 'ltc' (%g): need lts < ltc", p->lts, p->ltc);
         return PRM_ERANGE;
     }
-    p->G = 180.0 / (M_PI * p->r);
     p->Bg_red_eff = p->bg_reduced_set ? p->Bg_reduced : p->Bg + 2.0 * p->Bpm;
     p->ltmp = p->lmp + crv_lt(p, p->Ft0);
     return PRM_OK;

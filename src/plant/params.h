@@ -7,6 +7,17 @@
  * viscosity when it was not given, the path length at primary position) and
  * must be called after the last prm_set() and before the values are used.
  *
+ * Two switches, off by default (Table 4.1 as printed is the default, the
+ * spec is the authority), make prm_finalize() compute tied constants from
+ * the others by spec section 2's derived relations, so that a user who
+ * varies ktl, Ftc or ks (kml, Fmc, kpm) keeps the curve continuous:
+ *   derive_tendon    kte = (ks - ktl)/Ftc,  ltc = lts + ln(ks/ktl)/(kte G)
+ *   derive_passive   kme = (kpm - kml)/Fmc, lmc = lms + ln(kpm/kml)/(kme G)
+ * A derived constant then cannot also be set: prm_finalize() refuses it
+ * (its message names the constant, in quotes, first).  The switches are
+ * not prm_table() keys: prm_set_switch() sets them ("true" or "false" in
+ * prm_set_assignment()).
+ *
  * Return codes: 0 ok, < 0 error (PRM_E*); a failing call writes a one-line
  * message into the caller's buffer.
  * No function here allocates. */
@@ -26,6 +37,8 @@ typedef struct prm_values {
     double Bg_red_eff; /* Bg_reduced if set, else Bg + 2 Bpm */
     double ltmp;       /* muscle-tendon path at primary position: lmp + lt(Ft0) */
     int bg_reduced_set; /* was Bg_reduced given explicitly? */
+    int derive_tendon, derive_passive; /* the switches (see above) */
+    unsigned long long given; /* bit i: prm_table()[i] was set by prm_set() */
 } prm_values;
 
 enum {
@@ -64,7 +77,15 @@ int prm_check(const prm_info *info, double value, char *why, size_t whylen);
  * naming the key into err (for PRM_EUNKNOWN: with the nearest valid names). */
 int prm_set(prm_values *p, const char *key, double value, char *err, size_t errlen);
 
-/* Parse "KEY=VALUE" (the --set syntax) and prm_set() it. */
+/* The switches' names ("derive_tendon", "derive_passive"); *n receives
+ * their count.  prm_switch_find() gives a name's index, or -1. */
+const char *const *prm_switches(size_t *n);
+int prm_switch_find(const char *key);
+/* Turn switch key on (on != 0) or off; PRM_EUNKNOWN for another key. */
+int prm_set_switch(prm_values *p, const char *key, int on, char *err, size_t errlen);
+
+/* Parse "KEY=VALUE" (the --set syntax) and prm_set() it; a switch takes
+ * VALUE true or false. */
 int prm_set_assignment(prm_values *p, const char *assign, char *err, size_t errlen);
 
 /* Cross-parameter checks (for example lms < lmc) and the derived values.

@@ -184,6 +184,13 @@ const char *const *sp_path_words(const char *path, size_t *n)
 {
     static const char *const pw[] = {"matched"};
     static const char *const init[] = {"thesis", "equilibrium"};
+    static const char *const flag[] = {"true", "false"};
+    int model;
+    const char *key = sim_param_key(path, &model);
+    if (key && prm_switch_find(key) >= 0) {
+        *n = 2;
+        return flag;
+    }
     if (!strcmp(path, "input.pulse_width")) {
         *n = 1;
         return pw;
@@ -224,6 +231,8 @@ int sp_set_from_node(sp_ctx *c, sim_config *cfg, const char *path, const ynode *
     sp_describe(y, what, sizeof what);
     if (!strcmp(path, "input.initial"))
         return sp_fail(c, STUDY_ESCHEMA, y, "expected 'thesis' or 'equilibrium', got %s", what);
+    if (words && !strcmp(words[0], "true"))
+        return sp_fail(c, STUDY_ESCHEMA, y, "expected true or false, got %s", what);
     if (words)
         return sp_fail(c, STUDY_ESCHEMA, y, "expected a number or 'matched', got %s", what);
     return sp_fail(c, STUDY_ESCHEMA, y, "expected a number, got %s", what);
@@ -287,17 +296,19 @@ static int parse_settings(sp_ctx *c, const ynode *y, const char *prefix)
 
 static int parse_params(sp_ctx *c, const ynode *y)
 {
-    size_t np;
-    const prm_info *t = prm_table(&np);
+    size_t nt, ns;
+    const prm_info *t = prm_table(&nt);
+    const char *const *sw = prm_switches(&ns);
+    size_t np = nt + ns;
     int rc = sp_want_map(c, y, 1, " of parameters");
     if (rc)
         return rc > 0 ? 0 : rc;
-    /* the valid keys: every parameter, then every model's section */
+    /* the valid keys: every parameter and switch, then every model's section */
     const char **names = sp_calloc(np + SIM_NMODELS, sizeof *names);
     if (!names)
         return sp_fail_nomem(c);
     for (size_t i = 0; i < np; i++)
-        names[i] = t[i].key;
+        names[i] = i < nt ? t[i].key : sw[i - nt];
     for (int m = 0; m < SIM_NMODELS; m++)
         names[np + (size_t)m] = sim_model_names[m];
     if ((rc = sp_check_keys(c, y, names, np + SIM_NMODELS)) != 0)

@@ -25,6 +25,11 @@
  *     Bpm: 0.06                    both models          (path params.Bpm)
  *     complete: {M: 0.5}           the complete model   (params.complete.M)
  *     reduced: {Bg_reduced: 0.2}   the reduced model    (params.reduced.Bg_reduced)
+ *     derive_tendon: true          true | false (default): kte, ltc from ks, ktl,
+ *                                  Ftc, lts by spec section 2's relations;
+ *                                  derive_passive: kme, lmc from kpm, kml, Fmc,
+ *                                  lms (plant/params.h); a derived constant set
+ *                                  too is refused at its line
  *   input:                         optional: amplitude, pulse_width (a number or
  *                                  matched), pulse_onset, pulse_ag, pulse_ant,
  *                                  step_ag, step_ant, initial (thesis|equilibrium),
