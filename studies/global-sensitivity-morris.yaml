@@ -1,19 +1,20 @@
 name: global-sensitivity-morris
-title: "Morris screening: 14 plant parameters +-25 % and the pulse width error, 10 deg"
+title: "Morris screening: 17 plant parameters +-25 % (ktl +-20 %) and the pulse width error, 10 deg"
 description: >
-  The Morris elementary-effects screening of the same 15 parameters and
-  ranges as studies/global-sensitivity.yaml (the Sobol study): 50
-  trajectories on a 4-level grid, chosen from a pool of 200 for spread
-  (Campolongo 2007), 800 jobs.  mu* (mean absolute elementary effect, with
-  a 95 % bootstrap interval) ranks the parameters; sigma large against mu*
-  flags nonlinearity or interactions.  Elementary effects are in output units
-  per unit of a parameter's (log) range.  solver.rtol 1e-5, the default:
-  every run ok, and against rtol 1e-9 mu* moves by at most 0.36 of its 95 %
-  half-interval (0.29 at 1e-6).
+  The Morris elementary-effects screening of the same 18 parameters and
+  ranges as studies/global-sensitivity.yaml (the Sobol study), with
+  params.derive_tendon on as there (kte and ltc follow ks, ktl, Ftc and
+  lts; ktl over +-20 %, below ks): 50 trajectories on a 4-level grid,
+  chosen from a pool of 200 for spread (Campolongo 2007), 950 jobs.  mu*
+  (mean absolute elementary effect, with a 95 % bootstrap interval) ranks
+  the parameters; sigma large against mu* flags nonlinearity or
+  interactions.  Elementary effects are in output units per unit of a
+  parameter's (log) range.  solver.rtol 1e-5, the default: every run ok.
 models: [complete, reduced]
 time: {end: 0.2}
 solver: {rtol: 1e-5}
 input: {amplitude: 10, pulse_width: 0.022}
+params: {derive_tendon: true}   # kte, ltc follow ks, ktl, Ftc, lts (spec section 2)
 sweep:
   morris:
     trajectories: 50
@@ -33,6 +34,9 @@ sweep:
       params.Vmax: {from: 4266.75, to: 7111.25, scale: log}   # maximum muscle velocity, 5689
       params.w: {from: 0.375, to: 0.625, scale: log}   # force-length width, 0.5
       params.ks: {from: 1.875, to: 3.125, scale: log}   # linear tendon elasticity, 2.5
+      params.ktl: {from: 1.2, to: 1.8, scale: log}   # minimum tendon elasticity, 1.5 (+-20 %: below ks)
+      params.Ftc: {from: 22.5, to: 37.5, scale: log}   # force where tendon elasticity becomes linear, 30
+      params.lts: {from: 0.15, to: 0.25, scale: log}   # tendon slack length, 0.2
       params.tau_act: {from: 0.00675, to: 0.01125, scale: log}   # activation time constant, 0.009
       params.tau_deact: {from: 0.00405, to: 0.00675, scale: log}   # deactivation time constant, 0.0054
       input.width_error: {from: -0.002, to: 0.002}   # pulse width error (s), 22 ms pulse
@@ -42,4 +46,4 @@ analysis:
   confidence: 0.95
 outputs:
   figures:
-    - {kind: morris, name: morris-screening, title: "Morris screening of a 10 deg saccade: mu* against sigma, 15 parameters +-25 %"}
+    - {kind: morris, name: morris-screening, title: "Morris screening of a 10 deg saccade: mu* against sigma, 18 parameters"}

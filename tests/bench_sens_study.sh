@@ -1,8 +1,8 @@
 #!/bin/sh
 # bench_sens_study.sh - the shipped global sensitivity studies end to end
-# (issue 13): studies/global-sensitivity.yaml (Sobol, N 512, 15 parameters:
-# 8,704 jobs x 2 models; goal <= 12 s wall at -j 2, the analysis with 1000
-# resamples <= 1 s of it) and studies/global-sensitivity-morris.yaml (800
+# (issue 13): studies/global-sensitivity.yaml (Sobol, N 512, 18 parameters:
+# 10,240 jobs x 2 models; goal <= 12 s wall at -j 2, the analysis with 1000
+# resamples <= 1 s of it) and studies/global-sensitivity-morris.yaml (950
 # jobs; goal <= 2 s).  Prints wall time, jobs, in-job CPU per job (both
 # models, from study.json) and the analysis time the run reports (the
 # analysis and sensitivity.csv; the figures come after).  The machine is

@@ -138,7 +138,7 @@ v10=$(pv 1e-10); v8=$(pv 1e-8)
 check "reduced model, Jg = 1e-10: peak velocity $v10 within 1 % of Jg = 1e-8's $v8" \
     'awk -v a="$v10" -v b="$v8" "BEGIN {exit !(a > 0 && b > 0 && (a - b) / b < 0.01 && (b - a) / b < 0.01)}"'
 # A formerly failing run of the Morris study (studies/global-sensitivity-
-# morris.yaml, job 009, at the default rtol 1e-5): IDA_CONV_FAIL at 0.77 ms
+# morris.yaml in its 15-parameter form, job 009, at the default rtol 1e-5): IDA_CONV_FAIL at 0.77 ms
 # from a state whose u2 had drifted from its constraint (integrate.c
 # drifted()).  It must run and agree with rtol 1e-8 (measured: 2.6e-6 of the
 # peak velocity, 1e-5 deg of the final position; asserted 2e-5 and 1e-4 deg).
