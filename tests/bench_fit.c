@@ -149,9 +149,11 @@ int main(void)
         fit_subject(&o, sh, 2, SIM_COMPLETE, bd, S, 2, per, &so);
         printf("subject fit, complete, 10 engine saccades, Fmax and tau_act shared, 2 workers: "
                "%.3f s wall (%.3f s CPU in the parent), %ld iterations, %ld simulations "
-               "(%.0f per saccade), status %s\n", ut_now_mono() - w1, cpu() - c1,
+               "(%.0f per saccade), status %s, Fmax %.4g +- %.3g (truth %.4g), tau_act %.4g +- "
+               "%.2g ms (truth %.4g) (goal <= 5 s wall)\n", ut_now_mono() - w1, cpu() - c1,
                so.iterations, so.simulations, (double)so.simulations / S,
-               fit_status_names[so.status]);
+               fit_status_names[so.status], so.value[0], so.se[0], c.prm[SIM_COMPLETE].Fmax,
+               1e3 * so.value[1], 1e3 * so.se[1], 1e3 * c.prm[SIM_COMPLETE].tau_act);
     }
     free(t);
     free(x);

@@ -556,6 +556,9 @@ static void test_detect(void)
     gsl_rng_free(rng);
 }
 
+static void test_subject_search(const fit_opts *o, const fit_free *sh, const fit_data *d,
+                                size_t S, const fit_subject_result *out, const fit_result *per);
+
 /* A subject fit: 10 engine saccades (2-30 deg, 1 kHz, 0.02 deg noise) of
  * a plant with Fmax 15 % above Table 4.1's; Fmax shared, each saccade's
  * four controller settings its own; Fmax starts at Table 4.1's value. */
@@ -598,6 +601,7 @@ static void test_subject(void)
         CHECK(fabs(per[s].value[0] - pa[s]) < 0.03 * pa[s], "saccade %d pulse height %g vs %g", s,
               per[s].value[0], pa[s]);
     }
+    test_subject_search(&o, &sh, d, S, &out, per);
     gsl_rng_free(rng);
 }
 
@@ -612,4 +616,117 @@ int main(void)
     test_converged();
     test_recovery();
     return check_done("unit_fit");
+}
+
+/* ---- the subject fit's search (fit_subject.h) ------------------------------- */
+
+/* test_subject()'s fit (o, the shared setting sh, the S saccades d, its
+ * result out and rows per), which searches as fit_one() does (fit.h:
+ * rtol 1e-7, the onset's column from dtheta) and stops at
+ * FIT_SUBJECT_CHI2_STEP:
+ * - the same to the bit at 1 and 3 workers;
+ * - the residuals of the rows are the reported model's (rtol 1e-8), not the
+ *   search's: rms as fit_model_at() gives it for the row's values;
+ * - it stops near the minimum, not where its path happened to be: along
+ *   Fmax (the rest held) the minimum of chi^2 is within 0.01 SE of it, and
+ *   a fit started from its own Fmax (same bounds; the controllers from the
+ *   data again) comes back within 0.1 SE, its chi^2 within 0.1;
+ * - the search's block of a saccade (fit_search_jac(), at the solution):
+ *   its 5 columns cost 4 simulations (the onset's none), each within 3e-3
+ *   (relative, 2-norm) of central differences at rtol 1e-11, Fmax's too,
+ *   as test_search_jacobian() asks of fit_one()'s. */
+static void test_subject_search(const fit_opts *o, const fit_free *sh, const fit_data *d,
+                                size_t S, const fit_subject_result *out, const fit_result *per)
+{
+    static fit_result per3[16], per2[16];
+    fit_subject_result out3, out2;
+    fit_subject(o, sh, 1, SIM_COMPLETE, d, S, 3, per3, &out3);
+    int same = out3.value[0] == out->value[0] && out3.se[0] == out->se[0] &&
+               out3.rms == out->rms && out3.simulations == out->simulations &&
+               out3.iterations == out->iterations;
+    for (size_t s = 0; s < S; s++)
+        same &= !memcmp(per3[s].value, per[s].value, sizeof per[s].value) &&
+                !memcmp(per3[s].se, per[s].se, sizeof per[s].se) && per3[s].rms == per[s].rms &&
+                per3[s].peak_velocity == per[s].peak_velocity;
+    CHECK(same, "subject fit at 3 workers = at 2, to the bit (Fmax %.17g vs %.17g)",
+          out3.value[0], out->value[0]);
+
+    fit_opts oc = *o; /* the rows' settings: the controllers, then Fmax */
+    oc.free[oc.nfree++] = *sh;
+    static double th[400];
+    double ss0 = 0, worst_rms = 0;
+    for (size_t s = 0; s < S; s++) {
+        double ss = 0;
+        CHECK(fit_model_at(&oc, SIM_COMPLETE, &d[s], per[s].value, d[s].t, d[s].n, th) == 0,
+              "row %zu runs", s);
+        for (size_t i = 0; i < d[s].n; i++)
+            ss += (th[i] - d[s].x[i]) * (th[i] - d[s].x[i]);
+        ss0 += ss;
+        worst_rms = fmax(worst_rms, fabs(sqrt(ss / (double)d[s].n) - per[s].rms));
+    }
+    CHECK(worst_rms < 1e-12, "the rows' rms are the reported model's (|diff| %.3g deg)",
+          worst_rms);
+    double s2 = ss0 / (double)(out->nsamples - out->nparams), D[2];
+    for (int j = 0; j < 2; j++) {
+        double ss = 0;
+        for (size_t s = 0; s < S; s++) {
+            double v[FIT_MAXFREE];
+            memcpy(v, per[s].value, sizeof v);
+            v[oc.nfree - 1] += (j ? -0.1 : 0.1) * out->se[0];
+            fit_model_at(&oc, SIM_COMPLETE, &d[s], v, d[s].t, d[s].n, th);
+            for (size_t i = 0; i < d[s].n; i++)
+                ss += (th[i] - d[s].x[i]) * (th[i] - d[s].x[i]);
+        }
+        D[j] = (ss - ss0) / s2;
+    }
+    double off = 0.05 * (D[1] - D[0]) / (D[0] + D[1]);
+    CHECK(D[0] > 0 && D[1] > 0 && fabs(off) < 0.01, "subject fit: along Fmax the minimum %.3g SE "
+          "from the fit (chi^2 +%.3g, +%.3g at +-0.1 SE)", off, D[0], D[1]);
+
+    fit_opts o2 = *o;
+    fit_free sh2 = {"params.Fmax", out->lo[0], out->hi[0]};
+    char err[200];
+    CHECK(sim_set_number(&o2.base, "params.Fmax", out->value[0], err, sizeof err) == SIM_OK, "%s",
+          err);
+    fit_subject(&o2, &sh2, 1, SIM_COMPLETE, d, S, 2, per2, &out2);
+    double dchi2 = (out2.rms * out2.rms - out->rms * out->rms) * (double)out->nsamples / s2;
+    printf("subject search: restarted at Fmax %.6g: %.6g (%+.3g SE), chi^2 %+.3g, %ld iterations; "
+           "along Fmax the minimum %.3g SE off; %ld simulations in %ld iterations\n",
+           out->value[0], out2.value[0], (out2.value[0] - out->value[0]) / out->se[0], dchi2,
+           out2.iterations, off, out->simulations, out->iterations);
+    CHECK(out2.status == FIT_S_OK && fabs(out2.value[0] - out->value[0]) < 0.1 * out->se[0] &&
+              fabs(dchi2) < 0.1,
+          "restarted from its own Fmax, the subject fit comes back within 0.1 SE (%.6g vs %.6g, "
+          "se %.3g; chi^2 %+.3g)", out2.value[0], out->value[0], out->se[0], dchi2);
+    /* the block of a small and the largest saccade at the solution */
+    for (size_t s = 0; s < S; s += S - 1) {
+        double lo[FIT_MAXFREE], hi[FIT_MAXFREE], u[FIT_MAXFREE], init, b[400];
+        static double f[400], dth[400], J[400 * FIT_MAXFREE];
+        size_t p = oc.nfree, n = d[s].n;
+        for (size_t k = 0; k < p; k++) {
+            fit_param_start(&oc, SIM_COMPLETE, &d[s], k, &lo[k], &hi[k], &init, err, sizeof err);
+            u[k] = fit_p_to_u(lo[k], hi[k], per[s].value[k]);
+        }
+        long sf = 0, sj = 0;
+        CHECK(fit_search_resid(&oc, SIM_COMPLETE, &d[s], lo, hi, u, f, dth, &sf) == 0 &&
+                  fit_search_jac(&oc, SIM_COMPLETE, &d[s], lo, hi, u, f, dth, J, p, &sj) == 0,
+              "saccade %zu: the search's residuals and Jacobian block", s);
+        CHECK(sf == 1 && sj == (long)p - 1, "saccade %zu: residuals 1 simulation (%ld), the "
+              "block of %zu columns %zu (%ld): the onset's costs none", s, sf, p, p - 1, sj);
+        fit_opts ref = oc;
+        ref.base.rtol = 1e-11, ref.base.atol = 1e-13;
+        printf("subject search: saccade %zu (%g deg), block columns from central differences:", s,
+               d[s].amplitude);
+        for (size_t k = 0; k < p; k++) {
+            double dpdu = fit_dp_du(lo[k], hi[k], per[s].value[k]);
+            central_column(&ref, SIM_COMPLETE, &d[s], per[s].value, (int)k, 1e-3 * dpdu, b);
+            for (size_t i = 0; i < n; i++)
+                b[i] *= dpdu; /* d/du */
+            double e = rel_error(J + k, p, b, n);
+            printf(" %.2g", e);
+            CHECK(e < 3e-3, "saccade %zu (%g deg): block column %zu (%s) within 3e-3 of central "
+                  "differences at rtol 1e-11: %.3g", s, d[s].amplitude, k, oc.free[k].key, e);
+        }
+        printf("\n");
+    }
 }

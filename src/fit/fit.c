@@ -340,23 +340,23 @@ static int gsl_f(const gsl_vector *u, void *data, gsl_vector *f)
     return GSL_SUCCESS;
 }
 
-static int gsl_df(const gsl_vector *u, void *data, gsl_matrix *J)
+/* The search's Jacobian in u at u (fit.h, "Jacobian") from the residuals
+ * f0 and the rates dth of the evaluation at u: a simulation per column but
+ * the onset's.  GSL_SUCCESS, or GSL_EFAILED when both difference points of
+ * a column fail (or out of memory). */
+static int jac_columns(fit_ctx *c, const gsl_vector *u, const double *f0, const double *dth,
+                       gsl_matrix *J)
 {
-    fit_ctx *c = data;
     size_t n = c->d->n;
     int rc = GSL_EFAILED;
     gsl_vector *f1 = gsl_vector_alloc(n), *uu = gsl_vector_alloc(c->p);
     if (!f1 || !uu)
         goto out;
-    /* GSL asks for the Jacobian where it has just evaluated f */
-    if (!same_point(c, u) && eval_keep(c, u, c->f_last))
-        goto out;
-    const double *f0 = c->f_last->data;
     for (size_t k = 0; k < c->p; k++) {
         if ((int)k == c->k_onset) { /* exact: the samples slide along theta (run_at) */
             double dpdu = dp_du(c, k, to_p(c, k, gsl_vector_get(u, k)));
             for (size_t i = 0; i < n; i++)
-                gsl_matrix_set(J, i, k, -c->dth_last[i] * dpdu);
+                gsl_matrix_set(J, i, k, -dth[i] * dpdu);
             continue;
         }
         double h = c->fd_step;
@@ -376,6 +376,15 @@ out:
     gsl_vector_free(f1);
     gsl_vector_free(uu);
     return rc;
+}
+
+static int gsl_df(const gsl_vector *u, void *data, gsl_matrix *J)
+{
+    fit_ctx *c = data;
+    /* GSL asks for the Jacobian where it has just evaluated f */
+    if (!same_point(c, u) && eval_keep(c, u, c->f_last))
+        return GSL_EFAILED;
+    return jac_columns(c, u, c->f_last->data, c->dth_last, J);
 }
 
 /* Default bounds of a free setting (fit.h); 0, or FIT_EARG with why. */
@@ -458,10 +467,12 @@ static void search_setup(fit_ctx *c, const double *t, size_t n)
 }
 
 /* GSL's trust-region iteration (gsl_multifit_nlinear_driver's loop) with
- * a test of the fit's own (fit.h, "Convergence").  Returns GSL_SUCCESS
- * (converged, or no step lowers the cost any more: the minimum at the
- * solver's noise floor), GSL_EMAXITER, or GSL's failure. */
-static int iterate(gsl_multifit_nlinear_workspace *w, int max_iter, size_t n, size_t p)
+ * a test of the fit's own (fit.h, "Convergence"; chi2_step: FIT_CHI2_STEP
+ * here).  Returns GSL_SUCCESS (converged, or no step lowers the cost any
+ * more: the minimum at the solver's noise floor), GSL_EMAXITER, or GSL's
+ * failure. */
+static int iterate(gsl_multifit_nlinear_workspace *w, int max_iter, size_t n, size_t p,
+                   double chi2_step)
 {
     for (int iter = 0; iter < max_iter; iter++) {
         double ss0 = gsl_blas_dnrm2(w->f);
@@ -474,7 +485,7 @@ static int iterate(gsl_multifit_nlinear_workspace *w, int max_iter, size_t n, si
         if (gsl_multifit_nlinear_test(1e-6, 1e-8, 0.0, &info, w) == GSL_SUCCESS)
             return GSL_SUCCESS;
         double ss = gsl_blas_dnrm2(w->f);
-        if (ss0 * ss0 - ss * ss <= FIT_CHI2_STEP * ss * ss / (double)(n - p))
+        if (ss0 * ss0 - ss * ss <= chi2_step * ss * ss / (double)(n - p))
             return GSL_SUCCESS;
     }
     return GSL_EMAXITER;
@@ -541,7 +552,7 @@ int fit_one(const fit_opts *o, int model, const fit_data *d, fit_result *res)
     }
     int st = gsl_multifit_nlinear_init(u0, &fdf, w);
     if (st == GSL_SUCCESS)
-        st = iterate(w, o->max_iter, n, p);
+        st = iterate(w, o->max_iter, n, p, FIT_CHI2_STEP);
     res->iterations = (long)gsl_multifit_nlinear_niter(w);
     const gsl_vector *u = gsl_multifit_nlinear_position(w);
     for (size_t k = 0; k < p; k++)
@@ -685,4 +696,56 @@ out:
     free(c.dth_last);
     trj_free(c.traj);
     return rc;
+}
+
+/* ---- one saccade's part of a larger problem (fit.h) ------------------------- */
+
+/* c for the search's runs of o->free on d with the bounds lo[], hi[];
+ * 0 or FIT_ENOMEM (c->traj, the caller's to free). */
+static int block_open(fit_ctx *c, const fit_opts *o, int model, const fit_data *d,
+                      const double *lo, const double *hi)
+{
+    *c = (fit_ctx){.o = o, .model = model, .d = d, .p = o->nfree};
+    for (size_t k = 0; k < c->p; k++) {
+        c->lo[k] = lo[k];
+        c->hi[k] = hi[k];
+        c->above1[k] = !strcmp(o->free[k].key, "input.pulse_ag") && hi[k] > 1.0;
+    }
+    search_setup(c, d->t, d->n);
+    c->traj = trj_new((size_t)((c->t_max + 0.2) / FIT_DT) + 4);
+    return c->traj ? 0 : FIT_ENOMEM;
+}
+
+int fit_search_resid(const fit_opts *o, int model, const fit_data *d, const double *lo,
+                     const double *hi, const double *u, double *f, double *dth, long *sims)
+{
+    fit_ctx c;
+    if (block_open(&c, o, model, d, lo, hi))
+        return FIT_ENOMEM;
+    gsl_vector_const_view uv = gsl_vector_const_view_array(u, c.p);
+    int rc = residuals_u(&c, &uv.vector, f, dth);
+    *sims += c.sims;
+    trj_free(c.traj);
+    return rc;
+}
+
+int fit_search_jac(const fit_opts *o, int model, const fit_data *d, const double *lo,
+                   const double *hi, const double *u, const double *f, const double *dth,
+                   double *J, size_t ldj, long *sims)
+{
+    fit_ctx c;
+    if (block_open(&c, o, model, d, lo, hi))
+        return FIT_ENOMEM;
+    gsl_vector_const_view uv = gsl_vector_const_view_array(u, c.p);
+    gsl_matrix_view Jv = gsl_matrix_view_array_with_tda(J, d->n, c.p, ldj);
+    int rc = jac_columns(&c, &uv.vector, f, dth, &Jv.matrix) == GSL_SUCCESS ? 0 : 1;
+    *sims += c.sims;
+    trj_free(c.traj);
+    return rc;
+}
+
+int fit_iterate(gsl_multifit_nlinear_workspace *w, int max_iter, size_t n, size_t p,
+                double chi2_step)
+{
+    return iterate(w, max_iter, n, p, chi2_step);
 }

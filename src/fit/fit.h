@@ -85,6 +85,7 @@
 #ifndef FIT_FIT_H
 #define FIT_FIT_H
 
+#include <gsl/gsl_multifit_nlinear.h>
 #include <stddef.h>
 
 #include "job/sim.h"
@@ -202,14 +203,37 @@ int fit_param_start(const fit_opts *o, int model, const fit_data *d, size_t k, d
 int fit_jacobian(const fit_opts *o, int model, const fit_data *d, const double *values,
                  double *J);
 
+/* One saccade's part of a larger problem (fit_subject.c) by fit_one()'s
+ * search ("Tolerances", "Jacobian" above): the settings o->free at the
+ * solver's variables u[0..p) (p = o->nfree; bounds lo[], hi[], the
+ * logistic below).  fit_search_resid(): the residuals theta(t_i) - x_i at
+ * the data's samples into f[0..d->n), and dtheta/dt there into dth (the
+ * onset's column; NULL: not wanted), one simulation.  fit_search_jac():
+ * the Jacobian in u at u, J[i * ldj + k], from the residuals f and rates
+ * dth at u (fit_search_resid()'s; dth may be NULL when the onset is not
+ * free): one simulation per column but the onset's.  Both add their
+ * simulations to *sims; 0, > 0 when a run fails, FIT_ENOMEM. */
+int fit_search_resid(const fit_opts *o, int model, const fit_data *d, const double *lo,
+                     const double *hi, const double *u, double *f, double *dth, long *sims);
+int fit_search_jac(const fit_opts *o, int model, const fit_data *d, const double *lo,
+                   const double *hi, const double *u, const double *f, const double *dth,
+                   double *J, size_t ldj, long *sims);
+
+/* fit_one()'s iteration on w (n residuals, p unknowns), to at most
+ * max_iter iterations, with its stopping rules ("Convergence" above) but
+ * an accepted step's chi^2 limit chi2_step (fit_one(): FIT_CHI2_STEP):
+ * GSL_SUCCESS, GSL_EMAXITER, or GSL's failure. */
+int fit_iterate(gsl_multifit_nlinear_workspace *w, int max_iter, size_t n, size_t p,
+                double chi2_step);
+
 /* The bounded transform of fit_one() (the logistic above). */
 double fit_u_to_p(double lo, double hi, double u);
 double fit_p_to_u(double lo, double hi, double p);
 double fit_dp_du(double lo, double hi, double p);
 
-/* The forward-difference step in u for runs at FIT_RTOL (sqrt(FIT_RTOL):
- * the subject fit's, fit_subject.h) and the residual of a trial point the
- * model cannot run (deg), shared by every fitter. */
+/* A forward-difference step in u for runs at FIT_RTOL (sqrt(FIT_RTOL);
+ * the fits' own step is the search's, "Jacobian" above) and the residual
+ * of a trial point the model cannot run (deg), shared by every fitter. */
 #define FIT_FD_STEP 1e-4
 #define FIT_FAIL_RESID 1e3
 

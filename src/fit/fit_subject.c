@@ -15,7 +15,10 @@
 #include <stdlib.h>
 #include <string.h>
 
-enum { MODE_F, MODE_J };
+/* MODE_F: the search's residuals and rates; MODE_J: the search's Jacobian
+ * block; MODE_R: the reported model's residuals and metrics (fit.h,
+ * "Tolerances"). */
+enum { MODE_F, MODE_J, MODE_R };
 #define HEAD 4 /* per task: simulations, ok, peak velocity, duration */
 
 typedef struct sub_ctx {
@@ -26,11 +29,11 @@ typedef struct sub_ctx {
     size_t kl, kg, P, N;
     size_t *row0;         /* first row of each fitted saccade */
     double *lo, *hi;      /* P bounds, in u order: shared, then saccade by saccade */
-    size_t maxn, slot;    /* doubles per task */
+    size_t maxn, slot;    /* doubles per task: HEAD, f, dtheta, J block */
     size_t nworkers;
     int mode;
     const double *u;      /* the point to evaluate (read by the forked workers) */
-    double *f_last, *u_last;
+    double *f_last, *dth_last, *u_last; /* the last successful MODE_F */
     int have_last;
     long *sims;           /* per fitted saccade */
     double *buf;          /* ns * slot doubles */
@@ -38,80 +41,61 @@ typedef struct sub_ctx {
     int failed;           /* a worker died */
 } sub_ctx;
 
-/* Saccade i's values (its own, then the shared) at u. */
-static void values_at(const sub_ctx *c, size_t i, const double *u, double *v)
+/* Column j of u for saccade i's setting k of c->oc (its own, then the
+ * shared). */
+static size_t col_of(const sub_ctx *c, size_t i, size_t k)
 {
-    for (size_t k = 0; k < c->kl; k++) {
-        size_t j = c->kg + i * c->kl + k;
-        v[k] = fit_u_to_p(c->lo[j], c->hi[j], u[j]);
+    return k < c->kl ? c->kg + i * c->kl + k : k - c->kl;
+}
+
+/* Saccade i's variables at u, their bounds and values, in c->oc's order. */
+static void local_at(const sub_ctx *c, size_t i, const double *u, double *ul, double *lo,
+                     double *hi, double *v)
+{
+    for (size_t k = 0; k < c->kl + c->kg; k++) {
+        size_t j = col_of(c, i, k);
+        ul[k] = u[j];
+        lo[k] = c->lo[j];
+        hi[k] = c->hi[j];
+        v[k] = fit_u_to_p(lo[k], hi[k], u[j]);
     }
-    for (size_t k = 0; k < c->kg; k++)
-        v[c->kl + k] = fit_u_to_p(c->lo[k], c->hi[k], u[k]);
 }
 
-/* Residuals of saccade i at u into f; 0, or 1 when the model fails. */
-static int resid(const sub_ctx *c, size_t i, const double *u, double *f, sim_result *res)
-{
-    const fit_data *d = &c->d[c->idx[i]];
-    double v[FIT_MAXFREE];
-    values_at(c, i, u, v);
-    if (fit_model_eval(&c->oc, c->model, d, v, d->t, d->n, f, res) != 0)
-        return 1;
-    for (size_t r = 0; r < d->n; r++)
-        f[r] -= d->x[r];
-    return 0;
-}
-
-/* One task: saccade i's residuals (MODE_F) or its Jacobian block (MODE_J:
- * residuals, then |g| + |p| columns, then their steps). */
+/* One task: saccade i's residuals and rates (MODE_F), its Jacobian block
+ * (MODE_J: n rows of kl + kg columns after the rates), or its reported
+ * residuals and metrics (MODE_R). */
 static void task(size_t i, void *out, void *data)
 {
     const sub_ctx *c = data;
-    double *o = out, *f0 = o + HEAD;
-    size_t n = c->d[c->idx[i]].n, nc = c->kg + c->kl;
+    const fit_data *d = &c->d[c->idx[i]];
+    size_t n = d->n;
+    double *o = out, *f = o + HEAD, *dth = f + c->maxn, *J = dth + c->maxn;
+    double ul[FIT_MAXFREE], lo[FIT_MAXFREE], hi[FIT_MAXFREE], v[FIT_MAXFREE];
     long sims = 0;
-    sim_result res;
-    memset(&res, 0, sizeof res);
-    o[1] = 0;
-    int same = c->have_last && !memcmp(c->u, c->u_last, c->P * sizeof *c->u);
-    if (c->mode == MODE_J && same) {
-        memcpy(f0, c->f_last + c->row0[i], n * sizeof *f0);
-    } else {
+    int rc = 0;
+    local_at(c, i, c->u, ul, lo, hi, v);
+    if (c->mode == MODE_R) {
+        sim_result res;
         sims++;
-        if (resid(c, i, c->u, f0, &res)) {
-            o[0] = (double)sims;
-            return;
-        }
-        o[2] = res.m.peak_velocity;
-        o[3] = res.m.duration;
+        rc = fit_model_eval(&c->oc, c->model, d, v, d->t, n, f, &res);
+        for (size_t r = 0; r < n && !rc; r++)
+            f[r] -= d->x[r];
+        o[2] = rc ? (double)NAN : res.m.peak_velocity;
+        o[3] = rc ? (double)NAN : res.m.duration;
+    } else if (c->mode == MODE_J && c->have_last &&
+               !memcmp(c->u, c->u_last, c->P * sizeof *c->u)) {
+        /* GSL asks for the Jacobian where it has just evaluated f */
+        memcpy(f, c->f_last + c->row0[i], n * sizeof *f);
+        memcpy(dth, c->dth_last + c->row0[i], n * sizeof *dth);
+    } else {
+        rc = fit_search_resid(&c->oc, c->model, d, lo, hi, ul, f, dth, &sims);
     }
-    if (c->mode == MODE_J) {
-        double *uu = malloc(c->P * sizeof *uu), *col = f0 + n, *steps = col + nc * n;
-        if (!uu)
-            abort(); /* a worker's allocation policy (pool.h) */
-        memcpy(uu, c->u, c->P * sizeof *uu);
-        for (size_t k = 0; k < nc; k++) {
-            size_t j = k < c->kg ? k : c->kg + i * c->kl + (k - c->kg);
-            double h = FIT_FD_STEP, *f1 = col + k * n;
-            uu[j] = c->u[j] + h;
-            sims++;
-            if (resid(c, i, uu, f1, NULL)) {
-                h = -FIT_FD_STEP;
-                uu[j] = c->u[j] + h;
-                sims++;
-                if (resid(c, i, uu, f1, NULL)) {
-                    free(uu);
-                    o[0] = (double)sims;
-                    return;
-                }
-            }
-            uu[j] = c->u[j];
-            steps[k] = h;
-        }
-        free(uu);
-    }
+    if (c->mode == MODE_J && !rc)
+        rc = fit_search_jac(&c->oc, c->model, d, lo, hi, ul, f, dth, J, c->kl + c->kg, &sims);
+    if (rc == FIT_ENOMEM)
+        abort(); /* a worker's allocation policy (pool.h) */
     o[0] = (double)sims;
-    o[1] = 1;
+    o[1] = rc == 0;
 }
 
 /* Run every saccade's task at u; 0, or 1 when a saccade failed. */
@@ -143,9 +127,12 @@ static int gsl_f(const gsl_vector *u, void *data, gsl_vector *f)
         c->have_last = 0;
         return GSL_SUCCESS;
     }
-    for (size_t i = 0; i < c->ns; i++)
-        memcpy(f->data + c->row0[i], c->buf + i * c->slot + HEAD,
-               c->d[c->idx[i]].n * sizeof(double));
+    for (size_t i = 0; i < c->ns; i++) {
+        size_t n = c->d[c->idx[i]].n;
+        const double *fi = c->buf + i * c->slot + HEAD;
+        memcpy(f->data + c->row0[i], fi, n * sizeof(double));
+        memcpy(c->dth_last + c->row0[i], fi + c->maxn, n * sizeof(double));
+    }
     memcpy(c->u_last, u->data, c->P * sizeof(double));
     memcpy(c->f_last, f->data, c->N * sizeof(double));
     c->have_last = 1;
@@ -161,12 +148,10 @@ static int gsl_df(const gsl_vector *u, void *data, gsl_matrix *J)
     size_t nc = c->kg + c->kl;
     for (size_t i = 0; i < c->ns; i++) {
         size_t n = c->d[c->idx[i]].n;
-        const double *f0 = c->buf + i * c->slot + HEAD, *col = f0 + n, *steps = col + nc * n;
-        for (size_t k = 0; k < nc; k++) {
-            size_t j = k < c->kg ? k : c->kg + i * c->kl + (k - c->kg);
-            for (size_t r = 0; r < n; r++)
-                gsl_matrix_set(J, c->row0[i] + r, j, (col[k * n + r] - f0[r]) / steps[k]);
-        }
+        const double *Ji = c->buf + i * c->slot + HEAD + 2 * c->maxn;
+        for (size_t r = 0; r < n; r++)
+            for (size_t k = 0; k < nc; k++)
+                gsl_matrix_set(J, c->row0[i] + r, col_of(c, i, k), Ji[r * nc + k]);
     }
     return GSL_SUCCESS;
 }
@@ -238,10 +223,11 @@ int fit_subject(const fit_opts *o, const fit_free *shared, size_t nshared, int m
         goto out;
     }
     c.P = kg + c.ns * kl;
-    c.slot = HEAD + (1 + kg + kl) * c.maxn + kg + kl;
+    c.slot = HEAD + (2 + kg + kl) * c.maxn;
     if (!(c.lo = malloc(c.P * sizeof *c.lo)) || !(c.hi = malloc(c.P * sizeof *c.hi)) ||
         !(c.u_last = malloc(c.P * sizeof *c.u_last)) ||
-        !(c.f_last = malloc(c.N * sizeof *c.f_last)) || !(c.sims = calloc(c.ns, sizeof *c.sims)) ||
+        !(c.f_last = malloc(c.N * sizeof *c.f_last)) ||
+        !(c.dth_last = malloc(c.N * sizeof *c.dth_last)) || !(c.sims = calloc(c.ns, sizeof *c.sims)) ||
         !(c.buf = malloc(c.ns * c.slot * sizeof *c.buf)) || !(c.done = malloc(c.ns)) ||
         !(u0 = gsl_vector_alloc(c.P)) || !(cov = gsl_matrix_alloc(c.P, c.P)))
         goto out;
@@ -269,7 +255,7 @@ int fit_subject(const fit_opts *o, const fit_free *shared, size_t nshared, int m
     if (!(w = gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &fp, c.N, c.P)))
         goto out;
     gsl_multifit_nlinear_fdf fdf = {gsl_f, gsl_df, NULL, c.N, c.P, &c, 0, 0, 0};
-    int info = 0, st = gsl_multifit_nlinear_init(u0, &fdf, w);
+    int st = gsl_multifit_nlinear_init(u0, &fdf, w);
     if (st == GSL_SUCCESS && !c.have_last) {
         out->status = FIT_S_SOLVER;
         snprintf(out->message, sizeof out->message, "the model fails at the start point");
@@ -277,13 +263,12 @@ int fit_subject(const fit_opts *o, const fit_free *shared, size_t nshared, int m
         goto done;
     }
     if (st == GSL_SUCCESS)
-        st = gsl_multifit_nlinear_driver((size_t)o->max_iter, 1e-6, 1e-8, 0.0, NULL, NULL,
-                                         &info, w);
+        st = fit_iterate(w, o->max_iter, c.N, c.P, FIT_SUBJECT_CHI2_STEP);
     out->iterations = (long)gsl_multifit_nlinear_niter(w);
     if (st == GSL_EMAXITER) {
         out->status = FIT_S_NOCONV;
         snprintf(out->message, sizeof out->message, "no convergence in %d iterations", o->max_iter);
-    } else if (st != GSL_SUCCESS && st != GSL_ENOPROG) {
+    } else if (st != GSL_SUCCESS) {
         out->status = FIT_S_SOLVER;
         snprintf(out->message, sizeof out->message, "gsl_multifit_nlinear: %s%s", gsl_strerror(st),
                  c.failed ? " (a worker process died)" : "");
@@ -300,7 +285,7 @@ int fit_subject(const fit_opts *o, const fit_free *shared, size_t nshared, int m
         }
     }
     /* the solution once more: residuals and each saccade's metrics */
-    if (out->status != FIT_S_SOLVER && eval_all(&c, u->data, MODE_F) == 0) {
+    if (out->status != FIT_S_SOLVER && eval_all(&c, u->data, MODE_R) == 0) {
         const gsl_matrix *J = gsl_multifit_nlinear_jac(w);
         double ssr = 0;
         for (size_t i = 0; i < c.ns; i++) {
@@ -329,9 +314,10 @@ int fit_subject(const fit_opts *o, const fit_free *shared, size_t nshared, int m
             r->duration = o4[3];
             r->status = out->status;
             snprintf(r->message, sizeof r->message, "%s", out->message);
-            values_at(&c, i, u->data, r->value);
+            double ul[FIT_MAXFREE], lo[FIT_MAXFREE], hi[FIT_MAXFREE];
+            local_at(&c, i, u->data, ul, lo, hi, r->value);
             for (size_t k = 0; k < nf; k++) {
-                size_t j = k < kl ? kg + i * kl + k : k - kl;
+                size_t j = col_of(&c, i, k);
                 if (have_cov)
                     r->se[k] = fabs(fit_dp_du(c.lo[j], c.hi[j], r->value[k])) *
                                sqrt(s2 * gsl_matrix_get(cov, j, j));
@@ -375,6 +361,7 @@ out:
     free(c.hi);
     free(c.u_last);
     free(c.f_last);
+    free(c.dth_last);
     free(c.sims);
     free(c.buf);
     free(c.done);
