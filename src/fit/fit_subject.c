@@ -227,7 +227,8 @@ int fit_subject(const fit_opts *o, const fit_free *shared, size_t nshared, int m
     if (!(c.lo = malloc(c.P * sizeof *c.lo)) || !(c.hi = malloc(c.P * sizeof *c.hi)) ||
         !(c.u_last = malloc(c.P * sizeof *c.u_last)) ||
         !(c.f_last = malloc(c.N * sizeof *c.f_last)) ||
-        !(c.dth_last = malloc(c.N * sizeof *c.dth_last)) || !(c.sims = calloc(c.ns, sizeof *c.sims)) ||
+        !(c.dth_last = malloc(c.N * sizeof *c.dth_last)) ||
+        !(c.sims = calloc(c.ns, sizeof *c.sims)) ||
         !(c.buf = malloc(c.ns * c.slot * sizeof *c.buf)) || !(c.done = malloc(c.ns)) ||
         !(u0 = gsl_vector_alloc(c.P)) || !(cov = gsl_matrix_alloc(c.P, c.P)))
         goto out;

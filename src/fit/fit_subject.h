@@ -27,10 +27,13 @@
  * are within chi^2 0.025-0.21 of the reference and every shared setting
  * within 0.09 of its standard error; at 1e-2 within 0.17 of it (fewer
  * iterations still); at 1e-4 the reduced model's fit costs 2.5 times
- * 1e-3's.  The standard error of such a setting is itself uncertain: it
- * comes from the linearization at the stopping point, and along the
- * valley it changes by up to 2 times (55-104 gt for the reduced model's
- * Fmax, 11-23 gt for the complete model's).
+ * 1e-3's.  The standard errors from the search's Jacobian agree with
+ * those of a central-difference Jacobian at rtol 1e-11 at the same point
+ * within 3 % on the GazeBase excerpt (Fmax 21.4 against 21.2 gt complete,
+ * 102.6 against 102.6 reduced; tau_act within 9 %) and bench_fit's
+ * saccades (3.40 against 3.38); the former method (rtol 1e-8, step 1e-4)
+ * gave 10.6 for the complete model's 21.2: too little for a setting the
+ * data hardly determine.
  *
  * The Jacobian is block-sparse: the rows of saccade s depend on g and on
  * p_s only, so its block is computed with |g| + |p_s| simulations of
