@@ -144,5 +144,34 @@ check "subject fit --resume -j 1: fits.csv and shared.csv byte-identical" sh -c 
 $SACCADE run $SUB --shard 1/2 --out "$tmp/s" 2>"$tmp/s2.err"; rc=$?
 check "subject fit --shard: exit 2 with the reason" [ "$rc" = 2 ] && grep -q "subject fit is one joint problem per model" "$tmp/s2.err"
 
+# ---- the derive switches are part of a fit's key ---------------------------------
+# With derive_tendon on, a fit that frees params.ktl moves kte and ltc with it;
+# with the switch off and kte, ltc given as the derived values the start is
+# bit-identical but the fits differ, so --resume must not take one for the
+# other.  The values below are the derived ones to the bit: a one-job sweep
+# (whose key leaves the switches out: the values decide one run) is reused
+# across the two forms, which is what makes the fit check below bite.
+KV="kte: 0.03333333333333333, ltc: 0.5316599122236565"
+printf 'name: dsw\ntitle: t\nmodels: [complete]\nparams: {derive_tendon: true}\n' >"$tmp/dsw1.yaml"
+printf 'name: dsw\ntitle: t\nmodels: [complete]\nparams: {%s}\n' "$KV" >"$tmp/dsw2.yaml"
+$SACCADE run "$tmp/dsw1.yaml" --out "$tmp/d" --quiet
+$SACCADE run "$tmp/dsw2.yaml" --out "$tmp/d" --resume 2>"$tmp/dsw.err"
+set -- $(reused "$tmp/dsw.err")
+check "a sweep job: derived and hand-set kte, ltc share a key (1 reused: $*)" [ "${1:-x}" = 1 ]
+fit_form() { # fit_form PARAMS-LINE > study: complete model, params.ktl free too
+    sed -e "s|^models: .*|models: [complete]|" -e "s|^fit:|params: {$1}\nfit:|" \
+        -e "s|^    input.pulse_onset: null|    input.pulse_onset: null\n    params.ktl: [1.2, 1.8]|" \
+        -e "s|file: ../tests/data|file: $here/tests/data|" -e "/^outputs:/,\$d" $ST
+}
+fit_form "derive_tendon: true" >"$tmp/dfit1.yaml"
+fit_form "$KV" >"$tmp/dfit2.yaml"
+$SACCADE run "$tmp/dfit2.yaml" -j 2 --out "$tmp/dfresh" --quiet; rc2=$?
+$SACCADE run "$tmp/dfit1.yaml" -j 2 --out "$tmp/df" --quiet; rc1=$?
+check "derive fit studies run (exit $rc1, $rc2)" [ "$rc1" = 0 ] && [ "$rc2" = 0 ]
+$SACCADE run "$tmp/dfit2.yaml" -j 2 --out "$tmp/df" --resume 2>"$tmp/df.err"
+set -- $(reused "$tmp/df.err")
+check "fits with derive_tendon on are not reused with it off (0 reused: $*)" [ "${1:-x}" = 0 ]
+check "... and the resumed run equals a fresh one" cmp -s "$tmp/dfresh/fit-gazebase/fits.csv" "$tmp/df/fit-gazebase/fits.csv"
+
 echo "cli_fit_jobs: $pass passed, $fail failed"
 [ "$fail" = 0 ]

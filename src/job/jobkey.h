@@ -15,7 +15,8 @@
  * against -0.0) gives another.  Derived parameter values are not hashed:
  * they follow from the others.  (kte, ltc, kme and lmc computed by the
  * derive_tendon / derive_passive switches are table keys and are hashed as
- * computed; the switches themselves are not, the values decide the run.)  The test-only sim_config.fault is ignored.
+ * computed; the switches themselves are not, the values decide the run.
+ * A fit's key adds them, src/run/fit_study.c: a fit moves tied settings.)  The test-only sim_config.fault is ignored.
  *
  * key_hash() is the checksum the runner's files use (the results cache, the
  * trajectory files, the shard manifests): FNV-1a over 64-bit little-endian

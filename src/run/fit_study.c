@@ -302,14 +302,20 @@ static int task_write(void *data, const run_results *rr, const char *setdir, cha
 }
 
 /* Continue key h over the fit options of model m: the base settings
- * (key_job: engine id, parameters, input, time, solver), the free
- * settings with their bounds, the iteration limit. */
+ * (key_job: engine id, parameters, input, time, solver), the derive
+ * switches, the free settings with their bounds, the iteration limit.
+ * key_job leaves the switches out (for one run the derived values decide
+ * it), but a fit moves tied settings such as params.ktl during its search,
+ * and with derive_tendon on kte and ltc follow them, off they stay: the
+ * same start values, different fits. */
 static uint64_t key_opts(uint64_t h, const fit_opts *o, int m)
 {
     sim_config b = o->base;
     b.models = SIM_MASK(m);
     uint64_t k = key_job(&b);
     h = key_hash(h, &k, sizeof k);
+    int32_t sw[2] = {b.prm[m].derive_tendon, b.prm[m].derive_passive};
+    h = key_hash(h, sw, sizeof sw);
     uint64_t n = o->nfree, it = (uint64_t)(int64_t)o->max_iter;
     h = key_hash(h, &n, sizeof n);
     for (size_t i = 0; i < o->nfree; i++) {
