@@ -8,7 +8,9 @@
 # leaves the previous outputs whole); validate's job count; study.json's
 # provenance; a subject fit refits on --resume.  Deterministic crashes and
 # hangs come from SACCADE_TEST_FAULT (runner.h), the mid-commit kill from
-# SACCADE_TEST_COMMIT (outputs.c).  Prints "cli_fit_jobs: N passed, N failed".
+# SACCADE_TEST_COMMIT (outputs.c).  Also: the derive switches in a fit's key, and
+# a derived constant refused as a free setting.  Prints "cli_fit_jobs: N passed,
+# N failed".
 SACCADE=${SACCADE:-build/saccade}
 ST=studies/fit-gazebase.yaml
 pass=0; fail=0
@@ -172,6 +174,18 @@ $SACCADE run "$tmp/dfit2.yaml" -j 2 --out "$tmp/df" --resume 2>"$tmp/df.err"
 set -- $(reused "$tmp/df.err")
 check "fits with derive_tendon on are not reused with it off (0 reused: $*)" [ "${1:-x}" = 0 ]
 check "... and the resumed run equals a fresh one" cmp -s "$tmp/dfresh/fit-gazebase/fits.csv" "$tmp/df/fit-gazebase/fits.csv"
+
+# a derived constant cannot be free: refused at its key before any fit, in a
+# study (file:line:col, nothing written) and on the command line (--free)
+sed -e "s|^    params.ktl: \[1.2, 1.8\]|    params.kte: null|" "$tmp/dfit1.yaml" >"$tmp/dfit3.yaml"
+$SACCADE run "$tmp/dfit3.yaml" --out "$tmp/dbad" --quiet 2>"$tmp/dbad.err"; rc=$?
+check "a free derived constant: exit 2 (got $rc)" [ "$rc" = 2 ]
+check "... named at its line and key: $(cat "$tmp/dbad.err")" grep -q "dfit3.yaml:[0-9]*:[0-9]*: key 'fit.free.params.kte': free setting 'params.kte': parameter 'kte' is set, but derive_tendon derives it" "$tmp/dbad.err"
+check "... nothing written" [ ! -e "$tmp/dbad" ]
+$SACCADE fit tests/data/gazebase/hss-excerpt.csv --rate 1000 --x x --labels lab=2 --model complete \
+    --set derive_tendon=true --free params.ltc >"$tmp/dbad.csv" 2>"$tmp/dbad2.err"; rc=$?
+check "saccade fit --free of a derived constant: exit 2 (got $rc), no rows" [ "$rc" = 2 ] && [ ! -s "$tmp/dbad.csv" ]
+check "... with the reason: $(cat "$tmp/dbad2.err")" grep -q "free setting 'params.ltc': parameter 'ltc' is set, but derive_tendon derives it" "$tmp/dbad2.err"
 
 echo "cli_fit_jobs: $pass passed, $fail failed"
 [ "$fail" = 0 ]

@@ -125,6 +125,17 @@ int fit_free_parse(fit_opts *o, const char *list, char *err, size_t errlen)
         if (isnan(current_value(&o->base, SIM_COMPLETE, item)))
             return fit_errorf(err, errlen, FIT_EARG, "'%s' cannot be a free setting (only input.* levels, "
                            "times and heights, and params.*)", item);
+        /* A constant that a derive switch computes (params.derive_tendon:
+         * kte, ltc; derive_passive: kme, lmc) cannot be free: the switch
+         * refuses it at every trial point, so every fit would fail at its
+         * start.  Said here, where the key is, for the study and --free. */
+        sim_config tmp = o->base;
+        char why[256];
+        if (sim_config_finalize(&tmp, why, sizeof why) == SIM_OK &&
+            sim_set_number(&tmp, item, current_value(&o->base, SIM_COMPLETE, item), why,
+                           sizeof why) == SIM_OK &&
+            sim_config_finalize(&tmp, why, sizeof why) != SIM_OK)
+            return fit_errorf(err, errlen, FIT_EARG, "free setting '%s': %s", item, why);
         for (size_t i = 0; i < n; i++)
             if (!strcmp(f[i].key, item))
                 return fit_errorf(err, errlen, FIT_EARG, "free setting '%s' given twice", item);
