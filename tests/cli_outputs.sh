@@ -72,5 +72,17 @@ echo old > "$tmp/lim/t.csv"
 ( ulimit -f 1; exec $SACCADE simulate --trajectory "$tmp/lim/t.csv" ) >/dev/null 2>/dev/null
 check "ulimit -f: a file already there keeps its old content" sh -c "[ \"\$(cat '$tmp/lim/t.csv')\" = old ] && [ \$(ls '$tmp/lim' | wc -l) = 1 ]"
 
+# a file of the user's at a name only fit studies write (models.csv beside a
+# sweep's outputs) is the user's: neither adopted nor removed by the next run
+printf 'name: own\ntitle: t\nmodels: [complete]\n' >"$tmp/own.yaml"
+$SACCADE run "$tmp/own.yaml" --out "$tmp/own" --quiet
+echo notes >"$tmp/own/own/models.csv"
+$SACCADE run "$tmp/own.yaml" --out "$tmp/own" --quiet; rc=$?
+check "a sweep beside the user's models.csv: exit 0 (got $rc)" [ "$rc" = 0 ]
+check "... the user's models.csv kept, a regular file" sh -c "[ -f '$tmp/own/own/models.csv' ] && [ ! -L '$tmp/own/own/models.csv' ] && [ \"\$(cat '$tmp/own/own/models.csv')\" = notes ]"
+rm -rf "$tmp/own2"; mkdir -p "$tmp/own2/own"; echo notes >"$tmp/own2/own/fits.csv"
+$SACCADE run "$tmp/own.yaml" --out "$tmp/own2" --quiet; rc=$?
+check "a first sweep beside the user's fits.csv: exit 0, not taken for an earlier layout (got $rc)" sh -c "[ $rc = 0 ] && [ \"\$(cat '$tmp/own2/own/fits.csv')\" = notes ] && [ -L '$tmp/own2/own/summary.csv' ]"
+
 echo "cli_outputs: $pass passed, $fail failed"
 [ "$fail" = 0 ]

@@ -15,9 +15,11 @@
 #include <unistd.h>
 
 const gen_name gen_names[GEN_NNAMES] = {
-    {"trajectories", 1}, {"figures", 1},    {"manifest.txt", 0},
-    {"sensitivity.csv", 0}, {"models.csv", 0}, {"shared.csv", 0},
-    {"study.json", 0},   {"fits.csv", 0},   {"summary.csv", 0},
+    {"trajectories", 1, GEN_SWEEP},    {"figures", 1, GEN_SWEEP | GEN_FIT},
+    {"manifest.txt", 0, GEN_SWEEP | GEN_FIT}, {"sensitivity.csv", 0, GEN_SWEEP},
+    {"models.csv", 0, GEN_FIT},        {"shared.csv", 0, GEN_FIT},
+    {"study.json", 0, GEN_SWEEP | GEN_FIT},   {"fits.csv", 0, GEN_FIT},
+    {"summary.csv", 0, GEN_SWEEP},
 };
 
 /* ---- names ------------------------------------------------------------------ */

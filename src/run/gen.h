@@ -49,9 +49,14 @@
 /* The output names of OUT, in the order a migration handles them
  * (fits.csv and summary.csv last); GEN_NNAMES of them, gen_names[i].dir says which are
  * directories. */
+/* kinds: the studies that write the name (GEN_SWEEP, GEN_FIT); a real
+ * file at a name its study's kind never writes is the user's, not an
+ * earlier layout's output (outputs.c leaves it alone). */
+enum { GEN_SWEEP = 1, GEN_FIT = 2 };
 typedef struct gen_name {
     const char *name;
     int dir;
+    int kinds;
 } gen_name;
 #define GEN_NNAMES 9
 extern const gen_name gen_names[GEN_NNAMES];

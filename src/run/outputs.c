@@ -539,6 +539,18 @@ static int write_set(run_ctx *c, const char *g)
     return 0;
 }
 
+/* Is name k, in the output directory fd, a real file or directory (not
+ * the engine's link) that this kind of study never writes?  Then it is
+ * the user's (a models.csv beside a sweep's outputs): neither adopted as
+ * an earlier layout's output nor removed with it. */
+static int name_users(const run_ctx *c, int fd, int k)
+{
+    struct stat st;
+    int kind = c->tasks ? GEN_FIT : GEN_SWEEP;
+    return !(gen_names[k].kinds & kind) &&
+           fstatat(fd, gen_names[k].name, &st, AT_SYMLINK_NOFOLLOW) == 0 && !S_ISLNK(st.st_mode);
+}
+
 /* Phase 2, signals held: the names' links (an earlier layout adopted
  * first), the foreign files carried over, the one switch of .current,
  * then the old generation removed. */
@@ -549,7 +561,8 @@ static int switch_set(run_ctx *c, const char *g)
     int fd = c->out_fd, have_cur = gen_current(fd, cur), flat = 0;
     struct stat st;
     for (int k = 0; k < GEN_NNAMES; k++)
-        flat |= fstatat(fd, gen_names[k].name, &st, AT_SYMLINK_NOFOLLOW) == 0 && !S_ISLNK(st.st_mode);
+        flat |= fstatat(fd, gen_names[k].name, &st, AT_SYMLINK_NOFOLLOW) == 0 &&
+                !S_ISLNK(st.st_mode) && !name_users(c, fd, k);
     if (!have_cur && flat) {
         /* an earlier version's flat layout: its files become a generation */
         if (gen_create(fd, dir, 0, cur, gerr, sizeof gerr) != 0 ||
@@ -562,7 +575,7 @@ static int switch_set(run_ctx *c, const char *g)
         /* a name this set does not have is adopted (a real file of an
          * earlier layout, to go with its generation), never made */
         if (!name_wanted(c, g, k) && (fstatat(fd, gen_names[k].name, &st, AT_SYMLINK_NOFOLLOW) != 0 ||
-                                   S_ISLNK(st.st_mode)))
+                                   S_ISLNK(st.st_mode) || name_users(c, fd, k)))
             continue;
         int rc = gen_link(fd, dir, k, have_cur ? cur : NULL, gerr, sizeof gerr);
         if (rc < 0)
