@@ -129,6 +129,14 @@ check "study: kme with params.complete.derive_passive: exit 2 at 5:8, nothing wr
 printf 'name: dk\ntitle: t\nparams:\n  reduced: {derive_passive: true}\n  complete: {kme: 0.04}\n' >"$tmp/dq.yaml"
 "$S" validate "$tmp/dq.yaml" >/dev/null 2>"$tmp/e"; rc=$?
 check "study: params.complete.kme with params.reduced.derive_passive: valid" '[ $rc = 0 ]'
+# only a model that runs can refuse its parameters: a complete-only kte beside
+# derive_tendon is no error in a study of the reduced model alone
+printf 'name: dk\ntitle: t\nmodels: [reduced]\nparams: {derive_tendon: true, complete: {kte: 0.03}}\n' >"$tmp/dr.yaml"
+"$S" validate "$tmp/dr.yaml" >/dev/null 2>"$tmp/e"; rc=$?
+check "study of the reduced model: params.complete.kte beside derive_tendon: valid" '[ $rc = 0 ]'
+sed 's/models: \[reduced\]/models: [complete]/' "$tmp/dr.yaml" >"$tmp/dc.yaml"
+"$S" validate "$tmp/dc.yaml" >/dev/null 2>"$tmp/e"; rc=$?
+check "... of the complete model: exit 2 at 4:47" '[ $rc = 2 ] && grep -q "dc.yaml:4:47: key .params.complete.kte." "$tmp/e"'
 # a tiny globe inertia is a stiff globe mode (tau = Jg/Bg_reduced = 0.7 ns):
 # the explicit substeps that start the reduced model from rest must stay
 # stable there (they gave a 1.2e8 deg/s spike reported as ok); the peak

@@ -292,9 +292,12 @@ int sim_set(sim_config *c, const char *path, const char *text, char *err, size_t
 
 int sim_config_finalize(sim_config *c, char *err, size_t errlen)
 {
+    /* Every model's parameters are finalized, but only a model that runs
+     * can refuse them: params.complete.kte beside derive_tendon is no
+     * error in a study of the reduced model alone. */
     for (int m = 0; m < SIM_NMODELS; m++) {
         char why[200];
-        if (prm_finalize(&c->prm[m], why, sizeof why) != PRM_OK) {
+        if (prm_finalize(&c->prm[m], why, sizeof why) != PRM_OK && (c->models & SIM_MASK(m))) {
             snprintf(err, errlen, "%s (%s model)", why, sim_model_names[m]);
             return SIM_EVALUE;
         }
