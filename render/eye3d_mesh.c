@@ -1,6 +1,7 @@
 /* eye3d_mesh.c - figure 2.1's geometry: the muscles' paths and bands, the
  * axes' rods, the annulus of Zinn and the globe's sphere (eye3d_impl.h). */
 #include "eye3d_impl.h"
+#include "grow.h"
 
 #include <stdlib.h>
 
@@ -15,26 +16,14 @@ static int e3_reserve(rnd_eye3d *e, size_t nv, size_t ni)
 {
     if (e->oom)
         return RND_ENOMEM;
-    if (e->nv + nv > e->capv) {
-        size_t cap = e->capv ? e->capv : 16384;
-        while (cap < e->nv + nv)
-            cap *= 2;
-        e3_vtx *p = realloc(e->v, cap * sizeof *p);
-        if (!p)
-            return e->oom = RND_ENOMEM;
-        e->v = p;
-        e->capv = cap;
-    }
-    if (e->ni + ni > e->capi) {
-        size_t cap = e->capi ? e->capi : 65536;
-        while (cap < e->ni + ni)
-            cap *= 2;
-        unsigned *p = realloc(e->idx, cap * sizeof *p);
-        if (!p)
-            return e->oom = RND_ENOMEM;
-        e->idx = p;
-        e->capi = cap;
-    }
+    e3_vtx *v = rnd_grow(e->v, &e->capv, e->nv + nv, sizeof *v, 16384);
+    if (!v)
+        return e->oom = RND_ENOMEM;
+    e->v = v;
+    unsigned *i = rnd_grow(e->idx, &e->capi, e->ni + ni, sizeof *i, 65536);
+    if (!i)
+        return e->oom = RND_ENOMEM;
+    e->idx = i;
     return RND_OK;
 }
 

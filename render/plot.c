@@ -9,6 +9,7 @@
  * per change of scissor rectangle; plot_gl.c), then one glReadPixels.
  * plot_impl.h holds what these files share. */
 #include "plot.h"
+#include "grow.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -236,16 +237,12 @@ static rnd_series *panel_add(rnd_panel *p, pl_kind kind, const char *label)
 {
     if (!p)
         return NULL;
-    if (p->nser == p->cap) {
-        size_t nc = p->cap ? p->cap * 2 : 8;
-        rnd_series **ns = realloc(p->ser, nc * sizeof *ns);
-        if (!ns) {
-            fig_record(p->fig, RND_ENOMEM);
-            return NULL;
-        }
-        p->ser = ns;
-        p->cap = nc;
+    rnd_series **ns = rnd_grow(p->ser, &p->cap, p->nser + 1, sizeof *ns, 8);
+    if (!ns) {
+        fig_record(p->fig, RND_ENOMEM);
+        return NULL;
     }
+    p->ser = ns;
     rnd_series *s = calloc(1, sizeof *s);
     if (!s) {
         fig_record(p->fig, RND_ENOMEM);

@@ -4,6 +4,7 @@
  * tessellated by plot_tess.c; and what each inks, recorded for the
  * legend's placement. */
 #include "plot.h"
+#include "grow.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -17,14 +18,10 @@
 
 static int run_push(rnd_ctx *c, double x, double y)
 {
-    if (c->nrun == c->caprun) {
-        size_t cap = c->caprun ? c->caprun * 2 : 4096;
-        double *p = realloc(c->run, cap * 2 * sizeof *p);
-        if (!p)
-            return c->rc = RND_ENOMEM;
-        c->run = p;
-        c->caprun = cap;
-    }
+    double *p = rnd_grow(c->run, &c->caprun, c->nrun + 1, 2 * sizeof *p, 4096);
+    if (!p)
+        return c->rc = RND_ENOMEM;
+    c->run = p;
     c->run[2 * c->nrun] = x;
     c->run[2 * c->nrun + 1] = y;
     c->nrun++;
@@ -35,14 +32,10 @@ static int run_push(rnd_ctx *c, double x, double y)
  * a marker is a segment across it), kind 1 a filled area's box. */
 int pl_ink_push(rnd_ctx *c, int kind, double x0, double y0, double x1, double y1)
 {
-    if (c->npts == c->cappts) {
-        size_t cap = c->cappts ? c->cappts * 2 : 4096;
-        double *p = realloc(c->pts, cap * 5 * sizeof *p);
-        if (!p)
-            return c->rc = RND_ENOMEM;
-        c->pts = p;
-        c->cappts = cap;
-    }
+    double *p = rnd_grow(c->pts, &c->cappts, c->npts + 1, 5 * sizeof *p, 4096);
+    if (!p)
+        return c->rc = RND_ENOMEM;
+    c->pts = p;
     double *q = &c->pts[5 * c->npts++];
     q[0] = kind;
     q[1] = x0;
@@ -181,14 +174,10 @@ static void draw_series_line(rnd_ctx *c, const pl_style *st, const pl_panel *pp,
 
 static int brun_push(rnd_ctx *c, double x, double t, double b)
 {
-    if (c->nbrun == c->capbrun) {
-        size_t cap = c->capbrun ? c->capbrun * 2 : 4096;
-        double *p = realloc(c->brun, cap * 3 * sizeof *p);
-        if (!p)
-            return c->rc = RND_ENOMEM;
-        c->brun = p;
-        c->capbrun = cap;
-    }
+    double *p = rnd_grow(c->brun, &c->capbrun, c->nbrun + 1, 3 * sizeof *p, 4096);
+    if (!p)
+        return c->rc = RND_ENOMEM;
+    c->brun = p;
     double *q = &c->brun[3 * c->nbrun++];
     q[0] = x;
     q[1] = t;

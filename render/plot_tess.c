@@ -9,6 +9,7 @@
  * whose consecutive quads share edges, so a dense polyline (2,000 points in
  * 700 pixels) does not blend its fringe over itself at every joint. */
 #include "plot.h"
+#include "grow.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -23,26 +24,14 @@ int pl_geo_reserve(rnd_ctx *c, size_t nv, size_t ni)
 {
     if (c->rc)
         return c->rc;
-    if (c->nv + nv > c->capv) {
-        size_t cap = c->capv ? c->capv : 1 << 14;
-        while (cap < c->nv + nv)
-            cap *= 2;
-        pl_vtx *p = realloc(c->v, cap * sizeof *p);
-        if (!p)
-            return c->rc = RND_ENOMEM;
-        c->v = p;
-        c->capv = cap;
-    }
-    if (c->ni + ni > c->capi) {
-        size_t cap = c->capi ? c->capi : 1 << 15;
-        while (cap < c->ni + ni)
-            cap *= 2;
-        unsigned *p = realloc(c->idx, cap * sizeof *p);
-        if (!p)
-            return c->rc = RND_ENOMEM;
-        c->idx = p;
-        c->capi = cap;
-    }
+    pl_vtx *v = rnd_grow(c->v, &c->capv, c->nv + nv, sizeof *v, 1 << 14);
+    if (!v)
+        return c->rc = RND_ENOMEM;
+    c->v = v;
+    unsigned *i = rnd_grow(c->idx, &c->capi, c->ni + ni, sizeof *i, 1 << 15);
+    if (!i)
+        return c->rc = RND_ENOMEM;
+    c->idx = i;
     return RND_OK;
 }
 
@@ -57,17 +46,13 @@ void pl_geo_clip(rnd_ctx *c, const int *r)
         memcpy(c->clip_r, r, sizeof c->clip_r);
     if (c->nc && c->cmd[c->nc - 1].count == 0)
         c->nc--; /* an empty command: reuse it */
-    if (c->nc == c->capc) {
-        size_t cap = c->capc ? c->capc * 2 : 64;
-        pl_cmd *p = realloc(c->cmd, cap * sizeof *p);
-        if (!p) {
-            if (!c->rc)
-                c->rc = RND_ENOMEM;
-            return;
-        }
-        c->cmd = p;
-        c->capc = cap;
+    pl_cmd *cmd = rnd_grow(c->cmd, &c->capc, c->nc + 1, sizeof *cmd, 64);
+    if (!cmd) {
+        if (!c->rc)
+            c->rc = RND_ENOMEM;
+        return;
     }
+    c->cmd = cmd;
     pl_cmd *k = &c->cmd[c->nc++];
     k->first = c->ni;
     k->count = 0;

@@ -3,6 +3,7 @@
  * drawn with one GL program; figure 2.2 (schematic.c) and figure 2.1's
  * labels (eye3d.c) draw with it. */
 #include "schematic.h"
+#include "grow.h"
 
 #include <math.h>
 #include <stdarg.h>
@@ -265,30 +266,18 @@ static int pen_reserve(rnd_schem_pen *p, size_t nv, size_t ni)
 {
     if (p->rc)
         return p->rc;
-    if (p->nv + nv > p->capv) {
-        size_t cap = p->capv ? p->capv : 4096;
-        while (cap < p->nv + nv)
-            cap *= 2;
-        sp_vtx *v = realloc(p->v, cap * sizeof *v);
-        if (!v) {
-            pen_fail(p, RND_ENOMEM, "pen: out of memory for %zu vertices", cap);
-            return p->rc;
-        }
-        p->v = v;
-        p->capv = cap;
+    sp_vtx *v = rnd_grow(p->v, &p->capv, p->nv + nv, sizeof *v, 4096);
+    if (!v) {
+        pen_fail(p, RND_ENOMEM, "pen: out of memory for %zu more vertices", nv);
+        return p->rc;
     }
-    if (p->ni + ni > p->capi) {
-        size_t cap = p->capi ? p->capi : 8192;
-        while (cap < p->ni + ni)
-            cap *= 2;
-        unsigned *i = realloc(p->idx, cap * sizeof *i);
-        if (!i) {
-            pen_fail(p, RND_ENOMEM, "pen: out of memory for %zu indices", cap);
-            return p->rc;
-        }
-        p->idx = i;
-        p->capi = cap;
+    p->v = v;
+    unsigned *i = rnd_grow(p->idx, &p->capi, p->ni + ni, sizeof *i, 8192);
+    if (!i) {
+        pen_fail(p, RND_ENOMEM, "pen: out of memory for %zu more indices", ni);
+        return p->rc;
     }
+    p->idx = i;
     return RND_OK;
 }
 
