@@ -39,6 +39,11 @@ struct sim_config;
  * message said, prefixed with who ("" or "fit: "). */
 int cli_apply_set(struct sim_config *c, const char *assign, const char *who);
 
+/* Is argv[*i] the option name?  0 no; 1 yes, *v its value ("--opt VALUE",
+ * "--opt=VALUE", or for a short option "-jVALUE"; *i moves past a separate
+ * value); -1 yes but the value is missing (said, prefixed with who). */
+int cli_opt(int argc, char **argv, int *i, const char *name, const char *who, const char **v);
+
 /* Print "saccade: MESSAGE" to stderr (one line). */
 void cli_error(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
 

@@ -70,24 +70,6 @@ static const char fit_help[] =
     "how), 2 bad arguments or input (the message names the file, row or option;\n"
     "nothing is printed to standard output).\n";
 
-/* "--opt VALUE" or "--opt=VALUE": the value, NULL when argv[*i] is not opt,
- * and *missing set when the value is absent. */
-static const char *value_of(int argc, char **argv, int *i, const char *opt, int *missing)
-{
-    size_t len = strlen(opt);
-    if (strncmp(argv[*i], opt, len) != 0)
-        return NULL;
-    if (argv[*i][len] == '=')
-        return argv[*i] + len + 1;
-    if (argv[*i][len] != '\0')
-        return NULL;
-    if (*i + 1 >= argc) {
-        *missing = 1;
-        return NULL;
-    }
-    return argv[++*i];
-}
-
 static int number_arg(const char *opt, const char *text, double *v)
 {
     char *end;
@@ -142,14 +124,14 @@ int cli_fit(int argc, char **argv)
     FILE *mem = NULL;
 
     for (int i = 1; i < argc; i++) {
-        const char *v;
-        int missing = 0;
+        const char *v = NULL;
+        int k = 0;
         const char *a = argv[i];
         if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
             fputs(fit_help, stdout);
             return 0;
         }
-#define OPT(name) ((v = value_of(argc, argv, &i, name, &missing)) || missing)
+#define OPT(name) ((k = cli_opt(argc, argv, &i, name, "fit: ", &v)) != 0)
         if (OPT("--time")) {
             if (v) ro.time_col = v;
         } else if (OPT("--rate")) {
@@ -206,10 +188,8 @@ int cli_fit(int argc, char **argv)
             cli_error("fit: one recording at a time, got '%s' and '%s'", data, a);
             return 2;
         }
-        if (missing) {
-            cli_error("fit: %s needs a value", a);
-            return 2;
-        }
+        if (k < 0)
+            return 2; /* the missing value is said */
 #undef OPT
     }
     if (!data) {

@@ -23,21 +23,36 @@ void cli_error(const char *fmt, ...)
     va_end(ap);
 }
 
-/* The value of option argv[*i] ("--opt VALUE" or "--opt=VALUE"), or NULL. */
-static const char *opt_value(int argc, char **argv, int *i, const char *name)
+int cli_opt(int argc, char **argv, int *i, const char *name, const char *who, const char **v)
 {
     size_t len = strlen(name);
     if (strncmp(argv[*i], name, len) != 0)
-        return NULL;
-    if (argv[*i][len] == '=')
-        return argv[*i] + len + 1;
-    if (argv[*i][len] != '\0')
-        return NULL;
-    if (*i + 1 >= argc) {
-        cli_error("%s needs a value", name);
-        exit(2);
+        return 0;
+    if (argv[*i][len] == '=') {
+        *v = argv[*i] + len + 1;
+        return 1;
     }
-    return argv[++*i];
+    if (argv[*i][len] != '\0') {
+        if (name[1] == '-')
+            return 0; /* --jobsx is not --jobs */
+        *v = argv[*i] + len;
+        return 1;
+    }
+    if (*i + 1 >= argc) {
+        cli_error("%s%s needs a value", who, name);
+        return -1;
+    }
+    *v = argv[++*i];
+    return 1;
+}
+
+/* The value of option argv[*i], or NULL; a missing value ends the run. */
+static const char *opt_value(int argc, char **argv, int *i, const char *name)
+{
+    const char *v = NULL;
+    if (cli_opt(argc, argv, i, name, "", &v) < 0)
+        exit(2);
+    return v;
 }
 
 static int set_or_fail(sim_config *c, const char *path, const char *text, const char *opt)

@@ -21,32 +21,6 @@
 #include <string.h>
 #include <unistd.h>
 
-/* Is argv[*i] the option name?  0 no; 1 yes, *v its value ("--opt VALUE",
- * "--opt=VALUE", or for a short option "-jVALUE"); -1 yes but the value is
- * missing (reported). */
-static int opt_match(int argc, char **argv, int *i, const char *name, const char **v)
-{
-    size_t len = strlen(name);
-    if (strncmp(argv[*i], name, len) != 0)
-        return 0;
-    if (argv[*i][len] == '=') {
-        *v = argv[*i] + len + 1;
-        return 1;
-    }
-    if (argv[*i][len] != '\0') {
-        if (name[1] == '-')
-            return 0; /* --jobsx is not --jobs */
-        *v = argv[*i] + len;
-        return 1;
-    }
-    if (*i + 1 >= argc) {
-        cli_error("%s needs a value", name);
-        return -1;
-    }
-    *v = argv[++*i];
-    return 1;
-}
-
 static int parse_int(const char *v, long lo, long hi, long *out)
 {
     char *end;
@@ -226,8 +200,8 @@ int cli_run(int argc, char **argv)
         if (!strcmp(argv[i], "--help") || !strcmp(argv[i], "-h")) {
             fputs(run_help, stdout);
             return 0;
-        } else if ((k = opt_match(argc, argv, &i, "-j", &v)) ||
-                   (k = opt_match(argc, argv, &i, "--jobs", &v))) {
+        } else if ((k = cli_opt(argc, argv, &i, "-j", "", &v)) ||
+                   (k = cli_opt(argc, argv, &i, "--jobs", "", &v))) {
             if (k < 0)
                 return 2;
             if (parse_int(v, 1, 4096, &n) != 0) {
@@ -235,7 +209,7 @@ int cli_run(int argc, char **argv)
                 return 2;
             }
             o.jobs = (int)n;
-        } else if ((k = opt_match(argc, argv, &i, "--out", &v))) {
+        } else if ((k = cli_opt(argc, argv, &i, "--out", "", &v))) {
             if (k < 0)
                 return 2;
             if (!*v) {
@@ -243,7 +217,7 @@ int cli_run(int argc, char **argv)
                 return 2;
             }
             o.out_dir = v;
-        } else if ((k = opt_match(argc, argv, &i, "--job-timeout", &v))) {
+        } else if ((k = cli_opt(argc, argv, &i, "--job-timeout", "", &v))) {
             char *end;
             if (k < 0)
                 return 2;
@@ -268,7 +242,7 @@ int cli_run(int argc, char **argv)
             return 2;
 #endif
             use_mpi = 1; /* run/mpi/farm.h; under mpirun every rank gets here */
-        } else if ((k = opt_match(argc, argv, &i, "--shard", &v))) {
+        } else if ((k = cli_opt(argc, argv, &i, "--shard", "", &v))) {
             if (k < 0)
                 return 2;
             if (shard_parse(v, &o.shard, err, sizeof err) != SHARD_OK) {
@@ -450,14 +424,14 @@ int cli_merge(int argc, char **argv)
             fputs(merge_help, stdout);
             status = 0;
             goto out;
-        } else if ((k = opt_match(argc, argv, &i, "--out", &v))) {
+        } else if ((k = cli_opt(argc, argv, &i, "--out", "", &v))) {
             if (k < 0 || !*v) {
                 if (k > 0)
                     cli_error("--out needs a directory");
                 goto out;
             }
             o.out_dir = v;
-        } else if ((k = opt_match(argc, argv, &i, "--study", &v))) {
+        } else if ((k = cli_opt(argc, argv, &i, "--study", "", &v))) {
             if (k < 0)
                 goto out;
             study_path = v;
