@@ -85,8 +85,12 @@ SUNDIALS_LIBS := -lsundials_cvode -lsundials_ida -lsundials_nvecserial \
 VERSION := 0.1.0
 GIT_COMMIT := $(shell git rev-parse --short=12 HEAD 2>/dev/null || echo unknown)
 CPPFLAGS := -D_GNU_SOURCE -DSAC_VERSION='"$(VERSION)"' -Isrc -I.
-CFLAGS_ALL := -std=c11 $(OPT) -g $(WARN) $(SANFLAGS) $(PKG_CFLAGS) -MMD -MP
-LDLIBS_ALL := $(PKG_LIBS) $(SUNDIALS_LIBS) -lm
+# -pthread: render/png.c deflates a PNG's slices on threads (joined before
+# it returns, so the runner's fork discipline is untouched); -lz: it calls
+# zlib itself (zlib1g-dev comes with libpng-dev; named here rather than in
+# PKGS, which an existing build's config.mk would not pick up)
+CFLAGS_ALL := -std=c11 $(OPT) -g -pthread $(WARN) $(SANFLAGS) $(PKG_CFLAGS) -MMD -MP
+LDLIBS_ALL := $(PKG_LIBS) $(SUNDIALS_LIBS) -lz -lm -pthread
 
 # Every .c under src/ (but main.c and the optional MPI layer) and render/ is
 # part of the library: a new file needs no Makefile edit.

@@ -12,7 +12,9 @@
 /* <png.h> would find this directory's png.h first (-Irender): name
  * libpng's header by its directory */
 #include <libpng16/png.h>
+#include <pthread.h>
 #include <setjmp.h>
+#include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <stdint.h>
@@ -86,18 +88,244 @@ static void png_text_entry(png_text *t, const char *key, const char *value)
 static int png_args_ok(const rnd_canvas *c, const rnd_png_opts *opts)
 {
     return c && c->pixels && c->w >= 1 && c->h >= 1 && c->stride >= 3 * c->w &&
-           !(opts && opts->level > 9);
+           !(opts && (opts->level > 9 || opts->threads < -1));
 }
 
-int rnd_png_write(const rnd_canvas *c, const rnd_png_meta *meta, const rnd_png_opts *opts,
-                  rnd_png_write_fn fn, void *user)
-{
-    if (!png_args_ok(c, opts) || !fn)
-        return RND_EINVAL;
-    int level = opts && opts->level >= 0 ? opts->level : PNG_DEFAULT_LEVEL;
-    int filters = opts && opts->filters ? opts->filters : PNG_FILTER_NONE;
-    int strategy = opts && opts->strategy >= 0 ? opts->strategy : Z_DEFAULT_STRATEGY;
+/* ---- the sliced stream: deflate on every core, pigz-style ------------------
+ *
+ * The filtered scanlines (filter byte 0 + 3w bytes a row) are cut into
+ * slices of whole rows whose boundaries depend on the image size alone;
+ * each slice is deflated raw on its own, with the previous slice's last
+ * 32 KB of input as preset dictionary (so matches reach back across the cut
+ * as in one stream) and ended by Z_SYNC_FLUSH (byte-aligned, no final block),
+ * the last by Z_FINISH.  The slices concatenated, behind a zlib header and
+ * before the adler32 of all raw bytes, are one zlib stream, the same bytes
+ * whichever thread deflated which slice. */
 
+#define PNG_SLICE_BYTES (1u << 18) /* raw bytes a slice aims at; png.h */
+#define PNG_DICT_BYTES 32768u      /* deflate's window */
+#define PNG_IDAT_BYTES (1u << 18)  /* IDAT chunk size, as the old path's buffer */
+#define PNG_MAX_THREADS 8
+
+typedef struct png_slice {
+    unsigned char *z; /* its raw deflate bytes (malloc) */
+    size_t n;         /* bytes in z */
+    uLong adler;      /* adler32 of its raw bytes */
+    size_t raw;       /* raw bytes */
+} png_slice;
+
+/* The work the threads share: slices taken in turn from next, the first
+ * error kept in rc (then nobody takes more). */
+typedef struct png_z {
+    const rnd_canvas *c;
+    int level, strategy;
+    size_t rowbytes;  /* 1 + 3w */
+    int rows;         /* rows a slice (the last may have fewer) */
+    int nslices;
+    png_slice *slice; /* nslices of them (calloc) */
+    atomic_int next;
+    atomic_int rc;
+} png_z;
+
+/* The next slice to deflate, or -1 when none is left or an error stopped
+ * the work; rc != 0 is this worker's error, recorded first. */
+static int png_z_take(png_z *z, int rc)
+{
+    if (rc) {
+        int none = RND_OK;
+        atomic_compare_exchange_strong(&z->rc, &none, rc);
+    }
+    if (atomic_load(&z->rc) != RND_OK)
+        return -1;
+    int k = atomic_fetch_add(&z->next, 1);
+    return k < z->nslices ? k : -1;
+}
+
+/* Deflate slice k with zs (any earlier slice's stream: reset here) and buf,
+ * room for the slice's rows and the dictionary's. */
+static int png_z_slice(png_z *z, int k, z_stream *zs, unsigned char *buf)
+{
+    const rnd_canvas *c = z->c;
+    int y0 = k * z->rows, y1 = y0 + z->rows < c->h ? y0 + z->rows : c->h;
+    /* the rows before the slice that hold its dictionary, then its own */
+    int d0 = y0 - (int)((PNG_DICT_BYTES + z->rowbytes - 1) / z->rowbytes);
+    if (d0 < 0)
+        d0 = 0;
+    unsigned char *p = buf;
+    for (int y = d0; y < y1; y++, p += z->rowbytes) {
+        p[0] = 0; /* filter type NONE */
+        memcpy(p + 1, c->pixels + (size_t)y * (size_t)c->stride, z->rowbytes - 1);
+    }
+    size_t before = (size_t)(y0 - d0) * z->rowbytes, dict = before < PNG_DICT_BYTES ? before : PNG_DICT_BYTES;
+    png_slice *s = &z->slice[k];
+    s->raw = (size_t)(y1 - y0) * z->rowbytes;
+    s->adler = adler32(adler32(0, NULL, 0), buf + before, (uInt)s->raw);
+
+    if (deflateReset(zs) != Z_OK)
+        return RND_EPNG;
+    if (dict && deflateSetDictionary(zs, buf + before - dict, (uInt)dict) != Z_OK)
+        return RND_EPNG;
+    /* deflateBound is for one Z_FINISH; a sync flush adds its empty stored
+     * block, and the loop grows the buffer should even that not do */
+    size_t cap = deflateBound(zs, (uLong)s->raw) + 16;
+    s->z = malloc(cap);
+    if (!s->z)
+        return RND_ENOMEM;
+    int flush = k == z->nslices - 1 ? Z_FINISH : Z_SYNC_FLUSH;
+    zs->next_in = buf + before;
+    zs->avail_in = (uInt)s->raw;
+    for (;;) {
+        zs->next_out = s->z + s->n;
+        zs->avail_out = (uInt)(cap - s->n);
+        int zr = deflate(zs, flush);
+        s->n = cap - zs->avail_out;
+        if (zr == Z_STREAM_ERROR)
+            return RND_EPNG;
+        if (flush == Z_FINISH ? zr == Z_STREAM_END : zs->avail_out > 0 && zs->avail_in == 0)
+            return RND_OK;
+        unsigned char *q = realloc(s->z, 2 * cap);
+        if (!q)
+            return RND_ENOMEM;
+        s->z = q;
+        cap *= 2;
+    }
+}
+
+/* A worker: one deflate stream and one row buffer, reused over the slices
+ * it takes.  The calling thread is one of them. */
+static void *png_z_worker(void *arg)
+{
+    png_z *z = arg;
+    z_stream zs;
+    memset(&zs, 0, sizeof zs);
+    int rows_dict = (int)((PNG_DICT_BYTES + z->rowbytes - 1) / z->rowbytes);
+    unsigned char *buf = malloc((size_t)(z->rows + rows_dict) * z->rowbytes);
+    int rc = buf ? RND_OK : RND_ENOMEM, zinit = 0;
+    if (!rc) {
+        int zr = deflateInit2(&zs, z->level, Z_DEFLATED, -15, 8, z->strategy);
+        zinit = zr == Z_OK;
+        rc = zinit ? RND_OK : zr == Z_MEM_ERROR ? RND_ENOMEM : RND_EPNG;
+    }
+    for (int k; (k = png_z_take(z, rc)) >= 0;)
+        rc = png_z_slice(z, k, &zs, buf);
+    if (zinit)
+        deflateEnd(&zs);
+    free(buf);
+    return NULL;
+}
+
+/* The zlib header deflate writes for level and strategy (RFC 1950): CM 8,
+ * CINFO 7 (32 KB window), no dictionary, FLEVEL as deflate.c sets it, and
+ * FCHECK making the pair a multiple of 31. */
+static void png_z_header(int level, int strategy, unsigned char h[2])
+{
+    unsigned flevel = strategy >= Z_HUFFMAN_ONLY || level < 2 ? 0 : level < 6 ? 1 : level == 6 ? 2 : 3;
+    unsigned v = 0x7800u | flevel << 6;
+    v += 31 - v % 31;
+    h[0] = (unsigned char)(v >> 8);
+    h[1] = (unsigned char)v;
+}
+
+/* Deflate c's rows into z's slices on up to threads workers (0 = online
+ * CPUs).  Every thread started here is joined before it returns: the runner
+ * forks its workers later, and no thread may outlive the call.  A thread
+ * that cannot be started leaves its share to the others (same bytes).
+ * z->slice must be freed with png_z_free whatever the result. */
+static int png_z_deflate(png_z *z, const rnd_canvas *c, int level, int strategy, int threads)
+{
+    z->c = c;
+    z->level = level;
+    z->strategy = strategy;
+    z->rowbytes = 1 + 3 * (size_t)c->w;
+    z->rows = PNG_SLICE_BYTES / z->rowbytes > 0 ? (int)(PNG_SLICE_BYTES / z->rowbytes) : 1;
+    z->nslices = (c->h + z->rows - 1) / z->rows;
+    atomic_init(&z->next, 0);
+    atomic_init(&z->rc, RND_OK);
+    z->slice = calloc((size_t)z->nslices, sizeof *z->slice);
+    if (!z->slice)
+        return RND_ENOMEM;
+
+    long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
+    long want = threads > 0 ? threads : ncpu > 0 ? ncpu : 1;
+    if (want > z->nslices)
+        want = z->nslices;
+    if (want > PNG_MAX_THREADS)
+        want = PNG_MAX_THREADS;
+    pthread_t tid[PNG_MAX_THREADS];
+    int started = 0;
+    while (started < want - 1 && pthread_create(&tid[started], NULL, png_z_worker, z) == 0)
+        started++;
+    png_z_worker(z);
+    for (int i = 0; i < started; i++)
+        pthread_join(tid[i], NULL);
+    return atomic_load(&z->rc);
+}
+
+static void png_z_free(png_z *z)
+{
+    if (z->slice)
+        for (int k = 0; k < z->nslices; k++)
+            free(z->slice[k].z);
+    free(z->slice);
+    z->slice = NULL;
+}
+
+/* z's stream as IDAT chunks of PNG_IDAT_BYTES (the last shorter): the
+ * header, the slices, the adler32 of all raw bytes, big-endian. */
+static void png_z_write_idat(png_structp png, const png_z *z)
+{
+    unsigned char head[2], tail[4];
+    png_z_header(z->level, z->strategy, head);
+    uLong adler = z->slice[0].adler;
+    size_t total = sizeof head + sizeof tail + z->slice[0].n;
+    for (int k = 1; k < z->nslices; k++) {
+        adler = adler32_combine(adler, z->slice[k].adler, (z_off_t)z->slice[k].raw);
+        total += z->slice[k].n;
+    }
+    for (int i = 0; i < 4; i++)
+        tail[i] = (unsigned char)(adler >> (24 - 8 * i));
+
+    /* the pieces in stream order: -1 the header, 0.. the slices, nslices the tail */
+    int piece = -1;
+    size_t off = 0;
+    while (total > 0) {
+        size_t len = total < PNG_IDAT_BYTES ? total : PNG_IDAT_BYTES;
+        png_write_chunk_start(png, (png_const_bytep) "IDAT", (png_uint_32)len);
+        for (size_t left = len; left > 0;) {
+            const unsigned char *p = piece < 0 ? head : piece < z->nslices ? z->slice[piece].z : tail;
+            size_t n = piece < 0 ? sizeof head : piece < z->nslices ? z->slice[piece].n : sizeof tail;
+            size_t take = n - off < left ? n - off : left;
+            if (take > 0)
+                png_write_chunk_data(png, p + off, take);
+            off += take;
+            left -= take;
+            if (off == n) {
+                piece++;
+                off = 0;
+            }
+        }
+        png_write_chunk_end(png);
+        total -= len;
+    }
+}
+
+/* ---- the PNG around the pixels ----------------------------------------------- */
+
+/* The encoder settings rnd_png_write resolved from its opts. */
+typedef struct png_set {
+    int level, filters, strategy;
+    int threads; /* as rnd_png_opts.threads; < 0 libpng's single stream */
+} png_set;
+
+static int png_sliced(const png_set *set) { return set->threads >= 0 && set->filters == PNG_FILTER_NONE; }
+
+/* The PNG of c into fn: libpng writes the chunks; the pixels are
+ * compressed by libpng itself (one stream, any filter), or, when
+ * png_sliced(set), deflated in slices into z and written as IDAT chunks
+ * here.  z (zeroed) is the caller's to png_z_free after. */
+static int png_encode(const rnd_canvas *c, const rnd_png_meta *meta, const png_set *set, png_z *z,
+                      rnd_png_write_fn fn, void *user)
+{
     /* libpng's structs; an error inside libpng lands at the setjmp */
     png_err err = {RND_EPNG};
     png_sink sink = {fn, user, &err};
@@ -114,15 +342,16 @@ int rnd_png_write(const rnd_canvas *c, const rnd_png_meta *meta, const rnd_png_o
         return err.code;
     }
 
-    /* the format and the encoder settings */
+    /* the format (libpng checks the size here, before any deflating) and
+     * the encoder settings */
     png_set_write_fn(png, &sink, png_sink_write, png_sink_flush);
     png_set_IHDR(png, info, (png_uint_32)c->w, (png_uint_32)c->h, 8, PNG_COLOR_TYPE_RGB,
                  PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-    png_set_compression_level(png, level);
-    png_set_compression_strategy(png, strategy);
-    png_set_filter(png, PNG_FILTER_TYPE_BASE, filters);
+    png_set_compression_level(png, set->level);
+    png_set_compression_strategy(png, set->strategy);
+    png_set_filter(png, PNG_FILTER_TYPE_BASE, set->filters);
     /* one big deflate buffer: fewer IDAT chunks and sink calls */
-    png_set_compression_buffer_size(png, 1u << 18);
+    png_set_compression_buffer_size(png, PNG_IDAT_BYTES);
 
     /* metadata before the pixels, where readers look first */
     png_text text[5];
@@ -140,13 +369,44 @@ int rnd_png_write(const rnd_canvas *c, const rnd_png_meta *meta, const rnd_png_o
         png_text_entry(&text[ntext++], "Renderer", renderer);
     png_set_text(png, info, text, ntext);
 
-    /* header, rows top first (the canvas's order too), end */
-    png_write_info(png, info);
-    for (int y = 0; y < c->h; y++)
-        png_write_row(png, c->pixels + (size_t)y * (size_t)c->stride);
-    png_write_end(png, info);
+    if (png_sliced(set)) {
+        /* no libpng call runs on the workers: nothing longjmps off a thread */
+        int rc = png_z_deflate(z, c, set->level, set->strategy, set->threads);
+        if (rc) {
+            err.code = rc;
+            png_error(png, "deflate failed");
+        }
+        /* header and text chunks, the stream, IEND: png_write_end would
+         * complain that libpng wrote no IDAT */
+        png_write_info(png, info);
+        png_z_write_idat(png, z);
+        png_write_chunk(png, (png_const_bytep) "IEND", NULL, 0);
+    } else {
+        /* header, rows top first (the canvas's order too), end */
+        png_write_info(png, info);
+        for (int y = 0; y < c->h; y++)
+            png_write_row(png, c->pixels + (size_t)y * (size_t)c->stride);
+        png_write_end(png, info);
+    }
     png_destroy_write_struct(&png, &info);
     return RND_OK;
+}
+
+int rnd_png_write(const rnd_canvas *c, const rnd_png_meta *meta, const rnd_png_opts *opts,
+                  rnd_png_write_fn fn, void *user)
+{
+    if (!png_args_ok(c, opts) || !fn)
+        return RND_EINVAL;
+    png_set set = {
+        opts && opts->level >= 0 ? opts->level : PNG_DEFAULT_LEVEL,
+        opts && opts->filters ? opts->filters : PNG_FILTER_NONE,
+        opts && opts->strategy >= 0 ? opts->strategy : Z_DEFAULT_STRATEGY,
+        opts ? opts->threads : 0,
+    };
+    png_z z = {0};
+    int rc = png_encode(c, meta, &set, &z, fn, user);
+    png_z_free(&z);
+    return rc;
 }
 
 typedef struct png_file_sink {

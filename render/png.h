@@ -8,6 +8,17 @@
  * into tEXt chunks (iTXt, UTF-8, when a value is not plain ASCII, since
  * tEXt is Latin-1 only).  Output to a callback (memory, tests) or to a file.
  *
+ * The pixels, by default, are deflated on every core, pigz-style: the
+ * filtered rows (filter byte 0 + 3w bytes each) are cut into slices of
+ * max(1, floor(262144 / (1 + 3w))) whole rows (about 256 KB, the image
+ * size alone decides), each deflated raw with the previous slice's last
+ * 32 KB as preset dictionary and joined by sync flushes into ONE zlib
+ * stream (header as zlib writes it for the level, adler32 of all rows),
+ * written as IDAT chunks of 256 KB (the last shorter).  The bytes are the
+ * same for any number of threads and CPUs; the size is within a few tenths
+ * of a percent of libpng's single stream.  Every thread is joined before
+ * rnd_png_write returns.  Which path an option takes is in rnd_png_opts.
+ *
  * Reading (tests and tools): any PNG libpng reads, converted to 8-bit RGB
  * (palette expanded, alpha composited over white, 16-bit stripped). */
 #ifndef RND_PNG_H
@@ -31,20 +42,30 @@ typedef struct rnd_png_meta {
                               * pixels; "" for no chunk even with a context */
 } rnd_png_meta;
 
-/* Encoder knobs, for the benchmark; NULL means the defaults above. */
+/* Encoder knobs, for the benchmark; NULL (or all fields zero) means the
+ * defaults above.  Filter NONE (0 or PNG_FILTER_NONE) with threads >= 0
+ * takes the sliced path; any other filter mask, or threads -1, libpng's
+ * own single stream (rows handed to png_write_row: the encoder before the
+ * slices, kept for the filters and for comparison).  level and strategy
+ * apply to both paths. */
 typedef struct rnd_png_opts {
     int level;    /* zlib level 0..9, -1 for the default (3) */
     int filters;  /* libpng PNG_FILTER_* mask, 0 for the default (none) */
     int strategy; /* zlib strategy (Z_DEFAULT_STRATEGY, Z_RLE, ...), -1 default */
+    int threads;  /* sliced path's threads: 0 = online CPUs, n > 0 = at most n
+                   * (both at most 8 and the number of slices); -1 = libpng's
+                   * single stream; < -1 refused */
 } rnd_png_opts;
 
 /* Sink for encoded bytes: return 0 when all len bytes were taken, non-zero
  * to abort the encoding (rnd_png_write then returns RND_EIO). */
 typedef int (*rnd_png_write_fn)(void *user, const void *data, size_t len);
 
-/* Encode canvas c as PNG into fn.  c is only read.  Errors: RND_EINVAL,
- * RND_ENOMEM, RND_EPNG (libpng failed), RND_EIO (fn refused bytes).  After
- * an error fn may have received part of a file. */
+/* Encode canvas c as PNG into fn.  c is only read (by several threads at
+ * once on the sliced path).  fn is called on the calling thread only, after
+ * all pixels are deflated.  Errors: RND_EINVAL, RND_ENOMEM, RND_EPNG
+ * (libpng or zlib failed), RND_EIO (fn refused bytes).  After an error fn
+ * may have received part of a file; nothing allocated is left behind. */
 int rnd_png_write(const rnd_canvas *c, const rnd_png_meta *meta, const rnd_png_opts *opts,
                   rnd_png_write_fn fn, void *user);
 

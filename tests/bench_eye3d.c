@@ -228,7 +228,7 @@ static double lever_frame(rnd_eye3d *e, int w, int h, int samples, int level)
 {
     rnd_canvas c = {0};
     rnd_eye3d_in in;
-    rnd_png_opts po = {level, 0, -1};
+    rnd_png_opts po = {level, 0, -1, 0};
     double tt[FRAMES];
     rnd_eye3d_defaults(&in);
     in.w = w;

@@ -7,19 +7,25 @@
  *   then the median over FRAMES frames in the warm context of
  *   draw+readback (rnd_fig_render) and PNG encoding (to memory),
  *   against the budget of 30 ms a figure for both;
- * and, once, PNG encoder settings side by side (time and size), which is
- * how the default (level 3, no filter) was chosen.  BENCH_PNG=file.png
- * writes the figure. */
+ * and, once, PNG encoder settings side by side (time and size, on libpng's
+ * single stream), which is how the default (level 3, no filter) was
+ * chosen; then the default settings on libpng's single stream against the
+ * sliced encoder (render/png.h) on 1, 2 and all threads, on this figure and
+ * on figure 2.1's pixels (tests/golden/fig-2-1.png, 1280 x 960, or
+ * GOLDEN_DIR).  BENCH_PNG=file.png writes the figure. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#include <unistd.h>
 #include <zlib.h>
 
 #include "render/canvas.h"
 #include "render/plot.h"
 #include "render/png.h"
+
+#include "membuf.h"
 
 #define N 2000
 #define FRAMES 20
@@ -108,26 +114,51 @@ static rnd_fig *make_fig(void)
     return f;
 }
 
-typedef struct membuf {
-    unsigned char *p;
-    size_t n, cap;
-} membuf;
-
-static int mem_write(void *user, const void *data, size_t len)
+/* The default settings (level 3, no filter) on libpng's single stream and
+ * sliced on 1, 2 and all threads, side by side on c: min and median wall
+ * time of PNG_RUNS runs taken in turn (a loaded moment hits every variant
+ * alike), CPU time of the process (all threads) and bytes.  0, or the
+ * encoder's error. */
+#define PNG_RUNS 15
+static int png_paths(const char *what, const rnd_canvas *c, membuf *mb)
 {
-    membuf *m = user;
-    if (m->n + len > m->cap) {
-        size_t cap = m->cap ? m->cap : 1 << 20;
-        while (cap < m->n + len)
-            cap *= 2;
-        unsigned char *q = realloc(m->p, cap);
-        if (!q)
-            return -1;
-        m->p = q;
-        m->cap = cap;
+    static const struct {
+        const char *name;
+        int threads;
+    } path[] = {{"single stream (libpng)", -1}, {"sliced, 1 thread", 1}, {"sliced, 2 threads", 2},
+                {"sliced, all CPUs", 0}};
+    enum { NP = sizeof path / sizeof path[0] };
+    double wall[NP][PNG_RUNS], cpu[NP];
+    size_t bytes[NP];
+    for (int k = 0; k < NP; k++)
+        cpu[k] = 0;
+    for (int i = -1; i < PNG_RUNS; i++) /* i = -1: warm-up */
+        for (int k = 0; k < NP; k++) {
+            rnd_png_opts o = {-1, 0, -1, path[k].threads};
+            mb->n = 0;
+            double c0 = cpu_ms(), t0 = now_ms();
+            int e = rnd_png_write(c, NULL, &o, mem_write, mb);
+            double t1 = now_ms(), c1 = cpu_ms();
+            if (e) {
+                fprintf(stderr, "bench_render: PNG of %s, %s: %s\n", what, path[k].name, rnd_strerror(e));
+                return e;
+            }
+            if (i >= 0) {
+                wall[k][i] = t1 - t0;
+                cpu[k] += (c1 - c0) / PNG_RUNS;
+            }
+            bytes[k] = mb->n;
+        }
+    double load[1] = {NAN};
+    if (getloadavg(load, 1) != 1)
+        load[0] = NAN;
+    printf("bench_render: PNG of %s %dx%d, default settings, %d runs in turn (load %.2f, %ld CPUs):\n", what,
+           c->w, c->h, PNG_RUNS, load[0], sysconf(_SC_NPROCESSORS_ONLN));
+    for (int k = 0; k < NP; k++) {
+        double med = median(wall[k], PNG_RUNS);
+        printf("bench_render:   %-24s %7.2f ms median, %7.2f min, CPU %7.2f ms, %9zu bytes\n", path[k].name, med,
+               wall[k][0], cpu[k], bytes[k]);
     }
-    memcpy(m->p + m->n, data, len);
-    m->n += len;
     return 0;
 }
 
@@ -207,26 +238,27 @@ int main(void)
     if (keep && *keep && rnd_png_write_file(keep, &cv, NULL, NULL) != 0)
         fprintf(stderr, "bench_render: could not write %s\n", keep);
 
-    /* the encoder settings that were weighed, on the same pixels */
+    /* the encoder settings that were weighed, on the same pixels, each on
+     * libpng's single stream (threads -1) as when they were chosen */
     static const struct {
         const char *name;
         rnd_png_opts o;
     } set[] = {
-        {"libpng defaults (6, adaptive)", {6, 0xf8, Z_DEFAULT_STRATEGY}},
-        {"level 1, no filter", {1, 0x08, -1}},
-        {"level 2, no filter", {2, 0x08, -1}},
-        {"level 3, no filter (default)", {3, 0x08, -1}},
-        {"level 4, no filter", {4, 0x08, -1}},
-        {"level 3, sub", {3, 0x10, -1}},
-        {"level 3, up", {3, 0x20, -1}},
-        {"level 3, paeth", {3, 0x80, -1}},
-        {"level 3, adaptive", {3, 0xf8, -1}},
-        {"Z_RLE, no filter", {3, 0x08, Z_RLE}},
-        {"Z_RLE, up", {3, 0x20, Z_RLE}},
-        {"level 2, up", {2, 0x20, -1}},
+        {"libpng defaults (6, adaptive)", {6, 0xf8, Z_DEFAULT_STRATEGY, -1}},
+        {"level 1, no filter", {1, 0x08, -1, -1}},
+        {"level 2, no filter", {2, 0x08, -1, -1}},
+        {"level 3, no filter (default)", {3, 0x08, -1, -1}},
+        {"level 4, no filter", {4, 0x08, -1, -1}},
+        {"level 3, sub", {3, 0x10, -1, -1}},
+        {"level 3, up", {3, 0x20, -1, -1}},
+        {"level 3, paeth", {3, 0x80, -1, -1}},
+        {"level 3, adaptive", {3, 0xf8, -1, -1}},
+        {"Z_RLE, no filter", {3, 0x08, Z_RLE, -1}},
+        {"Z_RLE, up", {3, 0x20, Z_RLE, -1}},
+        {"level 2, up", {2, 0x20, -1, -1}},
     };
     /* minimum of 7: on a shared machine noise only ever adds */
-    printf("bench_render: PNG settings (min of 7):\n");
+    printf("bench_render: PNG settings, single stream (min of 7):\n");
     for (size_t k = 0; k < sizeof set / sizeof set[0]; k++) {
         double t[7];
         for (int i = 0; i < 7; i++) {
@@ -239,6 +271,23 @@ int main(void)
         }
         median(t, 7);
         printf("bench_render:   %-31s %7.2f ms %9zu bytes\n", set[k].name, t[0], mb.n);
+    }
+
+    /* the default encoder's two paths on this figure and on figure 2.1's
+     * pixels (the golden image, 1280 x 960: issue 15's budget) */
+    if (png_paths("four-panel figure", &cv, &mb))
+        goto done;
+    rnd_canvas f21 = {0};
+    const char *g = getenv("GOLDEN_DIR") ? getenv("GOLDEN_DIR") : "tests/golden";
+    char path[1024];
+    snprintf(path, sizeof path, "%s/fig-2-1.png", g);
+    if (rnd_png_read_file(path, &f21, NULL, NULL) == 0) {
+        e = png_paths("fig 2.1 (golden)", &f21, &mb);
+        rnd_canvas_release(&f21);
+        if (e)
+            goto done;
+    } else {
+        printf("bench_render: %s not readable: no fig 2.1 line\n", path);
     }
     rc = 0;
 done:

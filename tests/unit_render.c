@@ -16,6 +16,7 @@
 #include <unistd.h>
 
 #include "check.h"
+#include "membuf.h"
 #include "render/figure.h"
 #include "render/text.h"
 
@@ -69,29 +70,6 @@ static int count_nonwhite(const rnd_canvas *c, const int *box)
         for (int x = box[0]; x < box[2]; x++)
             n += !is_white(c, x, y);
     return n;
-}
-
-typedef struct membuf {
-    unsigned char *p;
-    size_t n, cap;
-} membuf;
-
-static int mem_write(void *user, const void *data, size_t len)
-{
-    membuf *m = user;
-    if (m->n + len > m->cap) {
-        size_t cap = m->cap ? m->cap * 2 : 1 << 16;
-        while (cap < m->n + len)
-            cap *= 2;
-        unsigned char *q = realloc(m->p, cap);
-        if (!q)
-            return -1;
-        m->p = q;
-        m->cap = cap;
-    }
-    memcpy(m->p + m->n, data, len);
-    m->n += len;
-    return 0;
 }
 
 static int refuse_write(void *user, const void *data, size_t len)
