@@ -9,10 +9,13 @@
 # fits.csv, models.csv and shared.csv, trajectories/,
 # figures/ and report.html byte for byte.  The report's provenance cells
 # (started, host, commit, wall and CPU time) are the only parts masked: they
-# change from run to run by design.  PNGs are compared byte for byte after
+# change from run to run by design.  PNGs are compared chunk by chunk, after
 # dropping their "Renderer" tEXt chunk (the GL backend, issue 15: builds
-# before it have none, and it names the backend, not the figure), so the
-# pixels (IDAT) and every other chunk must still match exactly.  A study REV
+# before it have none, and it names the backend, not the figure): every
+# other chunk but IDAT byte for byte, in order, and the IDAT data
+# concatenated and DEcompressed (python3 zlib), i.e. the filtered rows, so
+# the pixels must match exactly while the compressed bytes may differ (the
+# sliced encoder of render/png.h writes other ones than libpng).  A study REV
 # cannot run (a figure kind added since) is skipped with both builds and
 # named; the report of the new build then lists it too and differs.  Prints "same_outputs: N passed, N failed".
 # Not part of `make test` (it builds a second tree, about a minute); run it
@@ -60,24 +63,34 @@ run_all() { # BIN OUT DIR
     "$1" report --out "$2" >/dev/null 2>&1 || echo "report failed with $1"
 }
 
-# A PNG without its Renderer tEXt chunk (every other byte kept).
-strip_renderer() { # IN OUT
+# A PNG as compared: its chunks in order without the Renderer tEXt chunk,
+# each non-IDAT chunk whole (length, type, data, CRC), the run of IDAT
+# chunks replaced by the data they inflate to (zlib checks the adler32).
+png_norm() { # IN OUT
     python3 - "$1" "$2" <<'PY'
-import struct, sys
+import struct, sys, zlib
 d = open(sys.argv[1], 'rb').read()
-out, i = [d[:8]], 8
+out, i, idat, at = [d[:8]], 8, [], None
 while i + 8 <= len(d):
     n, = struct.unpack('>I', d[i:i + 4])
     typ, body = d[i + 4:i + 8], d[i + 8:i + 8 + n]
-    if not (typ == b'tEXt' and body.split(b'\0', 1)[0] == b'Renderer'):
+    if typ == b'IDAT':
+        if at is None:
+            at = len(out)
+            out.append(b'')
+        idat.append(body)
+    elif not (typ == b'tEXt' and body.split(b'\0', 1)[0] == b'Renderer'):
         out.append(d[i:i + 12 + n])
     i += 12 + n
+if at is not None:
+    raw = zlib.decompress(b''.join(idat))
+    out[at] = b'IDAT inflated ' + str(len(raw)).encode() + b'\n' + raw
 open(sys.argv[2], 'wb').write(b''.join(out))
 PY
 }
 same_file() { # A B
     case $1 in
-    *.png) strip_renderer "$1" "$work/sa.png" && strip_renderer "$2" "$work/sb.png" &&
+    *.png) png_norm "$1" "$work/sa.png" && png_norm "$2" "$work/sb.png" &&
            cmp -s "$work/sa.png" "$work/sb.png" ;;
     *) cmp -s "$1" "$2" ;;
     esac
