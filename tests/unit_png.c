@@ -32,11 +32,11 @@
 /* malloc and friends interposed (glibc's __libc_* underneath) for the whole
  * process, libpng's and zlib's calls and the workers' included: live
  * counts what is allocated and not freed, fail_at > 0 makes the fail_at-th
- * allocation from now fail.  Not under ASan, which owns malloc. */
-#if defined(__SANITIZE_ADDRESS__)
+ * allocation from now fail.  Not under ASan or TSan, which own malloc. */
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
 #define COUNTED_ALLOC 0
 #elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
 #define COUNTED_ALLOC 0
 #endif
 #endif
