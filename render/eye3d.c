@@ -260,22 +260,31 @@ static void e3_muscle_label(rnd_eye3d *e, const char *text, v3 anchor, double fs
 
 /* The pixels a frame can draw, {x0, y0, x1, y1} (x1, y1 past the end),
  * from e->vp, the arrays and the pen's queue: the globe inside the
- * projection of its bounding cube (perspective keeps the hull of the
- * corners convex, all in front of the camera), every vertex of the
- * muscles, axes and annulus, the labels' quads; two pixels more for the
- * samples of edge pixels.  Outside it the target keeps the clear colour,
- * so only this area is resolved and read back: with 4x multisampling the
- * resolve costs as much as the clear (bench_eye3d), and the scene leaves
- * a third of the canvas white.  The whole canvas when a point is behind
- * the camera (not with the fitted camera, but the bound must hold). */
-static void e3_area(const rnd_eye3d *e, int area[4])
+ * projection of a 32-gon around its silhouette circle seen from cam (the
+ * sphere's image is that of the disk the circle bounds; perspective keeps
+ * the hull of the corners convex, all in front of the camera), every
+ * vertex of the muscles, axes and annulus, the labels' quads; two pixels
+ * more for the samples of edge pixels.  Outside it the target keeps the
+ * clear colour, so only this area is resolved and read back: with 4x
+ * multisampling the resolve costs in proportion to the pixels (llvmpipe
+ * averages every sample), and the scene leaves a third of the canvas
+ * white.  The whole canvas when a point is behind the camera (not with the
+ * fitted camera, but the bound must hold). */
+static void e3_area(const rnd_eye3d *e, v3 cam, int area[4])
 {
+    enum { NS = 32 };
     double x0 = 1e30, y0 = 1e30, x1 = -1e30, y1 = -1e30, c[4];
-    const double r = e->radius;
-    int whole = 0;
-    for (size_t i = 0; i < 8 + e->nv && !whole; i++) {
-        v3 p = i < 8 ? V(i & 1 ? r : -r, i & 2 ? r : -r, i & 4 ? r : -r)
-                     : V(e->v[i - 8].p[0], e->v[i - 8].p[1], e->v[i - 8].p[2]);
+    const double r = e->radius, D = vlen(cam);
+    int whole = !(D > r);
+    /* the silhouette circle: centre r^2/D toward the camera, radius
+     * r sqrt(1 - r^2/D^2); the 32-gon's corners at that over cos(pi/32) */
+    const v3 u = vmul(cam, 1.0 / D), o = vmul(u, r * r / D);
+    const v3 ea = vnorm(vcross(u, fabs(u.z) < 0.9 ? V(0, 0, 1) : V(1, 0, 0))), eb = vcross(u, ea);
+    const double rho = r * sqrt(fmax(0.0, 1.0 - r * r / (D * D))) / cos(M_PI / NS);
+    for (size_t i = 0; i < NS + e->nv && !whole; i++) {
+        double th = 2.0 * M_PI * (double)i / NS;
+        v3 p = i < NS ? vadd(o, vmul(vadd(vmul(ea, cos(th)), vmul(eb, sin(th))), rho))
+                      : V(e->v[i - NS].p[0], e->v[i - NS].p[1], e->v[i - NS].p[2]);
         if (!e3_clip(&e->vp, p, c)) {
             whole = 1;
             break;
@@ -520,7 +529,7 @@ int rnd_eye3d_render(rnd_eye3d *e, const rnd_eye3d_in *in, rnd_canvas *out)
         rnd_schem_pen_text(e->pen, in->note, 0.8 * fs, in->h - 0.8 * fs, 0.9 * fs, RND_SCHEM_LEFT | RND_SCHEM_BOTTOM,
                            E3_INK, NULL);
     int area[4];
-    e3_area(e, area);
+    e3_area(e, campos, area);
     if ((rc = e3_gl_draw(e, in, campos, f, sx, uy, psi)) != RND_OK)
         return rc;
     if ((rc = rnd_schem_pen_flush(e->pen, in->w, in->h)) != RND_OK) {

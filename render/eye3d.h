@@ -86,6 +86,12 @@ typedef struct rnd_eye3d_in {
     int labels;                  /* 1: axis and muscle labels (default); 0: none */
     int samples;                 /* multisampling: 4 (default), 2, 8, or 0 for none */
     int depth_test;              /* 1 (default); 0 only to show what it does (tests) */
+    int draw_all;                /* 0 (default): leave out work that cannot change a
+                                  * pixel: the dynamic triangles the globe hides whole,
+                                  * and the iris's shading on the globe's triangles far
+                                  * from the iris; 1: draw and shade everything, the
+                                  * same pixels (tests compare the two) more slowly.
+                                  * Without the depth test everything is drawn. */
 } rnd_eye3d_in;
 
 /* Fill in every default above. */
@@ -129,6 +135,10 @@ typedef struct rnd_eye3d_info {
     double belly_len[2]; /* lm1, lm2 as drawn, cm */
     double origin_dist; /* distance of the origin ring behind the centre, cm */
     double label_box[2][4]; /* "lateral rectus", "medial rectus" (x0, y0, x1, y1) */
+    int tris_hidden;        /* dynamic triangles left out as hidden (draw_all 0) */
+    int tris_iris;          /* globe triangles shaded with the iris (all of them
+                             * with draw_all 1) of tris_globe */
+    int tris_globe;
 } rnd_eye3d_info;
 
 int rnd_eye3d_info_get(const rnd_eye3d *e, rnd_eye3d_info *out);

@@ -4,6 +4,7 @@
 
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 /* ---- shaders ------------------------------------------------------------------------- */
 
@@ -29,54 +30,70 @@ static const char e3_vs[] =
     "}\n";
 
 /* Blinn-Phong with a key and a fill light fixed to the camera, ambient
- * 0.3.  Kind 1 is the globe: its colour comes from the normal in the eye's
- * own frame (u_eye: head to eye), the front pole +x; the iris and pupil
- * edges are smoothed over a pixel (fwidth), since multisampling smooths
- * only the edges of triangles. */
-static const char e3_fs[] =
-    "#version 330 core\n"
-    "in vec3 v_pos;\n"
-    "in vec3 v_nrm;\n"
-    "in vec4 v_color;\n"
-    "flat in vec2 v_mat;\n"
-    "uniform vec3 u_campos;\n"
-    "uniform vec3 u_l1;\n"
-    "uniform vec3 u_l2;\n"
-    "uniform mat3 u_eye;\n"
-    "uniform vec3 u_sclera, u_iris, u_pupil;\n"
-    "uniform vec2 u_cos;\n" /* cosines of the iris and pupil angular radii */
-    "out vec4 o_color;\n"
-    "void main() {\n"
-    "    vec3 n = normalize(v_nrm);\n"
-    "    vec3 base = v_color.rgb;\n"
+ * 0.3.  Two programs share it: the globe's (E3_FS_GLOBE) takes its colour
+ * from the normal in the eye's own frame (u_eye: head to eye), the front
+ * pole +x, with the iris and pupil edges smoothed over a pixel (fwidth),
+ * since multisampling smooths only the edges of triangles; the plain one
+ * (muscles, axes, annulus) lacks that block.  One program with a branch
+ * on the kind cost the muscles the iris's atan and sines: llvmpipe runs
+ * both sides of a branch, and with multisampling it shades every block a
+ * triangle touches, hidden or not (its early depth test feeds the sample
+ * masks but never skips the shader).  Without the block the plain program
+ * computes what the globe's computed for kind 0, so the pixels are the
+ * same (checked against the golden image byte for byte). */
+#define E3_FS_HEAD                                                                              \
+    "#version 330 core\n"                                                                       \
+    "in vec3 v_pos;\n"                                                                          \
+    "in vec3 v_nrm;\n"                                                                          \
+    "in vec4 v_color;\n"                                                                        \
+    "flat in vec2 v_mat;\n"                                                                     \
+    "uniform vec3 u_campos;\n"                                                                  \
+    "uniform vec3 u_l1;\n"                                                                      \
+    "uniform vec3 u_l2;\n"                                                                      \
+    "uniform mat3 u_eye;\n"                                                                     \
+    "uniform vec3 u_sclera, u_iris, u_pupil;\n"                                                 \
+    "uniform vec2 u_cos;\n" /* cosines of the iris and pupil angular radii */                   \
+    "out vec4 o_color;\n"                                                                       \
+    "void main() {\n"                                                                           \
+    "    vec3 n = normalize(v_nrm);\n"                                                          \
+    "    vec3 base = v_color.rgb;\n"                                                            \
     "    float spec = v_mat.y;\n"
-    "    if (v_mat.x > 0.5) {\n"
-    "        n = normalize(v_pos);\n"
-    "        vec3 e = u_eye * n;\n"
-    "        float c = e.x, w = max(fwidth(c), 1e-5);\n"
-    "        base = u_sclera;\n"
-    /* the iris's pattern only where it shows: most of the globe is sclera,
-     * and llvmpipe skips a branch no pixel of a block takes */
-    "        if (c > u_cos.x - 4.0 * w) {\n"
-    "            float az = atan(e.z, e.y);\n"
-    "            float rr = clamp((1.0 - c) / (1.0 - u_cos.x), 0.0, 1.0);\n"
-    "            vec3 iris = u_iris * (0.82 + 0.12 * sin(37.0 * az) * sin(11.0 * az + 3.0 * rr)\n"
-    "                                 + 0.22 * (1.0 - rr)) * mix(1.0, 0.55, smoothstep(0.8, 1.0, rr));\n"
-    "            float in_iris = smoothstep(u_cos.x - w, u_cos.x + w, c);\n"
-    "            float in_pupil = smoothstep(u_cos.y - w, u_cos.y + w, c);\n"
-    "            base = mix(mix(u_sclera, iris, in_iris), u_pupil, in_pupil);\n"
-    "            spec = mix(spec, 0.0, in_pupil);\n"
-    "        }\n"
+#define E3_FS_GLOBE                                                                             \
+    "    if (v_mat.x > 0.5) {\n"                                                                \
+    "        n = normalize(v_pos);\n"                                                           \
+    "        vec3 e = u_eye * n;\n"                                                             \
+    "        float c = e.x, w = max(fwidth(c), 1e-5);\n"                                        \
+    "        base = u_sclera;\n"                                                                \
+    "        if (c > u_cos.x - 4.0 * w) {\n"                                                    \
+    "            float az = atan(e.z, e.y);\n"                                                  \
+    "            float rr = clamp((1.0 - c) / (1.0 - u_cos.x), 0.0, 1.0);\n"                    \
+    "            vec3 iris = u_iris * (0.82 + 0.12 * sin(37.0 * az) * sin(11.0 * az + 3.0 * rr)\n" \
+    "                                 + 0.22 * (1.0 - rr)) * mix(1.0, 0.55, smoothstep(0.8, 1.0, rr));\n" \
+    "            float in_iris = smoothstep(u_cos.x - w, u_cos.x + w, c);\n"                    \
+    "            float in_pupil = smoothstep(u_cos.y - w, u_cos.y + w, c);\n"                   \
+    "            base = mix(mix(u_sclera, iris, in_iris), u_pupil, in_pupil);\n"                \
+    "            spec = mix(spec, 0.0, in_pupil);\n"                                            \
+    "        }\n"                                                                               \
     "    }\n"
-    "    vec3 v = normalize(u_campos - v_pos);\n"
-    "    if (dot(n, v) < 0.0) n = -n;\n" /* the inside of an open band seen from behind */
-    "    float d1 = max(dot(n, u_l1), 0.0), d2 = max(dot(n, u_l2), 0.0);\n"
-    /* x^64 by six squarings: cheaper than pow's exp2(log2) */
-    "    float s1 = max(dot(n, normalize(u_l1 + v)), 0.0);\n"
-    "    s1 *= s1; s1 *= s1; s1 *= s1; s1 *= s1; s1 *= s1; s1 *= s1;\n"
-    "    vec3 col = base * (0.30 + 0.62 * d1 + 0.22 * d2) + vec3(spec * s1);\n"
-    "    o_color = vec4(min(col, vec3(1.0)), 1.0);\n"
-    "}\n";
+#define E3_FS_TAIL                                                                              \
+    "    vec3 v = normalize(u_campos - v_pos);\n"                                               \
+    "    if (dot(n, v) < 0.0) n = -n;\n" /* the inside of an open band seen from behind */      \
+    "    float d1 = max(dot(n, u_l1), 0.0), d2 = max(dot(n, u_l2), 0.0);\n"                     \
+    /* x^64 by six squarings: cheaper than pow's exp2(log2) */                                  \
+    "    float s1 = max(dot(n, normalize(u_l1 + v)), 0.0);\n"                                   \
+    "    s1 *= s1; s1 *= s1; s1 *= s1; s1 *= s1; s1 *= s1; s1 *= s1;\n"                         \
+    "    vec3 col = base * (0.30 + 0.62 * d1 + 0.22 * d2) + vec3(spec * s1);\n"                 \
+    "    o_color = vec4(min(col, vec3(1.0)), 1.0);\n"                                           \
+    "}\n"
+
+/* the globe's far from the iris: what E3_FS_GLOBE computes there */
+#define E3_FS_SCLERA                                                                            \
+    "    n = normalize(v_pos);\n"                                                               \
+    "    base = u_sclera;\n"
+
+static const char e3_fs_globe[] = E3_FS_HEAD E3_FS_GLOBE E3_FS_TAIL;
+static const char e3_fs_plain[] = E3_FS_HEAD E3_FS_TAIL;
+static const char e3_fs_sclera[] = E3_FS_HEAD E3_FS_SCLERA E3_FS_TAIL;
 
 static void e3_uniform_col(const rnd_glapi *a, GLint loc, rnd_color c)
 {
@@ -91,12 +108,32 @@ static int e3_sphere(rnd_eye3d *e)
     const rnd_glapi *a = e->api;
     if (e3_sphere_mesh(e) != RND_OK)
         return RND_ENOMEM;
+    /* the nearest face plane, from the float corners GL draws */
+    e->inscribed = 1.0;
+    for (size_t i = 0; i + 2 < e->ni; i += 3) {
+        const float *p0 = e->v[e->idx[i]].p, *p1 = e->v[e->idx[i + 1]].p, *p2 = e->v[e->idx[i + 2]].p;
+        v3 A = V(p0[0], p0[1], p0[2]), B = V(p1[0], p1[1], p1[2]), C = V(p2[0], p2[1], p2[2]);
+        double dist = fabs(vdot(vnorm(vcross(vsub(B, A), vsub(C, A))), A));
+        if (dist < e->inscribed)
+            e->inscribed = dist;
+    }
+    /* the corners and the order stay here too: each frame sorts the
+     * triangles near the iris first (e3_iris_first) */
+    e->sp = malloc(e->nv * 3 * sizeof *e->sp);
+    e->sidx = malloc(e->ni * sizeof *e->sidx);
+    e->sorder = malloc(e->ni * sizeof *e->sorder);
+    if (!e->sp || !e->sidx || !e->sorder)
+        return RND_ENOMEM;
+    for (size_t i = 0; i < e->nv; i++)
+        memcpy(&e->sp[3 * i], e->v[i].p, sizeof e->v[i].p);
+    memcpy(e->sidx, e->idx, e->ni * sizeof *e->idx);
     a->BindVertexArray(e->vao[0]);
     a->BindBuffer(GL_ARRAY_BUFFER, e->vbo[0]);
     a->BufferData(GL_ARRAY_BUFFER, (GLsizeiptr)(e->nv * sizeof *e->v), e->v, GL_STATIC_DRAW);
     a->BindBuffer(GL_ELEMENT_ARRAY_BUFFER, e->ibo[0]);
-    a->BufferData(GL_ELEMENT_ARRAY_BUFFER, (GLsizeiptr)(e->ni * sizeof *e->idx), e->idx, GL_STATIC_DRAW);
+    a->BufferData(GL_ELEMENT_ARRAY_BUFFER, (GLsizeiptr)(e->ni * sizeof *e->idx), e->idx, GL_DYNAMIC_DRAW);
     e->nsphere = e->ni;
+    e->nsv = e->nv;
     e->nv = e->ni = 0;
     return RND_OK;
 }
@@ -132,22 +169,26 @@ int rnd_eye3d_new(rnd_gl *gl, rnd_eye3d **out, char *errmsg, size_t errlen)
         goto fail;
     }
     const rnd_glapi *a = e->api;
-    unsigned prog = 0;
-    if ((rc = rnd_schem_gl_program(a, e3_vs, e3_fs, &prog, e->errmsg, sizeof e->errmsg)) != RND_OK)
-        goto fail;
-    e->prog = prog;
-#define E3_U(name) e->name = a->GetUniformLocation(e->prog, #name)
-    E3_U(u_mvp);
-    E3_U(u_scale);
-    E3_U(u_campos);
-    E3_U(u_l1);
-    E3_U(u_l2);
-    E3_U(u_eye);
-    E3_U(u_sclera);
-    E3_U(u_iris);
-    E3_U(u_pupil);
-    E3_U(u_cos);
+    static const char *const fs[3] = {e3_fs_globe, e3_fs_plain, e3_fs_sclera};
+    for (int k = 0; k < 3; k++) {
+        e3_prog *p = &e->prog[k];
+        unsigned id = 0;
+        if ((rc = rnd_schem_gl_program(a, e3_vs, fs[k], &id, e->errmsg, sizeof e->errmsg)) != RND_OK)
+            goto fail;
+        p->id = id;
+#define E3_U(name) p->name = a->GetUniformLocation(p->id, #name)
+        E3_U(u_mvp);
+        E3_U(u_scale);
+        E3_U(u_campos);
+        E3_U(u_l1);
+        E3_U(u_l2);
+        E3_U(u_eye);
+        E3_U(u_sclera);
+        E3_U(u_iris);
+        E3_U(u_pupil);
+        E3_U(u_cos);
 #undef E3_U
+    }
     a->GenVertexArrays(2, e->vao);
     a->GenBuffers(2, e->vbo);
     a->GenBuffers(2, e->ibo);
@@ -179,13 +220,17 @@ void rnd_eye3d_free(rnd_eye3d *e)
         return;
     if (rnd_gl_begin(e->gl, 1, 1) == RND_OK) {
         const rnd_glapi *a = e->api;
-        if (e->prog)
-            a->DeleteProgram(e->prog);
+        for (int k = 0; k < 3; k++)
+            if (e->prog[k].id)
+                a->DeleteProgram(e->prog[k].id);
         a->DeleteBuffers(2, e->vbo);
         a->DeleteBuffers(2, e->ibo);
         a->DeleteVertexArrays(2, e->vao);
     }
     rnd_schem_pen_free(e->pen);
+    free(e->sp);
+    free(e->sidx);
+    free(e->sorder);
     free(e->v);
     free(e->idx);
     free(e);
@@ -193,12 +238,152 @@ void rnd_eye3d_free(rnd_eye3d *e)
 
 /* ---- a frame ------------------------------------------------------------------------------ */
 
+/* The uniforms of one frame into program p (a uniform it lacks is -1,
+ * which GL ignores). */
+static void e3_uniforms(const rnd_glapi *a, const e3_prog *p, const float mvp[16], v3 campos, v3 l1, v3 l2,
+                        const float eye[9], double r)
+{
+    a->UseProgram(p->id);
+    a->UniformMatrix4fv(p->u_mvp, 1, GL_FALSE, mvp);
+    a->Uniform3f(p->u_campos, (float)campos.x, (float)campos.y, (float)campos.z);
+    a->Uniform3f(p->u_l1, (float)l1.x, (float)l1.y, (float)l1.z);
+    a->Uniform3f(p->u_l2, (float)l2.x, (float)l2.y, (float)l2.z);
+    a->UniformMatrix3fv(p->u_eye, 1, GL_FALSE, eye);
+    e3_uniform_col(a, p->u_sclera, E3_SCLERA);
+    e3_uniform_col(a, p->u_iris, E3_IRIS_COL);
+    e3_uniform_col(a, p->u_pupil, E3_PUPIL_COL);
+    a->Uniform2f(p->u_cos, (float)cos(asin(E3_IRIS / r)), (float)cos(asin(E3_PUPIL / r)));
+}
+
+/* Is p behind the ball of radius R about the origin, seen from cam (or
+ * inside it)?  The segment cam..p enters the ball before p. */
+static int e3_behind_ball(v3 cam, v3 p, double R)
+{
+    v3 d = vsub(p, cam);
+    double L = vlen(d);
+    if (!(L > 0))
+        return 0;
+    v3 u = vmul(d, 1.0 / L);
+    double b = vdot(u, cam), disc = b * b - (vdot(cam, cam) - R * R);
+    if (disc <= 0)
+        return 0;
+    double t = -b - sqrt(disc); /* where the ray enters the ball */
+    return t > 0 && t < L;
+}
+
+/* Drop the dynamic triangles the globe hides whole (depth test on).  With
+ * multisampling llvmpipe shades every fragment a triangle covers, hidden
+ * or not (see the shaders), and a third of the muscles' and axes' area
+ * lies behind the globe or inside it.  The test is conservative: a ball
+ * inside the globe's mesh (its inscribed radius less 1e-4 cm, far above
+ * the depth buffer's resolution) hides a convex region (the ball and its
+ * shadow cone away from the camera), so a triangle whose three corners lie
+ * in it lies in it whole, behind the mesh's front faces at every sample;
+ * the depth test would have rejected all of it.  The pixels do not
+ * change, but for one case where drawing it was the fault: in 1 of 300
+ * random views an axis rod's sliver of a triangle, seen end-on, leaked one
+ * sample through the middle of the globe (llvmpipe's depth plane of a
+ * near-degenerate triangle), a dark dot that leaving it out removes.
+ * Returns the number of indices kept, compacted to the front. */
+static size_t e3_cull_hidden(rnd_eye3d *e, v3 cam, double r)
+{
+    const double R = r * e->inscribed - 1e-4;
+    size_t k = 0;
+    if (!(R > 0))
+        return e->ni;
+    for (size_t i = 0; i + 2 < e->ni; i += 3) {
+        int hidden = 1;
+        for (int j = 0; j < 3 && hidden; j++) {
+            const e3_vtx *q = &e->v[e->idx[i + (size_t)j]];
+            hidden = e3_behind_ball(cam, V(q->p[0], q->p[1], q->p[2]), R);
+        }
+        if (!hidden) {
+            e->idx[k] = e->idx[i];
+            e->idx[k + 1] = e->idx[i + 1];
+            e->idx[k + 2] = e->idx[i + 2];
+            k += 3;
+        }
+    }
+    return k;
+}
+
+/* Put this frame's globe triangles whose pixels may take the iris branch
+ * of E3_FS_GLOBE first in e->sorder, the rest after; returns the number of
+ * indices of the first part.  The shader takes the branch where
+ * c > cos_iris - 4 fwidth(c), c the cosine of a point's angle from the
+ * eye's front pole (r the globe's radius, psi the eye's rotation).  A
+ * triangle goes last only when that cannot happen at any pixel it shades:
+ * c, planar over the triangle on the screen to within 0.02 (4 deg
+ * triangles; the normalisation and the perspective bend it far less), has
+ * gradient gx, gy px^-1, so with G = |gx| + |gy| a shaded pixel (its
+ * centre within 1.5 px of the triangle, counting llvmpipe's helper
+ * pixels) has c below cmax + 1.5 G and fwidth(c) near G; the test allows
+ * cmax + 10 G + 0.02.  That reasoning fails at the rim, where a face seen
+ * nearly edge-on has helper pixels that extrapolate v_pos far off the
+ * sphere (fwidth(c) then large enough to take the branch anywhere, and
+ * smoothstep's width lets a trace of the iris colour in): faces seen at
+ * more than acos 0.25 = 75.5 deg, edge-on in the picture (under half a
+ * pixel) or behind the camera go first too.  The front faces do not
+ * overlap, so their order changes no pixel.  Checked: the same bytes as
+ * one program for every face in 1200 random views of every size, eye
+ * position, camera and globe radius (without the rim rule 2 of 600 views
+ * had a rim pixel off by 1 to 4 levels). */
+static size_t e3_iris_first(rnd_eye3d *e, v3 cam, double r, double psi, double cos_iris)
+{
+    const double ex = cos(psi), ey = sin(psi);
+    size_t head = 0, tail = e->nsphere;
+    for (size_t i = 0; i + 2 < e->nsphere; i += 3) {
+        double X[3], Y[3], C[3], cmax = -2.0;
+        int iris = 0;
+        for (int k = 0; k < 3; k++) {
+            const float *pf = &e->sp[3 * (size_t)e->sidx[i + (size_t)k]];
+            const double p[3] = {(double)pf[0], (double)pf[1], (double)pf[2]};
+            double q[4];
+            for (int m = 0; m < 4; m++)
+                q[m] = e->vp.m[m][0] * p[0] * r + e->vp.m[m][1] * p[1] * r + e->vp.m[m][2] * p[2] * r + e->vp.m[m][3];
+            if (!(q[3] > 1e-9))
+                iris = 1;
+            X[k] = (q[0] / q[3] + 1.0) * 0.5 * e->w;
+            Y[k] = (q[1] / q[3] + 1.0) * 0.5 * e->h;
+            C[k] = ex * p[0] + ey * p[1];
+            cmax = fmax(cmax, C[k]);
+        }
+        const double x1 = X[1] - X[0], y1 = Y[1] - Y[0], x2 = X[2] - X[0], y2 = Y[2] - Y[0];
+        const double c1 = C[1] - C[0], c2 = C[2] - C[0], det = x1 * y2 - x2 * y1;
+        /* how squarely the camera sees the face: at the rim the helper
+         * pixels extrapolate v_pos wildly, fwidth(c) with it */
+        v3 P0 = V(e->sp[3 * (size_t)e->sidx[i]], e->sp[3 * (size_t)e->sidx[i] + 1], e->sp[3 * (size_t)e->sidx[i] + 2]);
+        v3 P1 = V(e->sp[3 * (size_t)e->sidx[i + 1]], e->sp[3 * (size_t)e->sidx[i + 1] + 1],
+                  e->sp[3 * (size_t)e->sidx[i + 1] + 2]);
+        v3 P2 = V(e->sp[3 * (size_t)e->sidx[i + 2]], e->sp[3 * (size_t)e->sidx[i + 2] + 1],
+                  e->sp[3 * (size_t)e->sidx[i + 2] + 2]);
+        v3 nf = vnorm(vcross(vsub(P1, P0), vsub(P2, P0)));
+        double facing = fabs(vdot(nf, vnorm(vsub(cam, vmul(vadd(vadd(P0, P1), P2), r / 3.0)))));
+        if (!iris && fabs(det) >= 0.5 && facing >= 0.25) {
+            const double gx = (c1 * y2 - c2 * y1) / det, gy = (x1 * c2 - x2 * c1) / det;
+            iris = cmax + 10.0 * (fabs(gx) + fabs(gy)) + 0.02 > cos_iris;
+        } else {
+            iris = 1;
+        }
+        unsigned *dst = iris ? &e->sorder[head] : &e->sorder[tail - 3];
+        memcpy(dst, &e->sidx[i], 3 * sizeof *dst);
+        if (iris)
+            head += 3;
+        else
+            tail -= 3;
+    }
+    return head;
+}
+
 int e3_gl_draw(rnd_eye3d *e, const rnd_eye3d_in *in, v3 campos, v3 f, v3 sx, v3 uy, double psi)
 {
     const double r = in->r;
     int rc;
     const rnd_glapi *a = e->api;
-    /* white: eye3d.c fills what it does not read back with 255 */
+    /* white: eye3d.c fills what it does not read back with 255.  The whole
+     * target: llvmpipe clears a whole target tile by tile on its
+     * rasteriser threads, a scissored one with a quad, which measured no
+     * faster for the two thirds of the canvas the area covers */
     a->ClearColor(1.0f, 1.0f, 1.0f, 1.0f);
     a->ClearDepth(1.0);
     a->DepthMask(GL_TRUE);
@@ -211,28 +396,28 @@ int e3_gl_draw(rnd_eye3d *e, const rnd_eye3d_in *in, v3 campos, v3 f, v3 sx, v3 
     }
     a->Disable(GL_CULL_FACE);
     a->Disable(GL_BLEND);
-    a->UseProgram(e->prog);
     float mvp[16];
     for (int i = 0; i < 4; i++)
         for (int j = 0; j < 4; j++)
             mvp[j * 4 + i] = (float)e->vp.m[i][j];
-    a->UniformMatrix4fv(e->u_mvp, 1, GL_FALSE, mvp);
-    a->Uniform3f(e->u_campos, (float)campos.x, (float)campos.y, (float)campos.z);
     /* lights fixed to the camera: key from the upper left, fill from the right */
     v3 l1 = vnorm(vadd(vadd(vmul(sx, -0.45), vmul(uy, 0.65)), vmul(f, -0.65)));
     v3 l2 = vnorm(vadd(vadd(vmul(sx, 0.7), vmul(uy, -0.1)), vmul(f, -0.5)));
-    a->Uniform3f(e->u_l1, (float)l1.x, (float)l1.y, (float)l1.z);
-    a->Uniform3f(e->u_l2, (float)l2.x, (float)l2.y, (float)l2.z);
     /* head to eye: the inverse (transpose) of the rotation by psi about z */
     const float eye[9] = {(float)cos(psi), (float)-sin(psi), 0, (float)sin(psi), (float)cos(psi), 0, 0, 0, 1};
-    a->UniformMatrix3fv(e->u_eye, 1, GL_FALSE, eye);
-    e3_uniform_col(a, e->u_sclera, E3_SCLERA);
-    e3_uniform_col(a, e->u_iris, E3_IRIS_COL);
-    e3_uniform_col(a, e->u_pupil, E3_PUPIL_COL);
-    a->Uniform2f(e->u_cos, (float)cos(asin(E3_IRIS / r)), (float)cos(asin(E3_PUPIL / r)));
 
-    a->Uniform1f(e->u_scale, (float)r);
+    /* the globe: with the shortcuts, the triangles near the iris with its
+     * program, the rest with the sclera's */
+    const int skip = in->depth_test && !in->draw_all;
+    const double cos_iris = cos(asin(E3_IRIS / r));
+    size_t ncap = e->nsphere;
+    if (skip)
+        ncap = e3_iris_first(e, campos, r, psi, cos_iris);
+    e->info.tris_globe = (int)(e->nsphere / 3);
+    e->info.tris_iris = (int)(ncap / 3);
     a->BindVertexArray(e->vao[0]);
+    a->BufferSubData(GL_ELEMENT_ARRAY_BUFFER, 0, (GLsizeiptr)(e->nsphere * sizeof *e->sorder),
+                     skip ? e->sorder : e->sidx);
     /* the sphere's far half is never seen: cull it.  Its grid winds
      * clockwise seen from outside; the fit's y flip makes that
      * counter-clockwise on the canvas, GL's default front (checked by the
@@ -242,14 +427,25 @@ int e3_gl_draw(rnd_eye3d *e, const rnd_eye3d_in *in, v3 campos, v3 f, v3 sx, v3 
         a->CullFace(GL_BACK);
         a->FrontFace(GL_CCW);
     }
-    a->DrawElements(GL_TRIANGLES, (GLsizei)e->nsphere, GL_UNSIGNED_INT, NULL);
+    for (int k = 0; k < 2; k++) {
+        size_t first = k ? ncap : 0, count = k ? e->nsphere - ncap : ncap;
+        if (!count)
+            continue;
+        const e3_prog *p = &e->prog[k ? 2 : 0];
+        e3_uniforms(a, p, mvp, campos, l1, l2, eye, r);
+        a->Uniform1f(p->u_scale, (float)r);
+        a->DrawElements(GL_TRIANGLES, (GLsizei)count, GL_UNSIGNED_INT, (void *)(first * sizeof(unsigned)));
+    }
     a->Disable(GL_CULL_FACE);
     a->FrontFace(GL_CCW);
 
-    a->Uniform1f(e->u_scale, 1.0f);
+    e3_uniforms(a, &e->prog[1], mvp, campos, l1, l2, eye, r);
+    a->Uniform1f(e->prog[1].u_scale, 1.0f);
+    size_t ni = skip ? e3_cull_hidden(e, campos, r) : e->ni;
+    e->info.tris_hidden = (int)((e->ni - ni) / 3);
     a->BindVertexArray(e->vao[1]);
     a->BindBuffer(GL_ARRAY_BUFFER, e->vbo[1]);
-    size_t vb = e->nv * sizeof *e->v, ib = e->ni * sizeof *e->idx;
+    size_t vb = e->nv * sizeof *e->v, ib = ni * sizeof *e->idx;
     if (vb > e->vcap) {
         e->vcap = vb + vb / 2;
         a->BufferData(GL_ARRAY_BUFFER, (GLsizeiptr)e->vcap, NULL, GL_DYNAMIC_DRAW);
@@ -260,7 +456,7 @@ int e3_gl_draw(rnd_eye3d *e, const rnd_eye3d_in *in, v3 campos, v3 f, v3 sx, v3 
     }
     a->BufferSubData(GL_ARRAY_BUFFER, 0, (GLsizeiptr)vb, e->v);
     a->BufferSubData(GL_ELEMENT_ARRAY_BUFFER, 0, (GLsizeiptr)ib, e->idx);
-    a->DrawElements(GL_TRIANGLES, (GLsizei)e->ni, GL_UNSIGNED_INT, NULL);
+    a->DrawElements(GL_TRIANGLES, (GLsizei)ni, GL_UNSIGNED_INT, NULL);
     a->BindVertexArray(0);
     a->Disable(GL_DEPTH_TEST);
     if ((rc = rnd_schem_gl_check(a, "eye3d draw", e->errmsg, sizeof e->errmsg)) != RND_OK) {

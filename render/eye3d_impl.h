@@ -81,13 +81,26 @@ typedef struct e3_vtx {
     float m[2]; /* kind (1: globe), specular strength */
 } e3_vtx;
 
+/* A program and its uniforms (-1: one it does not have) */
+typedef struct e3_prog {
+    GLuint id;
+    GLint u_mvp, u_scale, u_campos, u_l1, u_l2, u_eye, u_sclera, u_iris, u_pupil, u_cos;
+} e3_prog;
+
 struct rnd_eye3d {
     rnd_gl *gl;
     const rnd_glapi *api;
     rnd_schem_pen *pen;
-    GLuint prog, vao[2], vbo[2], ibo[2];
-    GLint u_mvp, u_scale, u_campos, u_l1, u_l2, u_eye, u_sclera, u_iris, u_pupil, u_cos;
+    e3_prog prog[3]; /* [0] the globe's, [1] the plain one, [2] the globe's
+                      * without the iris (eye3d_gl.c) */
+    GLuint vao[2], vbo[2], ibo[2];
     size_t nsphere;       /* indices of the sphere mesh */
+    size_t nsv;           /* its vertices */
+    float *sp;            /* their unit positions, 3 a vertex */
+    unsigned *sidx;       /* the mesh's indices as made */
+    unsigned *sorder;     /* this frame's order: the iris's triangles first */
+    double inscribed;     /* the unit sphere mesh's inscribed radius (its
+                           * nearest face plane to the centre) */
     size_t vcap, icap;    /* bytes of the dynamic buffers */
     e3_vtx *v;
     size_t nv, capv;
@@ -142,9 +155,10 @@ void e3_annulus(rnd_eye3d *e, double d);
 int e3_sphere_mesh(rnd_eye3d *e);
 
 /* eye3d_gl.c: clear the bound target and draw the sphere and e's arrays
- * with e->vp; the camera at campos looking along f, sx and uy its right
- * and up (the lights are fixed to them), psi the eye's rotation about z.
- * RND_EGL (e->errmsg, e->valid cleared). */
+ * with e->vp (the arrays' index list loses the triangles the globe hides);
+ * the camera at campos
+ * looking along f, sx and uy its right and up (the lights are fixed to
+ * them), psi the eye's rotation about z.  RND_EGL (e->errmsg, e->valid cleared). */
 int e3_gl_draw(rnd_eye3d *e, const rnd_eye3d_in *in, v3 campos, v3 f, v3 sx, v3 uy, double psi);
 
 #endif

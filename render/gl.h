@@ -196,8 +196,9 @@ int rnd_gl_begin_target(rnd_gl *g, int w, int h, const rnd_gl_target *t);
  * (rnd_canvas_alloc); GL row y goes to canvas row y.  A multisampled target
  * is resolved first (glBlitFramebuffer into the plain target, which grows
  * to w x h if needed: each pixel the mean of its samples).  The target of
- * the last begin stays bound.  Errors: RND_EINVAL (size mismatch), RND_EGL,
- * RND_ESIZE. */
+ * the last begin stays bound.  The pixels come through a buffer of g's,
+ * 4 w h bytes kept for the next read.  Errors: RND_EINVAL (size
+ * mismatch), RND_EGL, RND_ESIZE, RND_ENOMEM (that buffer). */
 int rnd_gl_read(rnd_gl *g, rnd_canvas *c);
 
 /* rnd_gl_read of the area x..x+w-1, rows y..y+h-1 only (canvas = GL
@@ -205,7 +206,7 @@ int rnd_gl_read(rnd_gl *g, rnd_canvas *c);
  * Resolving and reading cost in proportion to the area (llvmpipe's resolve
  * is a draw over it), so a figure that knows where it drew reads only
  * that.  w or h 0 reads nothing.  Errors: RND_EINVAL (c not the size of
- * the last begin, the area not inside it), RND_EGL, RND_ESIZE. */
+ * the last begin, the area not inside it), RND_EGL, RND_ESIZE, RND_ENOMEM. */
 int rnd_gl_read_area(rnd_gl *g, rnd_canvas *c, int x, int y, int w, int h);
 
 /* The function table of g's context; valid while g lives. */

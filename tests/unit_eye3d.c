@@ -317,6 +317,61 @@ done:
     rnd_canvas_release(&c);
 }
 
+/* The shortcuts (draw_all 0: hidden triangles left out, the iris's
+ * shading only near it) change no pixel: the same bytes as drawing and
+ * shading everything, over eye positions and cameras where the iris sits
+ * at the silhouette, faces the camera or is hidden, and the shortcuts do
+ * leave work out. */
+static void check_shortcuts(void)
+{
+    static const struct { double theta, az, el; int samples, scalar; } cf[] = {
+        {0, -50, 28, 4, 0},   {-50, -50, 28, 4, 1}, {50, -50, 28, 4, 0}, {20, 90, 20, 4, 0},  {-20, 0, 0, 4, 0},
+        {35, 180, -30, 4, 1}, {-35, -120, 60, 4, 0}, {50, 40, 5, 4, 0},  {-50, -90, 89, 4, 0}, {10, -50, 28, 0, 0},
+        {45, 75, -15, 2, 1},  {-45, -75, 15, 2, 0}};
+    rnd_canvas a = {0}, b = {0};
+    int same = 0, n = (int)(sizeof cf / sizeof cf[0]);
+    rnd_eye3d_info ia, ib;
+    for (int i = 0; i < n; i++) {
+        rnd_eye3d_in in;
+        rnd_eye3d_defaults(&in);
+        in.theta = cf[i].theta;
+        in.cam_az = cf[i].az;
+        in.cam_el = cf[i].el;
+        in.samples = cf[i].samples;
+        if (cf[i].scalar) {
+            in.coloring = RND_EYE3D_COLOR_SCALAR;
+            in.value1 = 0.9;
+            in.value2 = 0.1;
+        }
+        if (eye_render(&in, &a, "shortcuts"))
+            goto done;
+        rnd_eye3d_info_get(eye, &ia);
+        in.draw_all = 1;
+        if (eye_render(&in, &b, "draw_all"))
+            goto done;
+        rnd_eye3d_info_get(eye, &ib);
+        long diff = 0;
+        for (int y = 0; y < a.h; y++)
+            diff += memcmp(rnd_canvas_at(&a, 0, y), rnd_canvas_at(&b, 0, y), (size_t)a.w * 3) != 0;
+        CHECK(diff == 0, "shortcuts: theta %g cam %g/%g samples %d: %ld rows differ from draw_all", cf[i].theta,
+              cf[i].az, cf[i].el, cf[i].samples, diff);
+        same += diff == 0;
+        CHECK(ib.tris_hidden == 0 && ib.tris_iris == ib.tris_globe, "draw_all: %d hidden, %d of %d iris triangles",
+              ib.tris_hidden, ib.tris_iris, ib.tris_globe);
+        if (i == 0) {
+            CHECK(ia.tris_hidden > 500, "default view: only %d triangles left out as hidden", ia.tris_hidden);
+            CHECK(ia.tris_iris > 0 && ia.tris_iris < ia.tris_globe / 2, "default view: %d of %d globe triangles iris",
+                  ia.tris_iris, ia.tris_globe);
+            printf("eye3d: default view: %d dynamic triangles hidden, %d of %d globe triangles shaded with the iris\n",
+                   ia.tris_hidden, ia.tris_iris, ia.tris_globe);
+        }
+    }
+    printf("eye3d: shortcuts: %d of %d views byte-identical to draw_all\n", same, n);
+done:
+    rnd_canvas_release(&a);
+    rnd_canvas_release(&b);
+}
+
 /* 4x MSAA: the globe's rim against the white background mixes. */
 static void check_msaa(void)
 {
@@ -822,6 +877,7 @@ int main(void)
         check_lm_inputs();
         check_depth();
         check_msaa();
+        check_shortcuts();
         check_scalar_colors();
         check_bad_input();
         check_schematic();
