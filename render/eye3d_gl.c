@@ -313,7 +313,7 @@ static size_t e3_cull_hidden(rnd_eye3d *e, v3 cam, double r)
  * c > cos_iris - 4 fwidth(c), c the cosine of a point's angle from the
  * eye's front pole (r the globe's radius, psi the eye's rotation).  A
  * triangle goes last only when that cannot happen at any pixel it shades:
- * c, planar over the triangle on the screen to within 0.02 (4 deg
+ * c, planar over the triangle on the screen to within 0.02 (5.3 deg
  * triangles; the normalisation and the perspective bend it far less), has
  * gradient gx, gy px^-1, so with G = |gx| + |gy| a shaded pixel (its
  * centre within 1.5 px of the triangle, counting llvmpipe's helper

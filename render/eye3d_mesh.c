@@ -172,9 +172,11 @@ void e3_muscle(rnd_eye3d *e, double r, const e3_path *p, double sigma, double lm
     enum { NT = 11 }; /* points across the top surface */
     double ss[160];
     int ns = 0;
-    /* samples along: dense enough for the arc (2 deg) and the taper, and
-     * a pair around the belly-tendon junction to keep it sharp */
-    int nstr = 36, narc = p->la > 0 ? (int)ceil(p->la / r / (2.0 * E3_DEG)) + 1 : 0;
+    /* samples along: dense enough for the arc (3 deg: its chords stray
+     * 0.08 px at the default size) and the taper, and a pair around the
+     * belly-tendon junction to keep it sharp; 36 straight and 2 deg cost
+     * 0.8 ms more a frame for no difference to see */
+    int nstr = 24, narc = p->la > 0 ? (int)ceil(p->la / r / (3.0 * E3_DEG)) + 1 : 0;
     if (narc > 60)
         narc = 60;
     for (int i = 0; i <= nstr; i++)
@@ -274,16 +276,19 @@ void e3_annulus(rnd_eye3d *e, double d)
 /* ---- the globe ----------------------------------------------------------------------------- */
 
 /* An icosahedron's faces, each cut into E3_ICO_N^2 triangles and pushed
- * out onto the sphere: triangles of one size everywhere (5120, edges of
- * 4 deg, as fine at the silhouette as the 48 x 96 latitude grid it
- * replaces, whose 9216 triangles crowded into slivers at the poles: one of
- * them at the front pole, in the iris, where the shader is dearest; llvmpipe
- * shades 4 x 4 blocks, and a sliver pays for every block it touches).  A
+ * out onto the sphere: triangles of one size everywhere (2880, edges of
+ * 5.3 deg: the silhouette's chords stray 0.26 px from the circle at the
+ * default 1280 x 960, under MSAA's 4 samples; the 5120 of 4 deg cost 1.2 ms
+ * more a frame for 0.04 of 255 mean difference, all at the rim), where the
+ * 48 x 96 latitude grid it replaces crowded its 9216 triangles into
+ * slivers at the poles: one of them at the front pole, in the iris, where
+ * the shader is dearest; llvmpipe shades 4 x 4 blocks, and a sliver pays
+ * for every block it touches.  A
  * point on an edge two faces share is computed bit for bit alike in both
  * (the same products, one of them exactly zero, summed in either order), so
  * the mesh has no cracks.  Shading and colours come from the interpolated
  * position (eye3d_gl.c), not from the mesh. */
-#define E3_ICO_N 16
+#define E3_ICO_N 12
 
 int e3_sphere_mesh(rnd_eye3d *e)
 {
