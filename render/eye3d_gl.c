@@ -30,17 +30,19 @@ static const char e3_vs[] =
     "}\n";
 
 /* Blinn-Phong with a key and a fill light fixed to the camera, ambient
- * 0.3.  Two programs share it: the globe's (E3_FS_GLOBE) takes its colour
- * from the normal in the eye's own frame (u_eye: head to eye), the front
- * pole +x, with the iris and pupil edges smoothed over a pixel (fwidth),
- * since multisampling smooths only the edges of triangles; the plain one
- * (muscles, axes, annulus) lacks that block.  One program with a branch
- * on the kind cost the muscles the iris's atan and sines: llvmpipe runs
- * both sides of a branch, and with multisampling it shades every block a
- * triangle touches, hidden or not (its early depth test feeds the sample
- * masks but never skips the shader).  Without the block the plain program
- * computes what the globe's computed for kind 0, so the pixels are the
- * same (checked against the golden image byte for byte). */
+ * 0.3.  Three programs share it.  The globe's (E3_FS_GLOBE) takes its
+ * colour from the normal in the eye's own frame (u_eye: head to eye), the
+ * front pole +x, with the iris and pupil edges smoothed over a pixel
+ * (fwidth), since multisampling smooths only the edges of triangles; the
+ * sclera's (E3_FS_SCLERA) is what that computes away from the iris, for
+ * the globe's triangles e3_iris_first finds there; the plain one (muscles,
+ * axes, annulus) lacks the block.  One program with branches cost every
+ * pixel the iris's atan and sines: llvmpipe runs an if as masked code, not
+ * a jump, and with multisampling it shades every block a triangle
+ * touches, hidden or not (its early depth test feeds the sample masks but
+ * never skips the shader).  Each program computes what the one program
+ * computed for its pixels, so the pixels are the same (unit_eye3d compares
+ * with draw_all, byte for byte). */
 #define E3_FS_HEAD                                                                              \
     "#version 330 core\n"                                                                       \
     "in vec3 v_pos;\n"                                                                          \
