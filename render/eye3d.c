@@ -3,6 +3,9 @@
  * eye3d_impl.h). */
 #include "eye3d_impl.h"
 
+#include "bands.h"
+#include "grow.h"
+
 #include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
@@ -258,22 +261,44 @@ static void e3_muscle_label(rnd_eye3d *e, const char *text, v3 anchor, double fs
     rnd_schem_pen_disc(e->pen, ax, ay, fmax(1.5, fs / 8.0), 0, E3_INK);
 }
 
-/* The pixels a frame can draw, {x0, y0, x1, y1} (x1, y1 past the end),
- * from e->vp, the arrays and the pen's queue: the globe inside the
- * projection of a 32-gon around its silhouette circle seen from cam (the
- * sphere's image is that of the disk the circle bounds; perspective keeps
- * the hull of the corners convex, all in front of the camera), every
- * vertex of the muscles, axes and annulus, the labels' quads; two pixels
- * more for the samples of edge pixels.  Outside it the target keeps the
- * clear colour, so only this area is resolved and read back: with 4x
- * multisampling the resolve costs in proportion to the pixels (llvmpipe
- * averages every sample), and the scene leaves a third of the canvas
- * white.  The whole canvas when a point is behind the camera (not with the
- * fitted camera, but the bound must hold). */
-static void e3_area(const rnd_eye3d *e, v3 cam, int area[4])
+/* The rectangles a frame can draw into, row band by row band (bands.h),
+ * into e->rects: from e->vp, the arrays and the pen's queue; the globe
+ * inside the projection of a 32-gon around its silhouette circle seen from
+ * cam (the sphere's image is that of the disk the circle bounds;
+ * perspective keeps the polygon convex, all in front of the camera, so
+ * where it meets a band it is spanned by the edges that cross the band:
+ * each edge's box is folded), the box of every triangle of the muscles,
+ * axes and annulus and of every label's triangle; two pixels more for the
+ * samples of edge pixels.  Outside them the target keeps the clear
+ * colour, so only they are resolved and read back: with 4x multisampling
+ * the resolve costs in proportion to the pixels (llvmpipe averages every
+ * sample), and the scene leaves most of its bounding box white.  Bands of
+ * 16 rows; neighbours merge while a merge adds fewer than 8000 pixels,
+ * about what one more resolve costs (rnd_gl_read_rects).  The whole canvas
+ * when a point is behind the camera (not with the fitted camera, but the
+ * bound must hold).  Returns RND_OK or RND_ENOMEM. */
+#define E3_BAND 16
+static int e3_rects(rnd_eye3d *e, v3 cam)
 {
     enum { NS = 32 };
-    double x0 = 1e30, y0 = 1e30, x1 = -1e30, y1 = -1e30, c[4];
+    const int nb = (e->h + E3_BAND - 1) / E3_BAND;
+    const double m = 2.0;
+    double *xr = rnd_grow(e->bx, &e->bxcap, 2 * (size_t)nb, sizeof *xr, 256);
+    double *pp = rnd_grow(e->pxy, &e->pxycap, 2 * e->nv, sizeof *pp, 1024);
+    int(*rc)[4] = rnd_grow(e->rects, &e->rcap, (size_t)nb, sizeof *rc, 64);
+    if (xr)
+        e->bx = xr;
+    if (pp)
+        e->pxy = pp;
+    if (rc)
+        e->rects = rc;
+    if (!xr || !pp || !rc)
+        return RND_ENOMEM;
+    for (int k = 0; k < nb; k++) {
+        xr[2 * k] = HUGE_VAL;
+        xr[2 * k + 1] = -HUGE_VAL;
+    }
+    double c[4];
     const double r = e->radius, D = vlen(cam);
     int whole = !(D > r);
     /* the silhouette circle: centre r^2/D toward the camera, radius
@@ -281,54 +306,80 @@ static void e3_area(const rnd_eye3d *e, v3 cam, int area[4])
     const v3 u = vmul(cam, 1.0 / D), o = vmul(u, r * r / D);
     const v3 ea = vnorm(vcross(u, fabs(u.z) < 0.9 ? V(0, 0, 1) : V(1, 0, 0))), eb = vcross(u, ea);
     const double rho = r * sqrt(fmax(0.0, 1.0 - r * r / (D * D))) / cos(M_PI / NS);
-    for (size_t i = 0; i < NS + e->nv && !whole; i++) {
-        double th = 2.0 * M_PI * (double)i / NS;
-        v3 p = i < NS ? vadd(o, vmul(vadd(vmul(ea, cos(th)), vmul(eb, sin(th))), rho))
-                      : V(e->v[i - NS].p[0], e->v[i - NS].p[1], e->v[i - NS].p[2]);
-        if (!e3_clip(&e->vp, p, c)) {
+    double sx[NS], sy[NS];
+    for (int i = 0; i < NS && !whole; i++) {
+        double th = 2.0 * M_PI * i / NS;
+        if (!e3_clip(&e->vp, vadd(o, vmul(vadd(vmul(ea, cos(th)), vmul(eb, sin(th))), rho)), c))
             whole = 1;
-            break;
+        sx[i] = (c[0] / c[3] + 1.0) * 0.5 * e->w;
+        sy[i] = (c[1] / c[3] + 1.0) * 0.5 * e->h;
+    }
+    for (int i = 0; i < NS && !whole; i++) {
+        int j = (i + 1) % NS;
+        rnd_bands_fold(xr, nb, E3_BAND, m, fmin(sx[i], sx[j]), fmin(sy[i], sy[j]), fmax(sx[i], sx[j]),
+                       fmax(sy[i], sy[j]));
+    }
+    for (size_t i = 0; i < e->nv && !whole; i++) {
+        if (!e3_clip(&e->vp, V(e->v[i].p[0], e->v[i].p[1], e->v[i].p[2]), c))
+            whole = 1;
+        pp[2 * i] = (c[0] / c[3] + 1.0) * 0.5 * e->w;
+        pp[2 * i + 1] = (c[1] / c[3] + 1.0) * 0.5 * e->h;
+    }
+    for (size_t i = 0; i + 2 < e->ni && !whole; i += 3) {
+        const double *a = &pp[2 * e->idx[i]], *b = &pp[2 * e->idx[i + 1]], *q = &pp[2 * e->idx[i + 2]];
+        rnd_bands_fold(xr, nb, E3_BAND, m, fmin(a[0], fmin(b[0], q[0])), fmin(a[1], fmin(b[1], q[1])),
+                       fmax(a[0], fmax(b[0], q[0])), fmax(a[1], fmax(b[1], q[1])));
+    }
+    rnd_schem_pen_bands(e->pen, E3_BAND, nb, m, xr);
+    e->nrects = 0;
+    if (whole) {
+        e->rects[0][0] = e->rects[0][1] = 0;
+        e->rects[0][2] = e->w;
+        e->rects[0][3] = e->h;
+        e->nrects = 1;
+        return RND_OK;
+    }
+    for (int k = 0; k < nb; k++) {
+        if (!(xr[2 * k] <= xr[2 * k + 1]))
+            continue;
+        int q[4] = {(int)fmax(0.0, floor(xr[2 * k])), k * E3_BAND, (int)fmin((double)e->w, ceil(xr[2 * k + 1])),
+                    k * E3_BAND + E3_BAND < e->h ? k * E3_BAND + E3_BAND : e->h};
+        if (q[2] <= q[0])
+            continue;
+        int *p = e->nrects ? e->rects[e->nrects - 1] : NULL;
+        if (p && p[3] == q[1]) {
+            int x0 = p[0] < q[0] ? p[0] : q[0], x1 = p[2] > q[2] ? p[2] : q[2];
+            long merged = (long)(x1 - x0) * (q[3] - p[1]);
+            long apart = (long)(p[2] - p[0]) * (p[3] - p[1]) + (long)(q[2] - q[0]) * (q[3] - q[1]);
+            if (merged - apart < 8000) {
+                p[0] = x0;
+                p[2] = x1;
+                p[3] = q[3];
+                continue;
+            }
         }
-        double px = (c[0] / c[3] + 1.0) * 0.5 * e->w, py = (c[1] / c[3] + 1.0) * 0.5 * e->h;
-        x0 = fmin(x0, px);
-        x1 = fmax(x1, px);
-        y0 = fmin(y0, py);
-        y1 = fmax(y1, py);
+        memcpy(e->rects[e->nrects++], q, sizeof q);
     }
-    double pb[4];
-    if (rnd_schem_pen_bounds(e->pen, pb) == 0) {
-        x0 = fmin(x0, pb[0]);
-        y0 = fmin(y0, pb[1]);
-        x1 = fmax(x1, pb[2]);
-        y1 = fmax(y1, pb[3]);
-    }
-    if (whole || !(x1 >= x0) || !(y1 >= y0)) {
-        x0 = y0 = 0;
-        x1 = e->w;
-        y1 = e->h;
-    }
-    area[0] = (int)fmax(0.0, floor(x0) - 2);
-    area[1] = (int)fmax(0.0, floor(y0) - 2);
-    area[2] = (int)fmin((double)e->w, ceil(x1) + 2);
-    area[3] = (int)fmin((double)e->h, ceil(y1) + 2);
-    if (area[2] < area[0])
-        area[2] = area[0];
-    if (area[3] < area[1])
-        area[3] = area[1];
+    return RND_OK;
 }
 
-/* The clear colour (white) around area, on the CPU: what the resolve would
- * have given there, byte for byte. */
-static void e3_fill_outside(rnd_canvas *c, const int area[4])
+/* The clear colour (white) around e->rects, on the CPU: what the resolve
+ * would have given there, byte for byte.  The rectangles are row bands
+ * from the top down. */
+static void e3_fill_outside(const rnd_eye3d *e, rnd_canvas *c)
 {
+    int k = 0;
     for (int y = 0; y < c->h; y++) {
         unsigned char *row = rnd_canvas_at(c, 0, y);
-        if (y < area[1] || y >= area[3] || area[2] <= area[0]) {
+        while (k < e->nrects && e->rects[k][3] <= y)
+            k++;
+        const int *q = k < e->nrects && e->rects[k][1] <= y ? e->rects[k] : NULL;
+        if (!q) {
             memset(row, 255, (size_t)c->w * 3);
             continue;
         }
-        memset(row, 255, (size_t)area[0] * 3);
-        memset(row + (size_t)area[2] * 3, 255, (size_t)(c->w - area[2]) * 3);
+        memset(row, 255, (size_t)q[0] * 3);
+        memset(row + (size_t)q[2] * 3, 255, (size_t)(c->w - q[2]) * 3);
     }
 }
 
@@ -528,8 +579,11 @@ int rnd_eye3d_render(rnd_eye3d *e, const rnd_eye3d_in *in, rnd_canvas *out)
     if (in->note && in->note[0])
         rnd_schem_pen_text(e->pen, in->note, 0.8 * fs, in->h - 0.8 * fs, 0.9 * fs, RND_SCHEM_LEFT | RND_SCHEM_BOTTOM,
                            E3_INK, NULL);
-    int area[4];
-    e3_area(e, campos, area);
+    if ((rc = e3_rects(e, campos)) != RND_OK) {
+        e3_fail(e, "read-back bands: out of memory");
+        e->valid = 0;
+        return rc;
+    }
     if ((rc = e3_gl_draw(e, in, campos, f, sx, uy, psi)) != RND_OK)
         return rc;
     if ((rc = rnd_schem_pen_flush(e->pen, in->w, in->h)) != RND_OK) {
@@ -537,11 +591,15 @@ int rnd_eye3d_render(rnd_eye3d *e, const rnd_eye3d_in *in, rnd_canvas *out)
         e->valid = 0;
         return rc;
     }
-    if ((rc = rnd_gl_read_area(e->gl, out, area[0], area[1], area[2] - area[0], area[3] - area[1])) != RND_OK) {
-        e3_fail(e, "rnd_gl_read_area: %s", rnd_gl_errmsg(e->gl));
+    if ((rc = rnd_gl_read_rects(e->gl, out, (const int(*)[4])e->rects, e->nrects)) != RND_OK) {
+        e3_fail(e, "rnd_gl_read_rects: %s", rnd_gl_errmsg(e->gl));
         e->valid = 0;
         return rc;
     }
-    e3_fill_outside(out, area);
+    e3_fill_outside(e, out);
+    e->info.read_rects = e->nrects;
+    e->info.read_px = 0;
+    for (int i = 0; i < e->nrects; i++)
+        e->info.read_px += (long)(e->rects[i][2] - e->rects[i][0]) * (e->rects[i][3] - e->rects[i][1]);
     return RND_OK;
 }

@@ -139,6 +139,8 @@ typedef struct rnd_eye3d_info {
     int tris_iris;          /* globe triangles shaded with the iris (all of them
                              * with draw_all 1) of tris_globe */
     int tris_globe;
+    int read_rects;         /* rectangles resolved and read back */
+    long read_px;           /* their pixels (the rest of the canvas is white) */
 } rnd_eye3d_info;
 
 int rnd_eye3d_info_get(const rnd_eye3d *e, rnd_eye3d_info *out);

@@ -231,6 +231,9 @@ void rnd_eye3d_free(rnd_eye3d *e)
     }
     rnd_schem_pen_free(e->pen);
     free(e->sp);
+    free(e->bx);
+    free(e->pxy);
+    free(e->rects);
     free(e->sidx);
     free(e->sorder);
     free(e->v);

@@ -99,6 +99,11 @@ struct rnd_eye3d {
     float *sp;            /* their unit positions, 3 a vertex */
     unsigned *sidx;       /* the mesh's indices as made */
     unsigned *sorder;     /* this frame's order: the iris's triangles first */
+    double *bx, *pxy;     /* this frame's bands (bands.h) and projected vertices */
+    size_t bxcap, pxycap;
+    int (*rects)[4];      /* the rectangles read back (eye3d.c e3_rects) */
+    size_t rcap;
+    int nrects;
     double inscribed;     /* the unit sphere mesh's inscribed radius (its
                            * nearest face plane to the centre) */
     size_t vcap, icap;    /* bytes of the dynamic buffers */

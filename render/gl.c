@@ -342,33 +342,11 @@ int rnd_gl_begin_target(rnd_gl *g, int w, int h, const rnd_gl_target *t)
 
 int rnd_gl_begin(rnd_gl *g, int w, int h) { return rnd_gl_begin_target(g, w, h, NULL); }
 
-int rnd_gl_read_area(rnd_gl *g, rnd_canvas *c, int x, int y, int w, int h)
+/* rect k of rects into c (all checked by the caller). */
+static int gl_read_one(rnd_gl *g, rnd_canvas *c, const int *rc4)
 {
-    if (!g || !c || !c->pixels || c->w != g->cur_w || c->h != g->cur_h || c->stride < 3 * c->w || x < 0 || y < 0 ||
-        w < 0 || h < 0 || x + w > c->w || y + h > c->h)
-        return RND_EINVAL;
     const rnd_glapi *gl = &g->api;
-    int rc = gl_make_current(g);
-    if (rc)
-        return rc;
-    if (w == 0 || h == 0)
-        return RND_OK;
-    gl_target *src = &g->tg[g->cur];
-    if (src->samples) {
-        /* resolve: each pixel of the plain target the mean of the samples
-         * (a blit from a multisampled buffer must keep the rectangle); only
-         * the area: llvmpipe's resolve is a draw, its time goes with the
-         * pixels it covers */
-        if ((rc = gl_cover(g, &g->tg[0], c->w, c->h)) != RND_OK)
-            return rc;
-        gl->BindFramebuffer(GL_READ_FRAMEBUFFER, src->fbo);
-        gl->BindFramebuffer(GL_DRAW_FRAMEBUFFER, g->tg[0].fbo);
-        gl->BlitFramebuffer(x, y, x + w, y + h, x, y, x + w, y + h, GL_COLOR_BUFFER_BIT, GL_NEAREST);
-        if ((rc = gl_check(g, "glBlitFramebuffer (multisample resolve)")) != RND_OK)
-            return rc;
-        src = &g->tg[0];
-    }
-    gl->BindFramebuffer(GL_READ_FRAMEBUFFER, src->fbo);
+    const int x = rc4[0], y = rc4[1], w = rc4[2] - rc4[0], h = rc4[3] - rc4[1];
     /* RGBA, the target's own layout, then the alpha dropped here: Mesa
      * converts to RGB through a generic path, a copy in RGBA (measured:
      * 1.33 ms against 0.15 ms plus 0.47 ms for this loop, 1136 x 761) */
@@ -382,12 +360,9 @@ int rnd_gl_read_area(rnd_gl *g, rnd_canvas *c, int x, int y, int w, int h)
         g->rgba = p;
         g->rgba_cap = need;
     }
-    gl->PixelStorei(GL_PACK_ALIGNMENT, 1);
-    gl->PixelStorei(GL_PACK_ROW_LENGTH, 0);
     gl->ReadPixels(x, y, w, h, GL_RGBA, GL_UNSIGNED_BYTE, g->rgba);
-    if (src != &g->tg[g->cur])
-        gl->BindFramebuffer(GL_FRAMEBUFFER, g->tg[g->cur].fbo);
-    if ((rc = gl_check(g, "glReadPixels")) != RND_OK)
+    int rc = gl_check(g, "glReadPixels");
+    if (rc)
         return rc;
     for (int r = 0; r < h; r++) {
         const unsigned char *restrict s = g->rgba + (size_t)r * (size_t)w * 4;
@@ -399,6 +374,58 @@ int rnd_gl_read_area(rnd_gl *g, rnd_canvas *c, int x, int y, int w, int h)
         }
     }
     return RND_OK;
+}
+
+int rnd_gl_read_rects(rnd_gl *g, rnd_canvas *c, const int (*rects)[4], int n)
+{
+    if (!g || !c || !c->pixels || c->w != g->cur_w || c->h != g->cur_h || c->stride < 3 * c->w || n < 0 ||
+        (n > 0 && !rects))
+        return RND_EINVAL;
+    for (int k = 0; k < n; k++) {
+        const int *q = rects[k];
+        if (q[0] < 0 || q[1] < 0 || q[2] < q[0] || q[3] < q[1] || q[2] > c->w || q[3] > c->h)
+            return RND_EINVAL;
+    }
+    const rnd_glapi *gl = &g->api;
+    int rc = gl_make_current(g);
+    if (rc)
+        return rc;
+    gl_target *src = &g->tg[g->cur];
+    if (src->samples) {
+        /* resolve: each pixel of the plain target the mean of the samples
+         * (a blit from a multisampled buffer must keep the rectangle); only
+         * the rectangles: llvmpipe's resolve is a draw, its time goes with
+         * the pixels it covers */
+        if ((rc = gl_cover(g, &g->tg[0], c->w, c->h)) != RND_OK)
+            return rc;
+        gl->BindFramebuffer(GL_READ_FRAMEBUFFER, src->fbo);
+        gl->BindFramebuffer(GL_DRAW_FRAMEBUFFER, g->tg[0].fbo);
+        for (int k = 0; k < n; k++) {
+            const int *q = rects[k];
+            if (q[2] > q[0] && q[3] > q[1])
+                gl->BlitFramebuffer(q[0], q[1], q[2], q[3], q[0], q[1], q[2], q[3], GL_COLOR_BUFFER_BIT, GL_NEAREST);
+        }
+        if ((rc = gl_check(g, "glBlitFramebuffer (multisample resolve)")) != RND_OK)
+            return rc;
+        src = &g->tg[0];
+    }
+    gl->BindFramebuffer(GL_READ_FRAMEBUFFER, src->fbo);
+    gl->PixelStorei(GL_PACK_ALIGNMENT, 1);
+    gl->PixelStorei(GL_PACK_ROW_LENGTH, 0);
+    for (int k = 0; k < n && rc == RND_OK; k++)
+        if (rects[k][2] > rects[k][0] && rects[k][3] > rects[k][1])
+            rc = gl_read_one(g, c, rects[k]);
+    if (src != &g->tg[g->cur])
+        gl->BindFramebuffer(GL_FRAMEBUFFER, g->tg[g->cur].fbo);
+    return rc;
+}
+
+int rnd_gl_read_area(rnd_gl *g, rnd_canvas *c, int x, int y, int w, int h)
+{
+    if (w < 0 || h < 0)
+        return RND_EINVAL;
+    const int rect[1][4] = {{x, y, x + w, y + h}};
+    return rnd_gl_read_rects(g, c, rect, 1);
 }
 
 int rnd_gl_read(rnd_gl *g, rnd_canvas *c)

@@ -209,6 +209,15 @@ int rnd_gl_read(rnd_gl *g, rnd_canvas *c);
  * the last begin, the area not inside it), RND_EGL, RND_ESIZE, RND_ENOMEM. */
 int rnd_gl_read_area(rnd_gl *g, rnd_canvas *c, int x, int y, int w, int h);
 
+/* rnd_gl_read_area of n rectangles {x0, y0, x1, y1} (x0..x1-1, rows
+ * y0..y1-1; empty ones read nothing), resolved first all together, then
+ * read; the rest of c is not touched.  For a figure that knows where it
+ * drew row by row: a resolve costs about 50 us more a rectangle
+ * (bench_eye3d), so a few bands that skip what stayed clear beat one
+ * box.  Errors as rnd_gl_read_area, RND_EINVAL for a rectangle not inside
+ * the last begin (nothing is read then) or n < 0. */
+int rnd_gl_read_rects(rnd_gl *g, rnd_canvas *c, const int (*rects)[4], int n);
+
 /* The function table of g's context; valid while g lives. */
 const rnd_glapi *rnd_gl_api(const rnd_gl *g);
 

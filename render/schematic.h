@@ -115,6 +115,12 @@ int rnd_schem_pen_text(rnd_schem_pen *p, const char *markup, double x, double y,
  * without drawing.  Errors: RND_EINVAL, RND_ENOMEM, RND_EFONT. */
 int rnd_schem_pen_measure(rnd_schem_pen *p, const char *markup, double size, int flags, double box[4]);
 
+/* Fold what is queued into bands of rows (bands.h): the box of every
+ * queued triangle, grown by margin, into xr's nb bands of band rows.
+ * Every pixel the next flush can touch lies inside (as for
+ * rnd_schem_pen_bounds).  Returns RND_OK or RND_EINVAL. */
+int rnd_schem_pen_bands(const rnd_schem_pen *p, int band, int nb, double margin, double *xr);
+
 /* The extent of what is queued, {x0, y0, x1, y1} in canvas pixels: every
  * pixel the next flush can touch lies inside (the strokes' quads include
  * their anti-aliasing fringe).  Returns 0 with the box when something is

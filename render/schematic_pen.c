@@ -3,6 +3,8 @@
  * drawn with one GL program; figure 2.2 (schematic.c) and figure 2.1's
  * labels (eye3d.c) draw with it. */
 #include "schematic.h"
+
+#include "bands.h"
 #include "grow.h"
 
 #include <math.h>
@@ -599,6 +601,18 @@ int rnd_schem_pen_bounds(const rnd_schem_pen *p, double box[4])
     box[2] = x1;
     box[3] = y1;
     return 0;
+}
+
+int rnd_schem_pen_bands(const rnd_schem_pen *p, int band, int nb, double margin, double *xr)
+{
+    if (!p || band < 1 || nb < 0 || (nb > 0 && !xr))
+        return RND_EINVAL;
+    for (size_t i = 0; i + 2 < p->ni; i += 3) {
+        const sp_vtx *a = &p->v[p->idx[i]], *b = &p->v[p->idx[i + 1]], *c = &p->v[p->idx[i + 2]];
+        rnd_bands_fold(xr, nb, band, margin, fminf(a->x, fminf(b->x, c->x)), fminf(a->y, fminf(b->y, c->y)),
+                       fmaxf(a->x, fmaxf(b->x, c->x)), fmaxf(a->y, fmaxf(b->y, c->y)));
+    }
+    return RND_OK;
 }
 
 int rnd_schem_pen_flush(rnd_schem_pen *p, int w, int h)

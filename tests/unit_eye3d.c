@@ -97,7 +97,7 @@ static void golden(const char *name, const rnd_canvas *c)
     char path[512];
     snprintf(path, sizeof path, "%s/%s.png", dir, name);
     if (getenv("GOLDEN_UPDATE") && !strcmp(getenv("GOLDEN_UPDATE"), "1")) {
-        rnd_png_meta meta = {name, NULL, "golden image of tests/unit_eye3d.c", NULL};
+        rnd_png_meta meta = {name, NULL, "golden image of tests/unit_eye3d.c", NULL, NULL};
         int rc = rnd_png_write_file(path, c, &meta, NULL);
         CHECK(rc == 0, "golden %s written to %s: %s", name, path, rnd_strerror(rc));
         if (!rc)
@@ -362,8 +362,11 @@ static void check_shortcuts(void)
             CHECK(ia.tris_hidden > 500, "default view: only %d triangles left out as hidden", ia.tris_hidden);
             CHECK(ia.tris_iris > 0 && ia.tris_iris < ia.tris_globe / 2, "default view: %d of %d globe triangles iris",
                   ia.tris_iris, ia.tris_globe);
-            printf("eye3d: default view: %d dynamic triangles hidden, %d of %d globe triangles shaded with the iris\n",
-                   ia.tris_hidden, ia.tris_iris, ia.tris_globe);
+            CHECK(ia.read_rects > 1 && ia.read_px < (long)a.w * a.h / 2,
+                  "default view: %d rectangles of %ld px read back of %d x %d", ia.read_rects, ia.read_px, a.w, a.h);
+            printf("eye3d: default view: %d dynamic triangles hidden, %d of %d globe triangles shaded with the iris, "
+                   "%d rectangles of %ld px read back\n",
+                   ia.tris_hidden, ia.tris_iris, ia.tris_globe, ia.read_rects, ia.read_px);
         }
     }
     printf("eye3d: shortcuts: %d of %d views byte-identical to draw_all\n", same, n);

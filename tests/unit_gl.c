@@ -390,22 +390,37 @@ static void check_msaa(const char *name, scene *s)
         rnd_canvas_alloc(&part, w, h);
         int ax = 37, ay = 21, aw = 101, ah = 64;
         rc = edge_scene(s, t, w, h, &full);
-        memset(part.pixels, 77, (size_t)part.stride * (size_t)h);
-        int rc2 = rnd_gl_read_area(s->g, &part, ax, ay, aw, ah);
-        long in_diff = 0, out_kept = 0, out_n = 0;
-        for (int y = 0; y < h; y++)
-            for (int x = 0; x < w; x++) {
-                const unsigned char *a = rnd_canvas_at(&full, x, y), *b = rnd_canvas_at(&part, x, y);
-                if (x >= ax && x < ax + aw && y >= ay && y < ay + ah)
-                    in_diff += memcmp(a, b, 3) != 0;
-                else {
-                    out_n++;
-                    out_kept += b[0] == 77 && b[1] == 77 && b[2] == 77;
+        /* one area (rnd_gl_read_area), then three rectangles, one of them
+         * empty (rnd_gl_read_rects) */
+        static const int rects[3][4] = {{5, 2, 60, 20}, {70, 20, 71, 20}, {90, 30, 150, 77}};
+        for (int pass = 0; pass < 2; pass++) {
+            memset(part.pixels, 77, (size_t)part.stride * (size_t)h);
+            int rc2 = pass ? rnd_gl_read_rects(s->g, &part, rects, 3) : rnd_gl_read_area(s->g, &part, ax, ay, aw, ah);
+            long in_diff = 0, out_kept = 0, out_n = 0;
+            for (int y = 0; y < h; y++)
+                for (int x = 0; x < w; x++) {
+                    const unsigned char *a = rnd_canvas_at(&full, x, y), *b = rnd_canvas_at(&part, x, y);
+                    int in = 0;
+                    if (!pass)
+                        in = x >= ax && x < ax + aw && y >= ay && y < ay + ah;
+                    for (int r = 0; pass && r < 3; r++)
+                        in |= x >= rects[r][0] && x < rects[r][2] && y >= rects[r][1] && y < rects[r][3];
+                    if (in)
+                        in_diff += memcmp(a, b, 3) != 0;
+                    else {
+                        out_n++;
+                        out_kept += b[0] == 77 && b[1] == 77 && b[2] == 77;
+                    }
                 }
-            }
-        CHECK(rc == RND_OK && rc2 == RND_OK && in_diff == 0 && out_kept == out_n,
-              "%s: rnd_gl_read_area %d samples: rc %d %d, %ld pixels differ inside, %ld of %ld kept outside", name,
-              t->samples, rc, rc2, in_diff, out_kept, out_n);
+            CHECK(rc == RND_OK && rc2 == RND_OK && in_diff == 0 && out_kept == out_n,
+                  "%s: %s %d samples: rc %d %d, %ld pixels differ inside, %ld of %ld kept outside", name,
+                  pass ? "rnd_gl_read_rects" : "rnd_gl_read_area", t->samples, rc, rc2, in_diff, out_kept, out_n);
+        }
+        static const int bad[2][4] = {{0, 0, 10, 10}, {10, 10, 5, 20}};
+        memset(part.pixels, 77, (size_t)part.stride * (size_t)h);
+        CHECK(rnd_gl_read_rects(s->g, &part, bad, 2) == RND_EINVAL && rnd_canvas_at(&part, 0, 0)[0] == 77 &&
+                  rnd_gl_read_rects(s->g, &part, NULL, 0) == RND_OK && rnd_gl_read_rects(s->g, &part, rects, -1) == RND_EINVAL,
+              "%s: rnd_gl_read_rects: a reversed rectangle refused before anything is read", name);
         CHECK(rnd_gl_read_area(s->g, &part, w - 10, 0, 11, 5) == RND_EINVAL &&
                   rnd_gl_read_area(s->g, &part, -1, 0, 5, 5) == RND_EINVAL &&
                   rnd_gl_read_area(s->g, &part, 0, 0, 0, 0) == RND_OK,
