@@ -6,7 +6,9 @@
  *   of figure 2.1 (llvmpipe compiles its shader variants there);
  *   warm, in this process: one 1280 x 960 frame of figure 2.1 with 4x
  *   multisampling, PNG encoding (to memory) included, median of FRAMES,
- *   against the budget of 25 ms; beside it the floor of such a frame on
+ *   against the budget of 25 ms; the same frame drawn with draw_all 1
+ *   (what leaving out the hidden triangles and the iris's shading far
+ *   from the iris saves, same pixels); beside it the floor of such a frame on
  *   this GL: a clear, one full-screen quad of a one-line shader, the
  *   resolve and read back of the whole target, with 4 and with 1 sample a
  *   pixel, and the PNG of figure 2.1 alone; figure 2.2 likewise;
@@ -115,7 +117,9 @@ static void cold(const char *backend)
 
 /* The floor of a w x h frame with samples on this GL: clear colour and
  * depth, one full-screen quad (a constant colour), resolve and read back
- * the whole target; median ms of FRAMES.  No figure can be faster. */
+ * the whole target; median ms of FRAMES.  No figure that clears, covers
+ * and resolves the whole target can be faster; fig 2.1 resolves only the
+ * bands it drew in (about a third of the canvas). */
 static double floor_frame(rnd_gl *gl, int w, int h, int samples)
 {
     static const char vs[] = "#version 330 core\nlayout(location = 0) in vec2 p;\n"
@@ -375,6 +379,30 @@ int main(void)
     printf("bench_eye3d: fig 2.1 1280x960 4x MSAA: render %.1f ms + PNG %.1f ms = %.1f ms (median of %d, min %.1f; "
            "budget 25 ms) %zu bytes\n",
            tr[FRAMES / 2], tp[FRAMES / 2], tt[FRAMES / 2], FRAMES, tt[0], png_bytes);
+    {
+        /* what the shortcuts save (rnd_eye3d_in.draw_all: the same pixels,
+         * everything drawn and shaded), and where the frame reads back */
+        rnd_eye3d_in all = in;
+        double ta[FRAMES];
+        all.draw_all = 1;
+        for (int i = -2; i < FRAMES; i++) {
+            all.theta = 0.5 * i;
+            double t0 = now_ms();
+            if (rnd_eye3d_render(e, &all, &c))
+                return 1;
+            if (i >= 0)
+                ta[i] = now_ms() - t0;
+        }
+        qsort(ta, FRAMES, sizeof *ta, cmp_d);
+        rnd_eye3d_info inf;
+        rnd_eye3d_render(e, &in, &c);
+        rnd_eye3d_info_get(e, &inf);
+        printf("bench_eye3d: fig 2.1 render %.1f ms with the shortcuts, %.1f ms with draw_all 1 (same pixels); "
+               "%d of %d globe triangles with the iris, %d hidden left out; %d rectangles of %ld px read back "
+               "(of %d x %d)\n",
+               tr[FRAMES / 2], ta[FRAMES / 2], inf.tris_iris, inf.tris_globe, inf.tris_hidden, inf.read_rects,
+               inf.read_px, in.w, in.h);
+    }
     printf("bench_eye3d: floor 1280x960: clear + full-screen quad + resolve + read: 4x MSAA %.1f ms, 1 sample "
            "%.1f ms; + fig 2.1's PNG %.1f ms (median of %d)\n",
            floor_frame(gl, 1280, 960, 4), floor_frame(gl, 1280, 960, 0), tp[FRAMES / 2], FRAMES);
