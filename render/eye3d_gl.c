@@ -2,6 +2,8 @@
  * upload, a frame's uniforms and draw calls (eye3d_impl.h). */
 #include "eye3d_impl.h"
 
+#include "grow.h"
+
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -97,6 +99,15 @@ static const char e3_fs_globe[] = E3_FS_HEAD E3_FS_GLOBE E3_FS_TAIL;
 static const char e3_fs_plain[] = E3_FS_HEAD E3_FS_TAIL;
 static const char e3_fs_sclera[] = E3_FS_HEAD E3_FS_SCLERA E3_FS_TAIL;
 
+/* The clear of the rectangles read back: white, depth 1 (the far plane,
+ * what glClear(1.0) writes) at every sample. */
+static const char e3_clear_vs[] = "#version 330 core\n"
+                                  "layout(location = 0) in vec2 a_pos;\n"
+                                  "void main() { gl_Position = vec4(a_pos, 0.0, 1.0); }\n";
+static const char e3_clear_fs[] = "#version 330 core\n"
+                                  "out vec4 o_color;\n"
+                                  "void main() { o_color = vec4(1.0); gl_FragDepth = 1.0; }\n";
+
 static void e3_uniform_col(const rnd_glapi *a, GLint loc, rnd_color c)
 {
     a->Uniform3f(loc, (float)(c >> 16 & 0xff) / 255.0f, (float)(c >> 8 & 0xff) / 255.0f, (float)(c & 0xff) / 255.0f);
@@ -191,6 +202,16 @@ int rnd_eye3d_new(rnd_gl *gl, rnd_eye3d **out, char *errmsg, size_t errlen)
         E3_U(u_cos);
 #undef E3_U
     }
+    unsigned cp = 0;
+    if ((rc = rnd_schem_gl_program(a, e3_clear_vs, e3_clear_fs, &cp, e->errmsg, sizeof e->errmsg)) != RND_OK)
+        goto fail;
+    e->clear_prog = cp;
+    a->GenVertexArrays(1, &e->clear_vao);
+    a->GenBuffers(1, &e->clear_vbo);
+    a->BindVertexArray(e->clear_vao);
+    a->BindBuffer(GL_ARRAY_BUFFER, e->clear_vbo);
+    a->VertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 2 * sizeof(float), NULL);
+    a->EnableVertexAttribArray(0);
     a->GenVertexArrays(2, e->vao);
     a->GenBuffers(2, e->vbo);
     a->GenBuffers(2, e->ibo);
@@ -228,9 +249,14 @@ void rnd_eye3d_free(rnd_eye3d *e)
         a->DeleteBuffers(2, e->vbo);
         a->DeleteBuffers(2, e->ibo);
         a->DeleteVertexArrays(2, e->vao);
+        if (e->clear_prog)
+            a->DeleteProgram(e->clear_prog);
+        a->DeleteBuffers(1, &e->clear_vbo);
+        a->DeleteVertexArrays(1, &e->clear_vao);
     }
     rnd_schem_pen_free(e->pen);
     free(e->sp);
+    free(e->cq);
     free(e->bx);
     free(e->pxy);
     free(e->rects);
@@ -385,14 +411,35 @@ int e3_gl_draw(rnd_eye3d *e, const rnd_eye3d_in *in, v3 campos, v3 f, v3 sx, v3 
     const double r = in->r;
     int rc;
     const rnd_glapi *a = e->api;
-    /* white: eye3d.c fills what it does not read back with 255.  The whole
-     * target: llvmpipe clears a whole target tile by tile on its
-     * rasteriser threads, a scissored one with a quad, which measured no
-     * faster for the two thirds of the canvas the area covers */
-    a->ClearColor(1.0f, 1.0f, 1.0f, 1.0f);
-    a->ClearDepth(1.0);
+    /* white, depth 1, only in the rectangles read back (e->rects: eye3d.c
+     * fills the rest of the canvas with 255, and nothing is drawn outside
+     * them): a quad each, whose edges on pixel boundaries cover exactly
+     * their pixels' samples.  glClear clears the whole target, every
+     * sample of it, and cost 10 % of a frame's CPU more (bench_eye3d:
+     * the pixels are the same) */
+    float *q = rnd_grow(e->cq, &e->cqcap, 12 * (size_t)e->nrects, sizeof *q, 12 * 16);
+    if (!q) {
+        e3_fail(e, "clear: out of memory");
+        e->valid = 0;
+        return RND_ENOMEM;
+    }
+    e->cq = q;
+    for (int k = 0; k < e->nrects; k++) {
+        const float x0 = (float)(2.0 * e->rects[k][0] / e->w - 1.0), x1 = (float)(2.0 * e->rects[k][2] / e->w - 1.0);
+        const float y0 = (float)(2.0 * e->rects[k][1] / e->h - 1.0), y1 = (float)(2.0 * e->rects[k][3] / e->h - 1.0);
+        const float v[12] = {x0, y0, x1, y0, x1, y1, x0, y0, x1, y1, x0, y1};
+        memcpy(&q[12 * k], v, sizeof v);
+    }
     a->DepthMask(GL_TRUE);
-    a->Clear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    a->Enable(GL_DEPTH_TEST);
+    a->DepthFunc(GL_ALWAYS);
+    a->Disable(GL_CULL_FACE);
+    a->Disable(GL_BLEND);
+    a->UseProgram(e->clear_prog);
+    a->BindVertexArray(e->clear_vao);
+    a->BindBuffer(GL_ARRAY_BUFFER, e->clear_vbo);
+    a->BufferData(GL_ARRAY_BUFFER, (GLsizeiptr)(12 * (size_t)e->nrects * sizeof *q), q, GL_STREAM_DRAW);
+    a->DrawArrays(GL_TRIANGLES, 0, 6 * e->nrects);
     if (in->depth_test) {
         a->Enable(GL_DEPTH_TEST);
         a->DepthFunc(GL_LESS);

@@ -94,6 +94,9 @@ struct rnd_eye3d {
     e3_prog prog[3]; /* [0] the globe's, [1] the plain one, [2] the globe's
                       * without the iris (eye3d_gl.c) */
     GLuint vao[2], vbo[2], ibo[2];
+    GLuint clear_prog, clear_vao, clear_vbo; /* the clear of e->rects */
+    float *cq;                               /* its corners, 12 a rectangle */
+    size_t cqcap;
     size_t nsphere;       /* indices of the sphere mesh */
     size_t nsv;           /* its vertices */
     float *sp;            /* their unit positions, 3 a vertex */
@@ -159,11 +162,12 @@ void e3_tube(rnd_eye3d *e, v3 a, v3 b, double rad_a, double rad_b, rnd_color col
 void e3_annulus(rnd_eye3d *e, double d);
 int e3_sphere_mesh(rnd_eye3d *e);
 
-/* eye3d_gl.c: clear the bound target and draw the sphere and e's arrays
- * with e->vp (the arrays' index list loses the triangles the globe hides);
- * the camera at campos
- * looking along f, sx and uy its right and up (the lights are fixed to
- * them), psi the eye's rotation about z.  RND_EGL (e->errmsg, e->valid cleared). */
+/* eye3d_gl.c: clear e->rects of the bound target (eye3d.c e3_rects, made
+ * first) and draw the sphere and e's arrays with e->vp (the arrays' index
+ * list loses the triangles the globe hides); the camera at campos looking
+ * along f, sx and uy its right and up (the lights are fixed to them), psi
+ * the eye's rotation about z.  RND_EGL, RND_ENOMEM (e->errmsg, e->valid
+ * cleared). */
 int e3_gl_draw(rnd_eye3d *e, const rnd_eye3d_in *in, v3 campos, v3 f, v3 sx, v3 uy, double psi);
 
 #endif
