@@ -342,7 +342,9 @@ static int e3_rects(rnd_eye3d *e, v3 cam)
     for (int k = 0; k < nb; k++) {
         if (!(xr[2 * k] <= xr[2 * k + 1]))
             continue;
-        int q[4] = {(int)fmax(0.0, floor(xr[2 * k])), k * E3_BAND, (int)fmin((double)e->w, ceil(xr[2 * k + 1])),
+        /* clamped before the casts: a far-off box cannot overflow an int */
+        int q[4] = {(int)fmin((double)e->w, fmax(0.0, floor(xr[2 * k]))), k * E3_BAND,
+                    (int)fmin((double)e->w, fmax(0.0, ceil(xr[2 * k + 1]))),
                     k * E3_BAND + E3_BAND < e->h ? k * E3_BAND + E3_BAND : e->h};
         if (q[2] <= q[0])
             continue;

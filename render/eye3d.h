@@ -34,8 +34,9 @@
  * of 0.9 cm at the globe narrowing to 0.3 cm at the origin, 0.3 cm thick
  * (belly) and 0.07 cm (tendon); the origin ring on the axis (the real
  * annulus sits medially, the orbit axis 23 deg off the line of sight); the
- * iris (radius 0.6 cm) and pupil (0.2 cm) painted on the sphere, no
- * cornea; the muscles always lie in the horizontal plane (no pulleys); the
+ * iris (radius 0.6 cm) and pupil (0.2 cm) painted on the sphere, on the
+ * default globe (r 1.24 cm; in proportion on another: 28.9 and 9.3 deg
+ * from the front pole, so a globe of 0.5 cm shows them too), no cornea; the muscles always lie in the horizontal plane (no pulleys); the
  * axes' lengths.  The perspective camera is framed to fit the scene, the
  * same for every theta (animation frames do not jump).
  *
@@ -89,9 +90,13 @@ typedef struct rnd_eye3d_in {
     int draw_all;                /* 0 (default): leave out work that cannot change a
                                   * pixel: the dynamic triangles the globe hides whole,
                                   * and the iris's shading on the globe's triangles far
-                                  * from the iris; 1: draw and shade everything, the
-                                  * same pixels (tests compare the two) more slowly.
-                                  * Without the depth test everything is drawn. */
+                                  * from the iris; 1: draw and shade everything, more
+                                  * slowly, the same pixels (tests compare the two)
+                                  * but where llvmpipe leaks a sample of a hidden
+                                  * sliver through the globe (seen once in 300 random
+                                  * views, eye3d_gl.c e3_cull_hidden), which 0 does
+                                  * not draw.  Without the depth test everything is
+                                  * drawn. */
 } rnd_eye3d_in;
 
 /* Fill in every default above. */

@@ -272,7 +272,7 @@ void rnd_eye3d_free(rnd_eye3d *e)
 /* The uniforms of one frame into program p (a uniform it lacks is -1,
  * which GL ignores). */
 static void e3_uniforms(const rnd_glapi *a, const e3_prog *p, const float mvp[16], v3 campos, v3 l1, v3 l2,
-                        const float eye[9], double r)
+                        const float eye[9])
 {
     a->UseProgram(p->id);
     a->UniformMatrix4fv(p->u_mvp, 1, GL_FALSE, mvp);
@@ -283,7 +283,7 @@ static void e3_uniforms(const rnd_glapi *a, const e3_prog *p, const float mvp[16
     e3_uniform_col(a, p->u_sclera, E3_SCLERA);
     e3_uniform_col(a, p->u_iris, E3_IRIS_COL);
     e3_uniform_col(a, p->u_pupil, E3_PUPIL_COL);
-    a->Uniform2f(p->u_cos, (float)cos(asin(E3_IRIS / r)), (float)cos(asin(E3_PUPIL / r)));
+    a->Uniform2f(p->u_cos, (float)cos(asin(E3_IRIS / E3_R0)), (float)cos(asin(E3_PUPIL / E3_R0)));
 }
 
 /* Is p behind the ball of radius R about the origin, seen from cam (or
@@ -461,7 +461,7 @@ int e3_gl_draw(rnd_eye3d *e, const rnd_eye3d_in *in, v3 campos, v3 f, v3 sx, v3 
     /* the globe: with the shortcuts, the triangles near the iris with its
      * program, the rest with the sclera's */
     const int skip = in->depth_test && !in->draw_all;
-    const double cos_iris = cos(asin(E3_IRIS / r));
+    const double cos_iris = cos(asin(E3_IRIS / E3_R0));
     size_t ncap = e->nsphere;
     if (skip)
         ncap = e3_iris_first(e, campos, r, psi, cos_iris);
@@ -484,17 +484,18 @@ int e3_gl_draw(rnd_eye3d *e, const rnd_eye3d_in *in, v3 campos, v3 f, v3 sx, v3 
         if (!count)
             continue;
         const e3_prog *p = &e->prog[k ? 2 : 0];
-        e3_uniforms(a, p, mvp, campos, l1, l2, eye, r);
+        e3_uniforms(a, p, mvp, campos, l1, l2, eye);
         a->Uniform1f(p->u_scale, (float)r);
         a->DrawElements(GL_TRIANGLES, (GLsizei)count, GL_UNSIGNED_INT, (void *)(first * sizeof(unsigned)));
     }
     a->Disable(GL_CULL_FACE);
     a->FrontFace(GL_CCW);
 
-    e3_uniforms(a, &e->prog[1], mvp, campos, l1, l2, eye, r);
+    e3_uniforms(a, &e->prog[1], mvp, campos, l1, l2, eye);
     a->Uniform1f(e->prog[1].u_scale, 1.0f);
     size_t ni = skip ? e3_cull_hidden(e, campos, r) : e->ni;
     e->info.tris_hidden = (int)((e->ni - ni) / 3);
+    e->ni = ni; /* e->idx now lists what is drawn */
     a->BindVertexArray(e->vao[1]);
     a->BindBuffer(GL_ARRAY_BUFFER, e->vbo[1]);
     size_t vb = e->nv * sizeof *e->v, ib = ni * sizeof *e->idx;

@@ -35,8 +35,9 @@
 #define E3_T_BELLY 0.3 /* thickness */
 #define E3_T_ORIGIN 0.12
 #define E3_T_TENDON 0.07
-#define E3_IRIS 0.6 /* cm, radii on the sphere */
-#define E3_PUPIL 0.2
+#define E3_IRIS 0.6 /* cm, radii on the sphere of the default radius E3_R0, */
+#define E3_PUPIL 0.2 /* in proportion on any other (the same angles) */
+#define E3_R0 1.24
 #define E3_CAM_DIST 30.0 /* cm: a mild perspective */
 #define E3_FOV_DEG 14.0
 

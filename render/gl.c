@@ -140,7 +140,14 @@ static int gl_cover(rnd_gl *g, gl_target *t, int w, int h)
 {
     if (w <= t->w && h <= t->h)
         return RND_OK;
-    return gl_alloc(g, t, w > t->w ? w : t->w, h > t->h ? h : t->h);
+    int rc = gl_alloc(g, t, w > t->w ? w : t->w, h > t->h ? h : t->h);
+    if (rc != RND_OK && (w < t->w || h < t->h)) {
+        /* the cover of a wide and then a tall size (16384 x 64, 64 x 16384)
+         * can be more than GL gives: w x h alone then */
+        (void)gl_check(g, "retry");
+        rc = gl_alloc(g, t, w, h);
+    }
+    return rc;
 }
 
 /* Load the table, check the version, allocate the plain target. */
@@ -342,35 +349,44 @@ int rnd_gl_begin_target(rnd_gl *g, int w, int h, const rnd_gl_target *t)
 
 int rnd_gl_begin(rnd_gl *g, int w, int h) { return rnd_gl_begin_target(g, w, h, NULL); }
 
-/* rect k of rects into c (all checked by the caller). */
+/* The rectangle rc4 of the bound read framebuffer into c (checked by the
+ * caller), through g's RGBA buffer in strips of at most 1 MiB: RGBA, the
+ * target's own layout, with the alpha dropped here, since Mesa converts
+ * to RGB through a generic path (measured: 1.33 ms against 0.15 ms plus
+ * 0.47 ms for this loop, 1136 x 761). */
 static int gl_read_one(rnd_gl *g, rnd_canvas *c, const int *rc4)
 {
     const rnd_glapi *gl = &g->api;
-    const int x = rc4[0], y = rc4[1], w = rc4[2] - rc4[0], h = rc4[3] - rc4[1];
-    /* RGBA, the target's own layout, then the alpha dropped here: Mesa
-     * converts to RGB through a generic path, a copy in RGBA (measured:
-     * 1.33 ms against 0.15 ms plus 0.47 ms for this loop, 1136 x 761) */
-    size_t need = (size_t)w * (size_t)h * 4;
+    const int x = rc4[0], w = rc4[2] - rc4[0];
+    int rows = (int)((1u << 20) / (4u * (unsigned)w));
+    if (rows < 1)
+        rows = 1;
+    if (rows > rc4[3] - rc4[1])
+        rows = rc4[3] - rc4[1];
+    size_t need = (size_t)w * (size_t)rows * 4;
     if (need > g->rgba_cap) {
         unsigned char *p = realloc(g->rgba, need);
         if (!p) {
-            gl_fail(g, "rnd_gl_read_area: out of memory for %dx%d", w, h);
+            gl_fail(g, "rnd_gl_read_rects: out of memory for %d rows of %d pixels", rows, w);
             return RND_ENOMEM;
         }
         g->rgba = p;
         g->rgba_cap = need;
     }
-    gl->ReadPixels(x, y, w, h, GL_RGBA, GL_UNSIGNED_BYTE, g->rgba);
-    int rc = gl_check(g, "glReadPixels");
-    if (rc)
-        return rc;
-    for (int r = 0; r < h; r++) {
-        const unsigned char *restrict s = g->rgba + (size_t)r * (size_t)w * 4;
-        unsigned char *restrict d = c->pixels + (size_t)(y + r) * (size_t)c->stride + (size_t)x * 3;
-        for (int i = 0; i < w; i++) {
-            d[3 * i] = s[4 * i];
-            d[3 * i + 1] = s[4 * i + 1];
-            d[3 * i + 2] = s[4 * i + 2];
+    for (int y = rc4[1]; y < rc4[3]; y += rows) {
+        const int h = y + rows <= rc4[3] ? rows : rc4[3] - y;
+        gl->ReadPixels(x, y, w, h, GL_RGBA, GL_UNSIGNED_BYTE, g->rgba);
+        int rc = gl_check(g, "glReadPixels");
+        if (rc)
+            return rc;
+        for (int r = 0; r < h; r++) {
+            const unsigned char *restrict s = g->rgba + (size_t)r * (size_t)w * 4;
+            unsigned char *restrict d = c->pixels + (size_t)(y + r) * (size_t)c->stride + (size_t)x * 3;
+            for (int i = 0; i < w; i++) {
+                d[3 * i] = s[4 * i];
+                d[3 * i + 1] = s[4 * i + 1];
+                d[3 * i + 2] = s[4 * i + 2];
+            }
         }
     }
     return RND_OK;
@@ -386,6 +402,11 @@ int rnd_gl_read_rects(rnd_gl *g, rnd_canvas *c, const int (*rects)[4], int n)
         if (q[0] < 0 || q[1] < 0 || q[2] < q[0] || q[3] < q[1] || q[2] > c->w || q[3] > c->h)
             return RND_EINVAL;
     }
+    long px = 0;
+    for (int k = 0; k < n; k++)
+        px += (long)(rects[k][2] - rects[k][0]) * (rects[k][3] - rects[k][1]);
+    if (px == 0)
+        return RND_OK; /* nothing to read: no context switch, no resolve target */
     const rnd_glapi *gl = &g->api;
     int rc = gl_make_current(g);
     if (rc)
@@ -397,7 +418,7 @@ int rnd_gl_read_rects(rnd_gl *g, rnd_canvas *c, const int (*rects)[4], int n)
          * the rectangles: llvmpipe's resolve is a draw, its time goes with
          * the pixels it covers */
         if ((rc = gl_cover(g, &g->tg[0], c->w, c->h)) != RND_OK)
-            return rc;
+            goto done;
         gl->BindFramebuffer(GL_READ_FRAMEBUFFER, src->fbo);
         gl->BindFramebuffer(GL_DRAW_FRAMEBUFFER, g->tg[0].fbo);
         for (int k = 0; k < n; k++) {
@@ -406,7 +427,7 @@ int rnd_gl_read_rects(rnd_gl *g, rnd_canvas *c, const int (*rects)[4], int n)
                 gl->BlitFramebuffer(q[0], q[1], q[2], q[3], q[0], q[1], q[2], q[3], GL_COLOR_BUFFER_BIT, GL_NEAREST);
         }
         if ((rc = gl_check(g, "glBlitFramebuffer (multisample resolve)")) != RND_OK)
-            return rc;
+            goto done;
         src = &g->tg[0];
     }
     gl->BindFramebuffer(GL_READ_FRAMEBUFFER, src->fbo);
@@ -415,8 +436,9 @@ int rnd_gl_read_rects(rnd_gl *g, rnd_canvas *c, const int (*rects)[4], int n)
     for (int k = 0; k < n && rc == RND_OK; k++)
         if (rects[k][2] > rects[k][0] && rects[k][3] > rects[k][1])
             rc = gl_read_one(g, c, rects[k]);
-    if (src != &g->tg[g->cur])
-        gl->BindFramebuffer(GL_FRAMEBUFFER, g->tg[g->cur].fbo);
+done:
+    /* the target of the last begin stays bound, also after a failure */
+    gl->BindFramebuffer(GL_FRAMEBUFFER, g->tg[g->cur].fbo);
     return rc;
 }
 

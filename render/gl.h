@@ -196,9 +196,10 @@ int rnd_gl_begin_target(rnd_gl *g, int w, int h, const rnd_gl_target *t);
  * (rnd_canvas_alloc); GL row y goes to canvas row y.  A multisampled target
  * is resolved first (glBlitFramebuffer into the plain target, which grows
  * to w x h if needed: each pixel the mean of its samples).  The target of
- * the last begin stays bound.  The pixels come through a buffer of g's,
- * 4 w h bytes kept for the next read.  Errors: RND_EINVAL (size
- * mismatch), RND_EGL, RND_ESIZE, RND_ENOMEM (that buffer). */
+ * the last begin stays bound (also after an error).  The pixels come
+ * through a buffer of g's of at most 1 MiB (or one row), kept for the next
+ * read.  Errors: RND_EINVAL (size mismatch), RND_EGL, RND_ESIZE,
+ * RND_ENOMEM (that buffer). */
 int rnd_gl_read(rnd_gl *g, rnd_canvas *c);
 
 /* rnd_gl_read of the area x..x+w-1, rows y..y+h-1 only (canvas = GL
@@ -214,8 +215,9 @@ int rnd_gl_read_area(rnd_gl *g, rnd_canvas *c, int x, int y, int w, int h);
  * read; the rest of c is not touched.  For a figure that knows where it
  * drew row by row: a resolve costs about 50 us more a rectangle
  * (bench_eye3d), so a few bands that skip what stayed clear beat one
- * box.  Errors as rnd_gl_read_area, RND_EINVAL for a rectangle not inside
- * the last begin (nothing is read then) or n < 0. */
+ * box.  Nothing to read (n 0, or only empty rectangles) returns at once.
+ * Errors as rnd_gl_read_area, RND_EINVAL for a rectangle not inside the
+ * last begin (nothing is read then) or n < 0. */
 int rnd_gl_read_rects(rnd_gl *g, rnd_canvas *c, const int (*rects)[4], int n);
 
 /* The function table of g's context; valid while g lives. */

@@ -181,8 +181,14 @@ static int png_z_slice(png_z *z, int k, z_stream *zs, unsigned char *buf)
         s->n = cap - zs->avail_out;
         if (zr == Z_STREAM_ERROR)
             return RND_EPNG;
-        if (flush == Z_FINISH ? zr == Z_STREAM_END : zs->avail_out > 0 && zs->avail_in == 0)
+        if (flush == Z_FINISH ? zr == Z_STREAM_END : zs->avail_out > 0 && zs->avail_in == 0) {
+            /* keep only what the slice took: the bound is about the raw
+             * size, the whole image's worth until the chunks are written */
+            unsigned char *q = s->n ? realloc(s->z, s->n) : NULL;
+            if (q)
+                s->z = q;
             return RND_OK;
+        }
         unsigned char *q = realloc(s->z, 2 * cap);
         if (!q)
             return RND_ENOMEM;

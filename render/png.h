@@ -15,8 +15,9 @@
  * 32 KB as preset dictionary and joined by sync flushes into ONE zlib
  * stream (header as zlib writes it for the level, adler32 of all rows),
  * written as IDAT chunks of 256 KB (the last shorter).  The bytes are the
- * same for any number of threads and CPUs; the size is within a few tenths
- * of a percent of libpng's single stream.  Every thread is joined before
+ * same for any number of threads and CPUs; the size is within 2 % of
+ * libpng's single stream (fig 2.1 1.7 % smaller, small figures up to
+ * 0.5 % larger).  Every thread is joined before
  * rnd_png_write returns.  Which path an option takes is in rnd_png_opts.
  *
  * Reading (tests and tools): any PNG libpng reads, converted to 8-bit RGB
@@ -62,8 +63,9 @@ typedef struct rnd_png_opts {
 typedef int (*rnd_png_write_fn)(void *user, const void *data, size_t len);
 
 /* Encode canvas c as PNG into fn.  c is only read (by several threads at
- * once on the sliced path).  fn is called on the calling thread only, after
- * all pixels are deflated.  Errors: RND_EINVAL, RND_ENOMEM, RND_EPNG
+ * once on the sliced path).  fn is called on the calling thread only: on
+ * the sliced path after all pixels are deflated, on the single stream from
+ * within libpng as its buffer fills.  Errors: RND_EINVAL, RND_ENOMEM, RND_EPNG
  * (libpng or zlib failed), RND_EIO (fn refused bytes).  After an error fn
  * may have received part of a file; nothing allocated is left behind. */
 int rnd_png_write(const rnd_canvas *c, const rnd_png_meta *meta, const rnd_png_opts *opts,

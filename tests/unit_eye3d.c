@@ -324,10 +324,14 @@ done:
  * leave work out. */
 static void check_shortcuts(void)
 {
-    static const struct { double theta, az, el; int samples, scalar; } cf[] = {
-        {0, -50, 28, 4, 0},   {-50, -50, 28, 4, 1}, {50, -50, 28, 4, 0}, {20, 90, 20, 4, 0},  {-20, 0, 0, 4, 0},
-        {35, 180, -30, 4, 1}, {-35, -120, 60, 4, 0}, {50, 40, 5, 4, 0},  {-50, -90, 89, 4, 0}, {10, -50, 28, 0, 0},
-        {45, 75, -15, 2, 1},  {-45, -75, 15, 2, 0}};
+    /* w, h 0: the default 1280 x 960; r 0: the default 1.24 cm */
+    static const struct { double theta, az, el; int samples, scalar, w, h; double r; } cf[] = {
+        {0, -50, 28, 4, 0, 0, 0, 0},    {-50, -50, 28, 4, 1, 0, 0, 0},   {50, -50, 28, 4, 0, 0, 0, 0},
+        {20, 90, 20, 4, 0, 0, 0, 0},    {-20, 0, 0, 4, 0, 0, 0, 0},      {35, 180, -30, 4, 1, 0, 0, 0},
+        {-35, -120, 60, 4, 0, 0, 0, 0}, {50, 40, 5, 4, 0, 0, 0, 0},      {-50, -90, 89, 4, 0, 0, 0, 0},
+        {10, -50, 28, 0, 0, 0, 0, 0},   {45, 75, -15, 2, 1, 0, 0, 0},    {-45, -75, 15, 2, 0, 0, 0, 0},
+        {15, -50, 28, 4, 0, 100, 80, 0}, {-30, 120, 40, 4, 1, 1001, 79, 0}, {25, -60, 20, 4, 0, 640, 480, 0.7},
+        {-40, 30, -20, 4, 0, 800, 600, 3.0}, {5, -50, 28, 4, 0, 0, 0, 0.55}};
     rnd_canvas a = {0}, b = {0};
     int same = 0, n = (int)(sizeof cf / sizeof cf[0]);
     rnd_eye3d_info ia, ib;
@@ -338,6 +342,16 @@ static void check_shortcuts(void)
         in.cam_az = cf[i].az;
         in.cam_el = cf[i].el;
         in.samples = cf[i].samples;
+        if (cf[i].w) {
+            in.w = cf[i].w;
+            in.h = cf[i].h;
+        }
+        if (cf[i].r > 0) {
+            /* the default eye scaled (r 1.24, ltmp 4.4387, lmp 4 cm) */
+            in.r = cf[i].r;
+            in.ltmp = 4.4387 * cf[i].r / 1.24;
+            in.lmp = 4.0 * cf[i].r / 1.24;
+        }
         if (cf[i].scalar) {
             in.coloring = RND_EYE3D_COLOR_SCALAR;
             in.value1 = 0.9;
@@ -353,8 +367,12 @@ static void check_shortcuts(void)
         long diff = 0;
         for (int y = 0; y < a.h; y++)
             diff += memcmp(rnd_canvas_at(&a, 0, y), rnd_canvas_at(&b, 0, y), (size_t)a.w * 3) != 0;
-        CHECK(diff == 0, "shortcuts: theta %g cam %g/%g samples %d: %ld rows differ from draw_all", cf[i].theta,
-              cf[i].az, cf[i].el, cf[i].samples, diff);
+        CHECK(diff == 0, "shortcuts: theta %g cam %g/%g samples %d %dx%d r %g: %ld rows differ from draw_all",
+              cf[i].theta, cf[i].az, cf[i].el, cf[i].samples, a.w, a.h, in.r, diff);
+        if (cf[i].r > 0 && cf[i].r < 0.6)
+            /* a globe smaller than the default's iris radius still shows
+             * iris and pupil (their angles are the default's) */
+            CHECK(count_px(&a, is_pupil, NULL, NULL) > 1000, "r %g: no pupil on the globe", in.r);
         same += diff == 0;
         CHECK(ib.tris_hidden == 0 && ib.tris_iris == ib.tris_globe, "draw_all: %d hidden, %d of %d iris triangles",
               ib.tris_hidden, ib.tris_iris, ib.tris_globe);

@@ -392,10 +392,10 @@ static void check_msaa(const char *name, scene *s)
         rc = edge_scene(s, t, w, h, &full);
         /* one area (rnd_gl_read_area), then three rectangles, one of them
          * empty (rnd_gl_read_rects) */
-        static const int rects[3][4] = {{5, 2, 60, 20}, {70, 20, 71, 20}, {90, 30, 150, 77}};
+        const int rects[4][4] = {{5, 2, 60, 20}, {70, 20, 71, 20}, {90, 30, 150, 77}, {w - 5, h - 3, w, h}};
         for (int pass = 0; pass < 2; pass++) {
             memset(part.pixels, 77, (size_t)part.stride * (size_t)h);
-            int rc2 = pass ? rnd_gl_read_rects(s->g, &part, rects, 3) : rnd_gl_read_area(s->g, &part, ax, ay, aw, ah);
+            int rc2 = pass ? rnd_gl_read_rects(s->g, &part, rects, 4) : rnd_gl_read_area(s->g, &part, ax, ay, aw, ah);
             long in_diff = 0, out_kept = 0, out_n = 0;
             for (int y = 0; y < h; y++)
                 for (int x = 0; x < w; x++) {
@@ -403,7 +403,7 @@ static void check_msaa(const char *name, scene *s)
                     int in = 0;
                     if (!pass)
                         in = x >= ax && x < ax + aw && y >= ay && y < ay + ah;
-                    for (int r = 0; pass && r < 3; r++)
+                    for (int r = 0; pass && r < 4; r++)
                         in |= x >= rects[r][0] && x < rects[r][2] && y >= rects[r][1] && y < rects[r][3];
                     if (in)
                         in_diff += memcmp(a, b, 3) != 0;

@@ -397,14 +397,33 @@ static void check_errors(void)
         CHECK(rnd_png_write(&c, NULL, &z, mem_write, &m) == RND_EPNG, "threads %d: zlib error, RND_EPNG", t);
     }
 
+    /* is malloc ours?  Not under a sanitizer (compiled out) nor under
+     * valgrind, which replaces malloc in the executable too */
+    int counted = 0;
+#if COUNTED_ALLOC
+    {
+        long b = atomic_load(&live);
+        void *volatile probe = malloc(16);
+        counted = atomic_load(&live) > b;
+        free(probe);
+    }
+#endif
+    if (!counted)
+        printf("unit_png: allocation-failure checks skipped: malloc is not this test's (a sanitizer or valgrind)\n");
 #if COUNTED_ALLOC
     /* every allocation in turn fails: RND_ENOMEM (or, when libpng's own
      * allocation fails inside it, RND_EPNG), and nothing stays allocated */
-    for (int t = -1; t <= 3; t++) {
+    for (int t = -1; t <= 3 && counted; t++) {
         rnd_png_opts o = {-1, 0, -1, t};
-        int k = 1, leaks = 0, other = 0, nomem = 0, rc;
+        int k = 1, leaks = 0, other = 0, nomem = 0, wrong = 0, rc;
         m.n = 0; /* the sink's buffer grown before: it allocates nothing below */
         CHECK(rnd_png_write(&c, NULL, &o, mem_write, &m) == 0, "threads %d: encodes", t);
+        /* the file, for the failures that need not fail: a slice buffer
+         * that cannot shrink to what it holds is kept as it is */
+        size_t ref_n = m.n;
+        unsigned char *ref = malloc(ref_n);
+        if (ref)
+            memcpy(ref, m.p, ref_n);
         for (;; k++) {
             m.n = 0;
             long before = atomic_load(&live);
@@ -416,8 +435,11 @@ static void check_errors(void)
             if (missed)
                 break;
             nomem += rc == RND_ENOMEM;
-            other += rc != RND_ENOMEM && rc != RND_EPNG && rc != RND_EIO;
+            other += rc != RND_OK && rc != RND_ENOMEM && rc != RND_EPNG && rc != RND_EIO;
+            wrong += rc == RND_OK && (!ref || m.n != ref_n || memcmp(m.p, ref, ref_n) != 0);
         }
+        free(ref);
+        CHECK(wrong == 0, "threads %d: %d failed allocations let a different file through", t, wrong);
         CHECK(rc == 0, "threads %d: succeeds once allocations do (%s)", t, rnd_strerror(rc));
         CHECK(k > 5 && nomem > 0, "threads %d: %d allocations failed in turn, %d gave RND_ENOMEM", t, k - 1, nomem);
         CHECK(leaks == 0, "threads %d: %d of %d failed allocations leaked", t, leaks, k - 1);
