@@ -439,6 +439,35 @@ static void check_msaa(const char *name, scene *s)
     rnd_canvas_release(&c);
 }
 
+/* A wide and then a tall target in one context: covering both (16384 x
+ * 16384 with 4 samples and depth, 8 GiB) is more than llvmpipe gives, so
+ * the second one is made alone; a fresh context, since what it grows to
+ * stays. */
+static void check_wide_tall(void)
+{
+    rnd_gl *g = NULL;
+    char why[256];
+    if (rnd_gl_new(64, 64, &g, why, sizeof why) != RND_OK)
+        return;
+    const rnd_gl_target t = {24, 4};
+    int rc1 = rnd_gl_begin_target(g, 16384, 64, &t);
+    if (rc1 == RND_ESIZE) {
+        printf("gl: wide then tall: skipped (16384 over this GL's limit)\n");
+    } else {
+        int rc2 = rnd_gl_begin_target(g, 64, 16384, &t);
+        rnd_canvas c = {0};
+        rnd_canvas_alloc(&c, 64, 16384);
+        const rnd_glapi *a = rnd_gl_api(g);
+        a->ClearColor(0, 1, 0, 1);
+        a->Clear(GL_COLOR_BUFFER_BIT);
+        int rc3 = rc2 ? rc2 : rnd_gl_read(g, &c);
+        CHECK(rc1 == RND_OK && rc2 == RND_OK && rc3 == RND_OK && is_rgb(&c, 63, 16383, 0, 255, 0),
+              "wide then tall 4x targets: rc %d %d %d (%s)", rc1, rc2, rc3, rnd_gl_errmsg(g));
+        rnd_canvas_release(&c);
+    }
+    rnd_gl_free(g);
+}
+
 static void check_bad_targets(const char *name, rnd_gl *g)
 {
     const rnd_gl_target d8 = {8, 0}, s3 = {0, 3}, s32 = {0, 32};
@@ -781,6 +810,7 @@ int main(int argc, char **argv)
     snprintf(list, sizeof list, "%s", rnd_gl_backends());
     for (char *b = strtok(list, " "); b; b = strtok(NULL, " "))
         check_backend(b);
+    check_wide_tall();
     if (strstr(rnd_gl_backends(), "osmesa") && strstr(rnd_gl_backends(), "egl")) {
         check_both();
         check_both_sizes();
