@@ -1,11 +1,11 @@
 /* bench_sens.c - speed of the sensitivity analysis (src/sens, make bench).
  *
- * The shipped global-sensitivity study's shape (issue 13): D = 20
- * parameters, N = 512 base rows without second order (11,264 jobs), 4
+ * The shipped global-sensitivity study's shape (issue 13): D = 18
+ * parameters, N = 512 base rows without second order (10,240 jobs), 4
  * metrics x 2 models = 8 outputs, 1000 bootstrap resamples at 95 %.
  * Goal: the analysis of all 8 outputs <= 1 s.  Reported beside it: making
  * the design, the convergence prefixes (64 .. 512, with the bootstrap),
- * second order for scale, and the Morris screening (50 trajectories of 21
+ * second order for scale, and the Morris screening (50 trajectories of 19
  * rows, 4 levels, selected from a pool of 200) with its 8 analyses.
  *
  * The outputs are synthetic (the model is not run here): smooth functions
@@ -20,7 +20,7 @@
 #include <stdlib.h>
 #include <time.h>
 
-#define D 20
+#define D 18
 #define N 512
 #define NOUT 8
 #define REPS 5
@@ -159,10 +159,11 @@ static int morris_case(void)
         fprintf(stderr, "bench_sens: Morris analyze: %s\n", sens_strerror(rc));
         return 1;
     }
+    char what[64];
+    snprintf(what, sizeof what, "Morris r 50, 4 levels, D %d", D);
     printf("  %-34s %6zu jobs  design %6.1f ms (pool %zu, spread %.1f)  analysis of %d outputs: "
            "%.1f ms CPU\n",
-           "Morris r 50, 4 levels, D 20", d->nrows, 1e3 * median(dc, REPS), cfg.pool, d->spread,
-           NOUT, 1e3 * median(tc, REPS));
+           what, d->nrows, 1e3 * median(dc, REPS), cfg.pool, d->spread, NOUT, 1e3 * median(tc, REPS));
     free(y);
     sens_morris_result_free(r);
     sens_morris_design_free(d);
