@@ -82,16 +82,25 @@ static int e3_clip(const m4 *m, v3 p, double c[4])
     return c[3] > 1e-9;
 }
 
-int rnd_eye3d_project(const rnd_eye3d *e, const double xyz[3], double *px, double *py)
+int e3_win(const rnd_eye3d *e, v3 p, double *x, double *y)
 {
     double c[4];
-    if (!e || !e->valid || !xyz || !e3_clip(&e->vp, V(xyz[0], xyz[1], xyz[2]), c))
-        return RND_EINVAL;
+    int front = e3_clip(&e->vp, p, c);
     /* clip -> NDC -> canvas pixels (NDC y -1 is canvas row 0: gl.h) */
+    *x = (c[0] / c[3] + 1.0) * 0.5 * e->w;
+    *y = (c[1] / c[3] + 1.0) * 0.5 * e->h;
+    return front;
+}
+
+int rnd_eye3d_project(const rnd_eye3d *e, const double xyz[3], double *px, double *py)
+{
+    double x, y;
+    if (!e || !e->valid || !xyz || !e3_win(e, V(xyz[0], xyz[1], xyz[2]), &x, &y))
+        return RND_EINVAL;
     if (px)
-        *px = (c[0] / c[3] + 1.0) * 0.5 * e->w;
+        *px = x;
     if (py)
-        *py = (c[1] / c[3] + 1.0) * 0.5 * e->h;
+        *py = y;
     return RND_OK;
 }
 
@@ -298,7 +307,6 @@ static int e3_rects(rnd_eye3d *e, v3 cam)
         xr[2 * k] = HUGE_VAL;
         xr[2 * k + 1] = -HUGE_VAL;
     }
-    double c[4];
     const double r = e->radius, D = vlen(cam);
     int whole = !(D > r);
     /* the silhouette circle: centre r^2/D toward the camera, radius
@@ -309,10 +317,8 @@ static int e3_rects(rnd_eye3d *e, v3 cam)
     double sx[NS], sy[NS];
     for (int i = 0; i < NS && !whole; i++) {
         double th = 2.0 * M_PI * i / NS;
-        if (!e3_clip(&e->vp, vadd(o, vmul(vadd(vmul(ea, cos(th)), vmul(eb, sin(th))), rho)), c))
+        if (!e3_win(e, vadd(o, vmul(vadd(vmul(ea, cos(th)), vmul(eb, sin(th))), rho)), &sx[i], &sy[i]))
             whole = 1;
-        sx[i] = (c[0] / c[3] + 1.0) * 0.5 * e->w;
-        sy[i] = (c[1] / c[3] + 1.0) * 0.5 * e->h;
     }
     for (int i = 0; i < NS && !whole; i++) {
         int j = (i + 1) % NS;
@@ -320,10 +326,8 @@ static int e3_rects(rnd_eye3d *e, v3 cam)
                        fmax(sy[i], sy[j]));
     }
     for (size_t i = 0; i < e->nv && !whole; i++) {
-        if (!e3_clip(&e->vp, V(e->v[i].p[0], e->v[i].p[1], e->v[i].p[2]), c))
+        if (!e3_win(e, V(e->v[i].p[0], e->v[i].p[1], e->v[i].p[2]), &pp[2 * i], &pp[2 * i + 1]))
             whole = 1;
-        pp[2 * i] = (c[0] / c[3] + 1.0) * 0.5 * e->w;
-        pp[2 * i + 1] = (c[1] / c[3] + 1.0) * 0.5 * e->h;
     }
     for (size_t i = 0; i + 2 < e->ni && !whole; i += 3) {
         const double *a = &pp[2 * e->idx[i]], *b = &pp[2 * e->idx[i + 1]], *q = &pp[2 * e->idx[i + 2]];

@@ -146,7 +146,6 @@ static int e3_sphere(rnd_eye3d *e)
     a->BindBuffer(GL_ELEMENT_ARRAY_BUFFER, e->ibo[0]);
     a->BufferData(GL_ELEMENT_ARRAY_BUFFER, (GLsizeiptr)(e->ni * sizeof *e->idx), e->idx, GL_DYNAMIC_DRAW);
     e->nsphere = e->ni;
-    e->nsv = e->nv;
     e->nv = e->ni = 0;
     return RND_OK;
 }
@@ -365,31 +364,22 @@ static size_t e3_iris_first(rnd_eye3d *e, v3 cam, double r, double psi, double c
     size_t head = 0, tail = e->nsphere;
     for (size_t i = 0; i + 2 < e->nsphere; i += 3) {
         double X[3], Y[3], C[3], cmax = -2.0;
+        v3 P[3]; /* the corners on the unit sphere */
         int iris = 0;
         for (int k = 0; k < 3; k++) {
             const float *pf = &e->sp[3 * (size_t)e->sidx[i + (size_t)k]];
-            const double p[3] = {(double)pf[0], (double)pf[1], (double)pf[2]};
-            double q[4];
-            for (int m = 0; m < 4; m++)
-                q[m] = e->vp.m[m][0] * p[0] * r + e->vp.m[m][1] * p[1] * r + e->vp.m[m][2] * p[2] * r + e->vp.m[m][3];
-            if (!(q[3] > 1e-9))
+            P[k] = V(pf[0], pf[1], pf[2]);
+            if (!e3_win(e, vmul(P[k], r), &X[k], &Y[k]))
                 iris = 1;
-            X[k] = (q[0] / q[3] + 1.0) * 0.5 * e->w;
-            Y[k] = (q[1] / q[3] + 1.0) * 0.5 * e->h;
-            C[k] = ex * p[0] + ey * p[1];
+            C[k] = ex * P[k].x + ey * P[k].y;
             cmax = fmax(cmax, C[k]);
         }
         const double x1 = X[1] - X[0], y1 = Y[1] - Y[0], x2 = X[2] - X[0], y2 = Y[2] - Y[0];
         const double c1 = C[1] - C[0], c2 = C[2] - C[0], det = x1 * y2 - x2 * y1;
         /* how squarely the camera sees the face: at the rim the helper
          * pixels extrapolate v_pos wildly, fwidth(c) with it */
-        v3 P0 = V(e->sp[3 * (size_t)e->sidx[i]], e->sp[3 * (size_t)e->sidx[i] + 1], e->sp[3 * (size_t)e->sidx[i] + 2]);
-        v3 P1 = V(e->sp[3 * (size_t)e->sidx[i + 1]], e->sp[3 * (size_t)e->sidx[i + 1] + 1],
-                  e->sp[3 * (size_t)e->sidx[i + 1] + 2]);
-        v3 P2 = V(e->sp[3 * (size_t)e->sidx[i + 2]], e->sp[3 * (size_t)e->sidx[i + 2] + 1],
-                  e->sp[3 * (size_t)e->sidx[i + 2] + 2]);
-        v3 nf = vnorm(vcross(vsub(P1, P0), vsub(P2, P0)));
-        double facing = fabs(vdot(nf, vnorm(vsub(cam, vmul(vadd(vadd(P0, P1), P2), r / 3.0)))));
+        v3 nf = vnorm(vcross(vsub(P[1], P[0]), vsub(P[2], P[0])));
+        double facing = fabs(vdot(nf, vnorm(vsub(cam, vmul(vadd(vadd(P[0], P[1]), P[2]), r / 3.0)))));
         if (!iris && fabs(det) >= 0.5 && facing >= 0.25) {
             const double gx = (c1 * y2 - c2 * y1) / det, gy = (x1 * c2 - x2 * c1) / det;
             iris = cmax + 10.0 * (fabs(gx) + fabs(gy)) + 0.02 > cos_iris;

@@ -99,7 +99,6 @@ struct rnd_eye3d {
     float *cq;                               /* its corners, 12 a rectangle */
     size_t cqcap;
     size_t nsphere;       /* indices of the sphere mesh */
-    size_t nsv;           /* its vertices */
     float *sp;            /* their unit positions, 3 a vertex */
     unsigned *sidx;       /* the mesh's indices as made */
     unsigned *sorder;     /* this frame's order: the iris's triangles first */
@@ -162,6 +161,10 @@ void e3_muscle(rnd_eye3d *e, double r, const e3_path *p, double sigma, double lm
 void e3_tube(rnd_eye3d *e, v3 a, v3 b, double rad_a, double rad_b, rnd_color col, int nseg);
 void e3_annulus(rnd_eye3d *e, double d);
 int e3_sphere_mesh(rnd_eye3d *e);
+
+/* eye3d.c: p (head frame, cm) through e->vp into canvas pixels *x, *y;
+ * 0 when p is not in front of the camera (*x, *y then mean nothing). */
+int e3_win(const rnd_eye3d *e, v3 p, double *x, double *y);
 
 /* eye3d_gl.c: clear e->rects of the bound target (eye3d.c e3_rects, made
  * first) and draw the sphere and e's arrays with e->vp (the arrays' index

@@ -49,7 +49,7 @@ struct rnd_gl {
     int cur_w, cur_h; /* area of the last begin */
     int max_size;     /* GL_MAX_RENDERBUFFER_SIZE */
     int max_samples;  /* GL_MAX_SAMPLES */
-    unsigned char *rgba; /* rnd_gl_read_area's RGBA rows, rgba_cap bytes */
+    unsigned char *rgba; /* gl_read_one's RGBA rows, rgba_cap bytes */
     size_t rgba_cap;
     char errmsg[256];
     char desc[256];

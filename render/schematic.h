@@ -117,15 +117,9 @@ int rnd_schem_pen_measure(rnd_schem_pen *p, const char *markup, double size, int
 
 /* Fold what is queued into bands of rows (bands.h): the box of every
  * queued triangle, grown by margin, into xr's nb bands of band rows.
- * Every pixel the next flush can touch lies inside (as for
- * rnd_schem_pen_bounds).  Returns RND_OK or RND_EINVAL. */
+ * Every pixel the next flush can touch lies inside (the strokes' quads
+ * include their anti-aliasing fringe).  Returns RND_OK or RND_EINVAL. */
 int rnd_schem_pen_bands(const rnd_schem_pen *p, int band, int nb, double margin, double *xr);
-
-/* The extent of what is queued, {x0, y0, x1, y1} in canvas pixels: every
- * pixel the next flush can touch lies inside (the strokes' quads include
- * their anti-aliasing fringe).  Returns 0 with the box when something is
- * queued, 1 (box untouched) when the batch is empty, RND_EINVAL (NULL). */
-int rnd_schem_pen_bounds(const rnd_schem_pen *p, double box[4]);
 
 /* Draw the batch into the target bound now (rnd_gl_begin[_target] of the
  * pen's gl, w x h: canvas pixels map 1:1 to its rows, gl.h), over what is

@@ -583,26 +583,6 @@ int rnd_schem_pen_measure(rnd_schem_pen *p, const char *markup, double size, int
     return sp_text(p, markup, 0.0, 0.0, size, flags, 0, box, 0);
 }
 
-int rnd_schem_pen_bounds(const rnd_schem_pen *p, double box[4])
-{
-    if (!p || !box)
-        return RND_EINVAL;
-    if (p->nv == 0)
-        return 1;
-    float x0 = p->v[0].x, y0 = p->v[0].y, x1 = x0, y1 = y0;
-    for (size_t i = 1; i < p->nv; i++) {
-        x0 = fminf(x0, p->v[i].x);
-        x1 = fmaxf(x1, p->v[i].x);
-        y0 = fminf(y0, p->v[i].y);
-        y1 = fmaxf(y1, p->v[i].y);
-    }
-    box[0] = x0;
-    box[1] = y0;
-    box[2] = x1;
-    box[3] = y1;
-    return 0;
-}
-
 int rnd_schem_pen_bands(const rnd_schem_pen *p, int band, int nb, double margin, double *xr)
 {
     if (!p || band < 1 || nb < 0 || (nb > 0 && !xr))
