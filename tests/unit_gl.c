@@ -24,6 +24,7 @@
 #include <string.h>
 
 #include "check.h"
+#include "membuf.h"
 #include "render/figure.h"
 #include "render/gl.h"
 
@@ -223,27 +224,6 @@ static double coverage(const rnd_canvas *c)
 }
 
 /* ---- the Renderer chunk of png.h ------------------------------------------- */
-
-typedef struct membuf {
-    unsigned char *p;
-    size_t n, cap;
-} membuf;
-
-static int mem_write(void *user, const void *data, size_t len)
-{
-    membuf *m = user;
-    if (m->n + len > m->cap) {
-        size_t nc = (m->n + len) * 2;
-        unsigned char *q = realloc(m->p, nc);
-        if (!q)
-            return -1;
-        m->p = q;
-        m->cap = nc;
-    }
-    memcpy(m->p + m->n, data, len);
-    m->n += len;
-    return 0;
-}
 
 static void text_renderer(void *user, const char *key, const char *value)
 {
